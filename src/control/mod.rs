@@ -1,0 +1,590 @@
+//! The control core: KESO (eqs. (9)-(10)), the LESO baselines, the sliding-mode law (15) with
+//! the adaptive switching gain (19)-(20), fixed-gain SMC and PID, for a sampled-data loop.
+//!
+//! Plain Rust: no FMI types, no unsafe, no heap allocation per sample ([`Controller::step`]
+//! works on fixed-size nalgebra matrices). Gains are computed when a controller is built or
+//! re-tuned ([`Controller::new`], [`Controller::reconfigure`]).
+//!
+//! # One sample
+//! At each sample instant t_k, [`Controller::step`] takes the measurement y_k and the reference
+//! at t_k and returns u_k, to be held until t_{k+1}:
+//! 1. inputs are checked (finite, within [`ControllerConfig::signal_limit`]); a bad one holds
+//!    u_{k-1}, raises the fault flag and touches no estimate;
+//! 2. the optional low-pass filters y_k; the observer advances to t_k with the applied u_{k-1}
+//!    and the (filtered) y_k (see [`observer`] for the exact convention);
+//! 3. the reference derivatives are taken from the caller or from a tracking differentiator;
+//! 4. the switching gain adapts with this sample's s_hat (ASMC only);
+//! 5. the law gives u_k, which is limited in magnitude and rate; the limited value is what the
+//!    observer, the adaptation and the PID anti-windup see.
+#![forbid(unsafe_code)]
+
+pub mod config;
+pub mod error;
+pub mod filters;
+pub mod linalg;
+pub mod observer;
+pub mod pid;
+pub mod plant;
+pub mod smc;
+
+use nalgebra::SVector;
+
+pub use config::{
+    ActuatorLimits, AdaptationConfig, ControllerConfig, ControllerKind, ObserverConfig,
+    ObserverKind, PidConfig, ReferenceDerivatives, SwitchingFunction,
+};
+pub use error::{ConfigError, StateError};
+pub use observer::ExtendedStateObserver;
+pub use plant::{NominalPlant, PhysicalParameters, PlantModel};
+
+use error::positive;
+use filters::{LowPass2, TrackingDifferentiator};
+use pid::{Pid, PID_STATE_LEN};
+use smc::{AdaptiveGain, SlidingSurface, ADAPTIVE_STATE_LEN};
+
+impl Default for ObserverConfig {
+    fn default() -> Self {
+        Self {
+            kind: ObserverKind::Keso,
+            process_noise_variance: 0.172,
+            measurement_noise_variance: 1e-9,
+            bandwidth: 100.0,
+            prefilter_cutoff_hz: None,
+        }
+    }
+}
+
+impl Default for AdaptationConfig {
+    fn default() -> Self {
+        Self {
+            base_gain: 200.0,
+            rate_constant: 100.0,
+            rate_proportional: 30.0,
+            min_gain: 200.0,
+            max_gain: 8000.0,
+            differentiator_bandwidth: 100.0,
+            literal_desired_gain: false,
+        }
+    }
+}
+
+impl Default for PidConfig {
+    fn default() -> Self {
+        Self {
+            proportional: 62.0,
+            integral: 3900.0,
+            derivative: 0.61,
+            derivative_filter_time: 1e-3,
+            // sqrt(T_i T_d) with T_i = k_p / k_i and T_d = k_d / k_p, a common choice.
+            anti_windup_time: 0.0125,
+        }
+    }
+}
+
+impl Default for ActuatorLimits {
+    fn default() -> Self {
+        Self {
+            max_command: 10.0,
+            max_rate: 1e4,
+        }
+    }
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        Self {
+            plant: PlantModel::default(),
+            sample_period: 1e-3,
+            observer: ObserverConfig::default(),
+            controller: ControllerKind::AdaptiveSmc,
+            surface_lambda: 40.0,
+            switching: SwitchingFunction::BoundaryLayer { width: 0.5 },
+            fixed_switching_gain: 500.0,
+            adaptation: AdaptationConfig::default(),
+            pid: PidConfig::default(),
+            limits: ActuatorLimits::default(),
+            reference_derivatives: ReferenceDerivatives::TrackingDifferentiator,
+            reference_differentiator_bandwidth: 500.0,
+            signal_limit: 1e6,
+        }
+    }
+}
+
+impl ControllerConfig {
+    /// Check every parameter; the error names the first bad one.
+    pub fn validate(&self) -> Result<NominalPlant, ConfigError> {
+        let plant = self.plant.nominal()?;
+        positive("sample_period", self.sample_period)?;
+        positive("surface_lambda", self.surface_lambda)?;
+        self.switching.validate()?;
+        error::non_negative("fixed_switching_gain", self.fixed_switching_gain)?;
+        self.adaptation.validate()?;
+        self.pid.validate()?;
+        positive("max_command", self.limits.max_command)?;
+        if !(self.limits.max_rate > 0.0) {
+            return Err(ConfigError::NotPositive {
+                name: "max_rate",
+                value: self.limits.max_rate,
+            });
+        }
+        positive(
+            "reference_differentiator_bandwidth",
+            self.reference_differentiator_bandwidth,
+        )?;
+        positive("signal_limit", self.signal_limit)?;
+        let o = &self.observer;
+        error::finite("process_noise_variance", o.process_noise_variance)?;
+        error::finite("measurement_noise_variance", o.measurement_noise_variance)?;
+        error::finite("bandwidth", o.bandwidth)?;
+        Ok(plant)
+    }
+}
+
+/// The reference x_d and its derivatives at a sample instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Reference {
+    /// x_d [m].
+    pub position: f64,
+    /// x_d' [m/s] (used with [`ReferenceDerivatives::Supplied`]).
+    pub velocity: f64,
+    /// x_d'' [m/s^2] (likewise).
+    pub acceleration: f64,
+    /// x_d''' [m/s^3] (likewise).
+    pub jerk: f64,
+}
+
+impl Reference {
+    /// A reference given by its position only.
+    pub fn position(position: f64) -> Self {
+        Self {
+            position,
+            ..Self::default()
+        }
+    }
+}
+
+/// What the controller receives at a sample instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Measurement {
+    /// Measured displacement y [m] (noisy).
+    pub y: f64,
+    pub reference: Reference,
+    /// True [x1, x2, x3] for the paper's known-state experiments (IV.B, IV.C): when given, the
+    /// control law uses them instead of the estimates; the observer still runs on y.
+    pub known_state: Option<[f64; 3]>,
+}
+
+/// What a caller can read after each sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Diagnostics {
+    /// Applied command u [V].
+    pub command: f64,
+    /// x1_hat [m].
+    pub position_estimate: f64,
+    /// x2_hat [m/s].
+    pub velocity_estimate: f64,
+    /// x3_hat [m/s^2].
+    pub acceleration_estimate: f64,
+    /// d_hat [V].
+    pub disturbance_estimate: f64,
+    /// s_hat [m/s^2], eq. (14) on the states the law used.
+    pub sliding_variable: f64,
+    /// k_s [m/s^3] in use.
+    pub switching_gain: f64,
+    /// k_s0 of eq. (19) [m/s^3] (equal to k_s for a fixed gain).
+    pub desired_switching_gain: f64,
+    /// y - x_d [m] at this sample.
+    pub tracking_error: f64,
+    /// The command was limited in magnitude or rate.
+    pub saturated: bool,
+    /// An input was non-finite or out of range; u was held.
+    pub fault: bool,
+}
+
+/// Number of f64 words of the controller's dynamic state ([`Controller::export_state`]).
+pub const STATE_LEN: usize = 4 + 2 + 4 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 4 + DIAGNOSTIC_LEN;
+const DIAGNOSTIC_LEN: usize = 11;
+
+/// The sampled-data KESO-ASMC controller (or one of the paper's baselines).
+#[derive(Debug, Clone)]
+pub struct Controller {
+    config: ControllerConfig,
+    plant: NominalPlant,
+    observer: ExtendedStateObserver,
+    prefilter: Option<LowPass2>,
+    reference_differentiator: TrackingDifferentiator<4>,
+    surface: SlidingSurface,
+    adaptive: AdaptiveGain,
+    pid: Pid,
+    previous_command: f64,
+    last_good_measurement: f64,
+    needs_seed: bool,
+    diagnostics: Diagnostics,
+}
+
+impl Controller {
+    /// Number of f64 words of the dynamic state.
+    pub const STATE_LEN: usize = STATE_LEN;
+
+    /// Build a controller: checks the configuration and solves for the observer gain.
+    pub fn new(config: &ControllerConfig) -> Result<Self, ConfigError> {
+        let plant = config.validate()?;
+        let period = config.sample_period;
+        let observer = ExtendedStateObserver::new(&config.observer, &plant, period)?;
+        let prefilter = match config.observer.prefilter_cutoff_hz {
+            Some(cutoff) => Some(LowPass2::new(cutoff, period)?),
+            None => None,
+        };
+        let reference_differentiator = TrackingDifferentiator::new(
+            "reference_differentiator_bandwidth",
+            config.reference_differentiator_bandwidth,
+            period,
+        )?;
+        let surface = SlidingSurface::new(config.surface_lambda, plant)?;
+        let adaptive = AdaptiveGain::new(&config.adaptation, period)?;
+        let pid = Pid::new(&config.pid, period)?;
+        let mut controller = Self {
+            config: *config,
+            plant,
+            observer,
+            prefilter,
+            reference_differentiator,
+            surface,
+            adaptive,
+            pid,
+            previous_command: 0.0,
+            last_good_measurement: 0.0,
+            needs_seed: true,
+            diagnostics: Diagnostics::default(),
+        };
+        controller.diagnostics.switching_gain = controller.current_gain();
+        controller.diagnostics.desired_switching_gain = controller.diagnostics.switching_gain;
+        Ok(controller)
+    }
+
+    /// Re-tune: rebuild gains from `config` and keep the dynamic state (estimates, adaptive
+    /// gain, integrator, last command), so the change takes effect at the next sample without
+    /// a jump. On error nothing changes.
+    pub fn reconfigure(&mut self, config: &ControllerConfig) -> Result<(), ConfigError> {
+        let mut next = Self::new(config)?;
+        let mut words = [0.0; STATE_LEN];
+        self.export_state(&mut words);
+        next.import_state(&words)
+            .map_err(|_| ConfigError::Unstable("controller state after re-tuning"))?;
+        *self = next;
+        Ok(())
+    }
+
+    /// The configuration in force.
+    pub fn config(&self) -> &ControllerConfig {
+        &self.config
+    }
+
+    /// a1, a2, b of eq. (4) in use.
+    pub fn plant(&self) -> NominalPlant {
+        self.plant
+    }
+
+    /// The observer gain computed for this configuration (K of eq. (10) for KESO).
+    pub fn observer_gain(&self) -> [f64; 4] {
+        self.observer.gain()
+    }
+
+    /// The diagnostics of the last sample.
+    pub fn diagnostics(&self) -> Diagnostics {
+        self.diagnostics
+    }
+
+    /// Bumpless reset: estimates seeded from `measurement` (x1_hat = y, the rest zero), the
+    /// adaptive gain and the PID integral back to their start, the last command kept so the
+    /// rate limit continues from the actual output.
+    pub fn reset(&mut self, measurement: f64) {
+        self.adaptive.reset();
+        self.pid.reset();
+        if measurement.is_finite() && measurement.abs() <= self.config.signal_limit {
+            self.seed(measurement, None);
+            self.needs_seed = false;
+        } else {
+            self.needs_seed = true;
+        }
+    }
+
+    fn seed(&mut self, measurement: f64, reference: Option<f64>) {
+        self.observer.seed(measurement);
+        if let Some(prefilter) = &mut self.prefilter {
+            prefilter.seed(measurement);
+        }
+        if let Some(position) = reference {
+            self.reference_differentiator.seed(position);
+        }
+        self.last_good_measurement = measurement;
+    }
+
+    fn current_gain(&self) -> f64 {
+        match self.config.controller {
+            ControllerKind::AdaptiveSmc => self.adaptive.gain(),
+            ControllerKind::FixedSmc => self.config.fixed_switching_gain,
+            ControllerKind::Pid => 0.0,
+        }
+    }
+
+    #[inline]
+    fn usable(&self, value: f64) -> bool {
+        value.is_finite() && value.abs() <= self.config.signal_limit
+    }
+
+    /// One sample: returns the command u_k [V] to hold until the next sample.
+    pub fn step(&mut self, input: &Measurement) -> f64 {
+        let reference = input.reference;
+        let supplied = self.config.reference_derivatives == ReferenceDerivatives::Supplied;
+        let measurement_ok = self.usable(input.y);
+        let reference_ok = self.usable(reference.position)
+            && (!supplied
+                || (self.usable(reference.velocity)
+                    && self.usable(reference.acceleration)
+                    && self.usable(reference.jerk)));
+        let known_ok = input
+            .known_state
+            .is_none_or(|x| x.iter().all(|&v| self.usable(v)));
+        if !(measurement_ok && reference_ok && known_ok) {
+            return self.hold(measurement_ok.then_some(input.y));
+        }
+        if self.needs_seed {
+            self.seed(input.y, Some(reference.position));
+            self.needs_seed = false;
+        } else if !supplied && self.diagnostics.fault {
+            // The reference may have jumped while it was unusable: re-seed its differentiator.
+            self.reference_differentiator.seed(reference.position);
+        }
+
+        let filtered = match &mut self.prefilter {
+            Some(prefilter) => prefilter.step(input.y),
+            None => input.y,
+        };
+        self.observer.update(self.previous_command, filtered);
+
+        let (velocity, acceleration, jerk) = if supplied {
+            (reference.velocity, reference.acceleration, reference.jerk)
+        } else {
+            let v = self.reference_differentiator.step(reference.position);
+            (v[1], v[2], v[3])
+        };
+        let states = input.known_state.unwrap_or_else(|| self.observer.states());
+        let disturbance = self.observer.disturbance();
+        let error = [
+            states[0] - reference.position,
+            states[1] - velocity,
+            states[2] - acceleration,
+        ];
+        let sliding = self.surface.sliding_variable(error);
+
+        let (unlimited, equivalent) = match self.config.controller {
+            ControllerKind::Pid => (self.pid.command(reference.position - input.y), 0.0),
+            kind => {
+                let reference_term = self.surface.reference_term(velocity, acceleration, jerk);
+                let model_term = self.surface.model_term(states);
+                let equivalent =
+                    self.surface
+                        .equivalent_command(reference_term, model_term, disturbance);
+                let gain = if kind == ControllerKind::AdaptiveSmc {
+                    self.adaptive.update(
+                        sliding,
+                        &self.config.switching,
+                        self.config.adaptation.literal_desired_gain,
+                    );
+                    self.adaptive.gain()
+                } else {
+                    self.config.fixed_switching_gain
+                };
+                let action = gain * self.config.switching.apply(sliding);
+                (self.surface.command(equivalent, action), equivalent)
+            }
+        };
+
+        let command = self.limit(unlimited);
+        if !command.is_finite() {
+            // Cannot happen with validated gains and bounded inputs; never let it out.
+            self.observer.seed(self.last_good_measurement);
+            return self.hold(None);
+        }
+        match self.config.controller {
+            ControllerKind::Pid => self.pid.integrate(unlimited, command),
+            ControllerKind::AdaptiveSmc => self
+                .adaptive
+                .record_action(self.surface.delivered_switching(equivalent, command)),
+            ControllerKind::FixedSmc => {}
+        }
+        let saturated = (command - unlimited).abs() > 1e-12 * (1.0 + unlimited.abs());
+        self.previous_command = command;
+        self.last_good_measurement = input.y;
+        let [x1, x2, x3] = self.observer.states();
+        self.diagnostics = Diagnostics {
+            command,
+            position_estimate: x1,
+            velocity_estimate: x2,
+            acceleration_estimate: x3,
+            disturbance_estimate: disturbance,
+            sliding_variable: sliding,
+            switching_gain: self.current_gain(),
+            desired_switching_gain: match self.config.controller {
+                ControllerKind::AdaptiveSmc => self.adaptive.desired_gain(),
+                _ => self.current_gain(),
+            },
+            tracking_error: input.y - reference.position,
+            saturated,
+            fault: false,
+        };
+        command
+    }
+
+    /// Fault path: hold the last command, keep the estimates finite by feeding the observer
+    /// the last good measurement (or the new one when only the reference was bad).
+    fn hold(&mut self, measurement: Option<f64>) -> f64 {
+        if !self.needs_seed {
+            let y = measurement.unwrap_or(self.last_good_measurement);
+            let filtered = match &mut self.prefilter {
+                Some(prefilter) => prefilter.step(y),
+                None => y,
+            };
+            self.observer.update(self.previous_command, filtered);
+            self.last_good_measurement = y;
+        }
+        self.adaptive.interrupt();
+        self.pid.interrupt();
+        let [x1, x2, x3] = self.observer.states();
+        self.diagnostics.command = self.previous_command;
+        self.diagnostics.position_estimate = x1;
+        self.diagnostics.velocity_estimate = x2;
+        self.diagnostics.acceleration_estimate = x3;
+        self.diagnostics.disturbance_estimate = self.observer.disturbance();
+        self.diagnostics.fault = true;
+        self.previous_command
+    }
+
+    /// Magnitude limit +-u_max and rate limit around the last applied command.
+    #[inline]
+    fn limit(&self, command: f64) -> f64 {
+        let limits = &self.config.limits;
+        let step = limits.max_rate * self.config.sample_period;
+        command
+            .clamp(self.previous_command - step, self.previous_command + step)
+            .clamp(-limits.max_command, limits.max_command)
+    }
+
+    /// Write the dynamic state as [`STATE_LEN`] f64 words (flags as 0 or 1).
+    pub fn export_state(&self, out: &mut [f64; STATE_LEN]) {
+        let mut w = Writer { out, at: 0 };
+        w.put(&self.observer.export());
+        w.put(&self.prefilter.map_or([0.0; 2], |p| p.state()));
+        w.put(self.reference_differentiator.state().as_slice());
+        w.put(&self.adaptive.export());
+        w.put(&self.pid.export());
+        w.put(&[
+            self.previous_command,
+            self.last_good_measurement,
+            flag(self.needs_seed),
+            0.0,
+        ]);
+        let d = &self.diagnostics;
+        w.put(&[
+            d.command,
+            d.position_estimate,
+            d.velocity_estimate,
+            d.acceleration_estimate,
+            d.disturbance_estimate,
+            d.sliding_variable,
+            d.switching_gain,
+            d.desired_switching_gain,
+            d.tracking_error,
+            flag(d.saturated),
+            flag(d.fault),
+        ]);
+    }
+
+    /// Restore the words of [`Self::export_state`]; refuses a wrong length, non-finite words
+    /// or flags other than 0 and 1, and then changes nothing.
+    pub fn import_state(&mut self, words: &[f64]) -> Result<(), StateError> {
+        if words.len() != STATE_LEN {
+            return Err(StateError::Length {
+                got: words.len(),
+                expected: STATE_LEN,
+            });
+        }
+        if let Some((index, &value)) = words.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(StateError::Invalid { index, value });
+        }
+        const FLAGS: [usize; 5] = [
+            4 + 2 + 4 + ADAPTIVE_STATE_LEN - 1,
+            4 + 2 + 4 + ADAPTIVE_STATE_LEN + 3,
+            4 + 2 + 4 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 2,
+            STATE_LEN - 2,
+            STATE_LEN - 1,
+        ];
+        for index in FLAGS {
+            let value = words[index];
+            if value != 0.0 && value != 1.0 {
+                return Err(StateError::Invalid { index, value });
+            }
+        }
+        let mut r = Reader { words, at: 0 };
+        self.observer.import(r.take());
+        let prefilter: [f64; 2] = r.take();
+        if let Some(p) = &mut self.prefilter {
+            p.set_state(prefilter);
+        }
+        let reference: [f64; 4] = r.take();
+        self.reference_differentiator
+            .set_state(SVector::<f64, 4>::from(reference));
+        self.adaptive.import(r.take());
+        self.pid.import(r.take());
+        let [previous_command, last_good, needs_seed, _]: [f64; 4] = r.take();
+        self.previous_command = previous_command;
+        self.last_good_measurement = last_good;
+        self.needs_seed = needs_seed != 0.0;
+        let d: [f64; DIAGNOSTIC_LEN] = r.take();
+        self.diagnostics = Diagnostics {
+            command: d[0],
+            position_estimate: d[1],
+            velocity_estimate: d[2],
+            acceleration_estimate: d[3],
+            disturbance_estimate: d[4],
+            sliding_variable: d[5],
+            switching_gain: d[6],
+            desired_switching_gain: d[7],
+            tracking_error: d[8],
+            saturated: d[9] != 0.0,
+            fault: d[10] != 0.0,
+        };
+        Ok(())
+    }
+}
+
+fn flag(value: bool) -> f64 {
+    f64::from(u8::from(value))
+}
+
+struct Writer<'a> {
+    out: &'a mut [f64],
+    at: usize,
+}
+
+impl Writer<'_> {
+    fn put(&mut self, words: &[f64]) {
+        self.out[self.at..self.at + words.len()].copy_from_slice(words);
+        self.at += words.len();
+    }
+}
+
+struct Reader<'a> {
+    words: &'a [f64],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take<const N: usize>(&mut self) -> [f64; N] {
+        let mut out = [0.0; N];
+        out.copy_from_slice(&self.words[self.at..self.at + N]);
+        self.at += N;
+        out
+    }
+}

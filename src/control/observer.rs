@@ -1,0 +1,286 @@
+//! Extended state observers of Section III.A: KESO (eqs. (9)-(10)) and the LESO baselines.
+//!
+//! # Timing convention
+//! The observer runs once per sample instant t_k. At t_k it receives y_k (just measured)
+//! and u_{k-1}, the command that was *applied* (after the magnitude and rate limits) over
+//! [t_{k-1}, t_k). It propagates the estimate from t_{k-1} to t_k with an exact
+//! zero-order-hold discretization of the continuous observer (10):
+//!
+//! x_hat_k = Phi x_hat_{k-1} + Gamma_u u_{k-1} + Gamma_y y_k.
+//!
+//! u_{k-1} really is piecewise constant (it is the controller's own held output), so that
+//! part is exact; y is taken as constant over the interval at its newest value y_k
+//! (a backward hold), which keeps the freshest measurement in the loop instead of a
+//! one-sample delay. The control law at t_k then uses x_hat_k to compute u_k.
+//!
+//! [`ObserverKind::KesoDiscrete`] uses the same update shape with the discrete Kalman
+//! filter in current-estimator form (predict with u_{k-1}, correct with y_k):
+//! Phi = (I - L C) Phi_d, Gamma_u = (I - L C) Gamma_d, Gamma_y = L.
+
+use nalgebra::{Matrix4, RowVector4, SMatrix, Vector4};
+
+use super::config::{ObserverConfig, ObserverKind};
+use super::error::{non_negative, positive, ConfigError};
+use super::linalg::{
+    continuous_kalman_covariance, discrete_kalman_covariance, discretize_process_noise,
+    place_observer_poles, spectral_abscissa, spectral_radius, zero_order_hold,
+};
+use super::plant::NominalPlant;
+
+/// The extended system (9): states [x1, x2, x3, d], input u, output y = x1.
+pub fn extended_system(plant: &NominalPlant) -> (Matrix4<f64>, Vector4<f64>, RowVector4<f64>) {
+    let a = Matrix4::new(
+        0.0, 1.0, 0.0, 0.0, //
+        0.0, 0.0, 1.0, 0.0, //
+        0.0, plant.a1, plant.a2, plant.b, //
+        0.0, 0.0, 0.0, 0.0,
+    );
+    let b = Vector4::new(0.0, 0.0, plant.b, 0.0);
+    let c = RowVector4::new(1.0, 0.0, 0.0, 0.0);
+    (a, b, c)
+}
+
+/// The integrator chain x1' = x2, x2' = x3, x3' = f + b u, f' = w on which the printed LESO
+/// gains [4 w0, 6 w0^2, 4 w0^3, w0^4] place all poles at -w0. Its fourth state is the total
+/// disturbance f = a1 x2 + a2 x3 + b d [m/s^3].
+pub fn integrator_chain(plant: &NominalPlant) -> (Matrix4<f64>, Vector4<f64>, RowVector4<f64>) {
+    let a = Matrix4::new(
+        0.0, 1.0, 0.0, 0.0, //
+        0.0, 0.0, 1.0, 0.0, //
+        0.0, 0.0, 0.0, 1.0, //
+        0.0, 0.0, 0.0, 0.0,
+    );
+    let b = Vector4::new(0.0, 0.0, plant.b, 0.0);
+    let c = RowVector4::new(1.0, 0.0, 0.0, 0.0);
+    (a, b, c)
+}
+
+/// Steady-state Kalman gain K = P C^T R^-1 of eq. (10) for the extended system (9) with
+/// process noise w of variance Q on d' (F = [0 0 0 1]^T) and measurement noise of variance R.
+/// By Theorem 1 only the ratio Q/R matters.
+pub fn keso_gain(plant: &NominalPlant, q: f64, r: f64) -> Result<Vector4<f64>, ConfigError> {
+    check_noise(q, r)?;
+    let (a, _, c) = extended_system(plant);
+    let mut process = Matrix4::zeros();
+    process[(3, 3)] = q;
+    let p = continuous_kalman_covariance(&a, &c, &process, r)?;
+    let gain = p * c.transpose() / r;
+    check_gain(&gain)?;
+    let abscissa = spectral_abscissa(&(a - gain * c)).ok_or(ConfigError::Unstable("KESO"))?;
+    if abscissa >= 0.0 {
+        return Err(ConfigError::Unstable("KESO"));
+    }
+    Ok(gain)
+}
+
+/// Discrete-time steady-state Kalman gain L for the sample period Ts (current-estimator form,
+/// x_k|k = x_k|k-1 + L (y_k - C x_k|k-1)).
+///
+/// How it differs from eq. (10): the process noise is the exact sampled version of the
+/// continuous white noise (Van Loan, Qd = int e^{A s} F Q F^T e^{A^T s} ds over Ts), and the
+/// measurement noise of spectral density R seen through an averaging sampler has the discrete
+/// variance R / Ts. For Ts -> 0, L / Ts tends to the continuous K; at Ts = 1 ms with the paper's
+/// K1 (observer poles up to ~100 rad/s, 0.1 rad per sample) the two differ by a few percent.
+pub fn keso_discrete_gain(
+    plant: &NominalPlant,
+    q: f64,
+    r: f64,
+    period: f64,
+) -> Result<Vector4<f64>, ConfigError> {
+    check_noise(q, r)?;
+    positive("sample_period", period)?;
+    let (a, _, c) = extended_system(plant);
+    let mut intensity = Matrix4::zeros();
+    intensity[(3, 3)] = q;
+    let (phi, process) = discretize_process_noise(&a, &intensity, period);
+    let measurement = r / period;
+    let x = discrete_kalman_covariance(&phi, &c, &process, measurement)?;
+    let xc = x * c.transpose();
+    let gain = xc / ((c * xc)[(0, 0)] + measurement);
+    check_gain(&gain)?;
+    Ok(gain)
+}
+
+/// LESO gain with all four poles of A - L C at -w0 on the model-based extended system (9)
+/// (Ackermann). With a1, a2 != 0 this differs from the printed [4w0, 6w0^2, 4w0^3, w0^4].
+pub fn leso_model_based_gain(plant: &NominalPlant, w0: f64) -> Result<Vector4<f64>, ConfigError> {
+    positive("bandwidth", w0)?;
+    let (a, _, c) = extended_system(plant);
+    let gain = place_observer_poles(&a, &c, w0)?;
+    check_gain(&gain)?;
+    Ok(gain)
+}
+
+/// The printed LESO gain [4 w0, 6 w0^2, 4 w0^3, w0^4] of the integrator chain. On the
+/// model-based system (9) it is unstable for the Table 1 plant: use it only with
+/// [`integrator_chain`], as [`ObserverKind::LesoIntegratorChain`] does.
+pub fn leso_integrator_chain_gain(w0: f64) -> Result<Vector4<f64>, ConfigError> {
+    positive("bandwidth", w0)?;
+    Ok(Vector4::new(
+        4.0 * w0,
+        6.0 * w0 * w0,
+        4.0 * w0 * w0 * w0,
+        w0 * w0 * w0 * w0,
+    ))
+}
+
+fn check_noise(q: f64, r: f64) -> Result<(), ConfigError> {
+    non_negative("process_noise_variance", q)?;
+    positive("measurement_noise_variance", r)?;
+    if q == 0.0 {
+        // With Q = 0 the disturbance state is not excited: the Riccati equation has no
+        // stabilizing solution (the integrator at s = 0 stays unobserved in the gain).
+        return Err(ConfigError::Riccati(
+            "process_noise_variance = 0 leaves the disturbance integrator marginal",
+        ));
+    }
+    Ok(())
+}
+
+fn check_gain(gain: &Vector4<f64>) -> Result<(), ConfigError> {
+    if gain.iter().all(|g| g.is_finite()) {
+        Ok(())
+    } else {
+        Err(ConfigError::Riccati("non-finite gain"))
+    }
+}
+
+/// A discrete extended state observer x_hat_k = Phi x_hat_{k-1} + Gamma_u u_{k-1} + Gamma_y y_k
+/// (see the module documentation for the timing convention).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExtendedStateObserver {
+    kind: ObserverKind,
+    plant: NominalPlant,
+    gain: Vector4<f64>,
+    phi: Matrix4<f64>,
+    input: SMatrix<f64, 4, 2>,
+    state: Vector4<f64>,
+}
+
+impl ExtendedStateObserver {
+    /// Build the observer the configuration asks for, for the sample period `period`.
+    pub fn new(
+        config: &ObserverConfig,
+        plant: &NominalPlant,
+        period: f64,
+    ) -> Result<Self, ConfigError> {
+        positive("sample_period", period)?;
+        let q = config.process_noise_variance;
+        let r = config.measurement_noise_variance;
+        let (phi, input, gain) = match config.kind {
+            ObserverKind::Keso => {
+                let gain = keso_gain(plant, q, r)?;
+                let (a, b, c) = extended_system(plant);
+                let (phi, input) = continuous_observer_zoh(&a, &b, &c, &gain, period);
+                (phi, input, gain)
+            }
+            ObserverKind::KesoDiscrete => {
+                let gain = keso_discrete_gain(plant, q, r, period)?;
+                let (a, b, c) = extended_system(plant);
+                let (phi_d, gamma_d) = zero_order_hold(&a, &b, period);
+                let correction = Matrix4::identity() - gain * c;
+                let mut input = SMatrix::<f64, 4, 2>::zeros();
+                input.set_column(0, &(correction * gamma_d));
+                input.set_column(1, &gain);
+                (correction * phi_d, input, gain)
+            }
+            ObserverKind::LesoModelBased => {
+                let gain = leso_model_based_gain(plant, config.bandwidth)?;
+                let (a, b, c) = extended_system(plant);
+                let (phi, input) = continuous_observer_zoh(&a, &b, &c, &gain, period);
+                (phi, input, gain)
+            }
+            ObserverKind::LesoIntegratorChain => {
+                let gain = leso_integrator_chain_gain(config.bandwidth)?;
+                let (a, b, c) = integrator_chain(plant);
+                let (phi, input) = continuous_observer_zoh(&a, &b, &c, &gain, period);
+                (phi, input, gain)
+            }
+        };
+        let radius = spectral_radius(&phi).ok_or(ConfigError::Unstable("observer"))?;
+        if !(radius < 1.0) || !phi.iter().all(|v| v.is_finite()) {
+            return Err(ConfigError::Unstable("discretized observer"));
+        }
+        Ok(Self {
+            kind: config.kind,
+            plant: *plant,
+            gain,
+            phi,
+            input,
+            state: Vector4::zeros(),
+        })
+    }
+
+    /// One sample: propagate to t_k with the applied u_{k-1} and the measurement y_k.
+    #[inline]
+    pub fn update(&mut self, applied_command: f64, measurement: f64) {
+        self.state = self.phi * self.state
+            + self.input.column(0) * applied_command
+            + self.input.column(1) * measurement;
+    }
+
+    /// The observer gain (K of eq. (10), L of a LESO, or the discrete filter gain).
+    pub fn gain(&self) -> [f64; 4] {
+        [self.gain[0], self.gain[1], self.gain[2], self.gain[3]]
+    }
+
+    pub fn kind(&self) -> ObserverKind {
+        self.kind
+    }
+
+    /// Estimates [x1_hat, x2_hat, x3_hat].
+    #[inline]
+    pub fn states(&self) -> [f64; 3] {
+        [self.state[0], self.state[1], self.state[2]]
+    }
+
+    /// The lumped disturbance estimate d_hat [V] of eq. (6), in the input's units. For the
+    /// integrator-chain LESO it is recovered from the total disturbance f_hat as
+    /// (f_hat - a1 x2_hat - a2 x3_hat) / b, so the control law (15) is the same for all.
+    #[inline]
+    pub fn disturbance(&self) -> f64 {
+        match self.kind {
+            ObserverKind::LesoIntegratorChain => {
+                (self.state[3] - self.plant.a1 * self.state[1] - self.plant.a2 * self.state[2])
+                    / self.plant.b
+            }
+            _ => self.state[3],
+        }
+    }
+
+    /// Seed from a measurement: x1_hat = y, the rest zero (bumpless enable).
+    pub fn seed(&mut self, measurement: f64) {
+        self.state = Vector4::new(measurement, 0.0, 0.0, 0.0);
+    }
+
+    /// The state in a kind-independent form [x1, x2, x3, d_hat].
+    pub fn export(&self) -> [f64; 4] {
+        [self.state[0], self.state[1], self.state[2], self.disturbance()]
+    }
+
+    /// Restore from the kind-independent form of [`Self::export`].
+    pub fn import(&mut self, words: [f64; 4]) {
+        let fourth = match self.kind {
+            ObserverKind::LesoIntegratorChain => {
+                self.plant.a1 * words[1] + self.plant.a2 * words[2] + self.plant.b * words[3]
+            }
+            _ => words[3],
+        };
+        self.state = Vector4::new(words[0], words[1], words[2], fourth);
+    }
+}
+
+/// ZOH discretization of x' = (A - K C) x + [B K] [u; y] over `period`.
+fn continuous_observer_zoh(
+    a: &Matrix4<f64>,
+    b: &Vector4<f64>,
+    c: &RowVector4<f64>,
+    gain: &Vector4<f64>,
+    period: f64,
+) -> (Matrix4<f64>, SMatrix<f64, 4, 2>) {
+    let closed = a - gain * c;
+    let mut inputs = SMatrix::<f64, 4, 2>::zeros();
+    inputs.set_column(0, b);
+    inputs.set_column(1, gain);
+    zero_order_hold(&closed, &inputs, period)
+}
