@@ -39,6 +39,7 @@ pub use plant::{NominalPlant, PhysicalParameters, PlantModel};
 
 use error::positive;
 use filters::{LowPass2, TrackingDifferentiator};
+use observer::OBSERVER_STATE_LEN;
 use pid::{Pid, PID_STATE_LEN};
 use smc::{AdaptiveGain, SlidingSurface, ADAPTIVE_STATE_LEN};
 
@@ -202,7 +203,8 @@ pub struct Diagnostics {
 }
 
 /// Number of f64 words of the controller's dynamic state ([`Controller::export_state`]).
-pub const STATE_LEN: usize = 4 + 2 + 4 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 4 + DIAGNOSTIC_LEN;
+pub const STATE_LEN: usize =
+    OBSERVER_STATE_LEN + 2 + 4 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 4 + DIAGNOSTIC_LEN;
 const DIAGNOSTIC_LEN: usize = 11;
 
 /// The sampled-data KESO-ASMC controller (or one of the paper's baselines).
@@ -514,9 +516,9 @@ impl Controller {
             return Err(StateError::Invalid { index, value });
         }
         const FLAGS: [usize; 5] = [
-            4 + 2 + 4 + ADAPTIVE_STATE_LEN - 1,
-            4 + 2 + 4 + ADAPTIVE_STATE_LEN + 3,
-            4 + 2 + 4 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 2,
+            OBSERVER_STATE_LEN + 2 + 4 + ADAPTIVE_STATE_LEN - 1,
+            OBSERVER_STATE_LEN + 2 + 4 + ADAPTIVE_STATE_LEN + 3,
+            OBSERVER_STATE_LEN + 2 + 4 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 2,
             STATE_LEN - 2,
             STATE_LEN - 1,
         ];

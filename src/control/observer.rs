@@ -3,19 +3,21 @@
 //! # Timing convention
 //! The observer runs once per sample instant t_k. At t_k it receives y_k (just measured)
 //! and u_{k-1}, the command that was *applied* (after the magnitude and rate limits) over
-//! [t_{k-1}, t_k). It propagates the estimate from t_{k-1} to t_k with an exact
-//! zero-order-hold discretization of the continuous observer (10):
+//! [t_{k-1}, t_k). It propagates the estimate from t_{k-1} to t_k with the exact
+//! discretization of the continuous observer (10) for these inputs:
 //!
-//! x_hat_k = Phi x_hat_{k-1} + Gamma_u u_{k-1} + Gamma_y y_k.
+//! x_hat_k = Phi x_hat_{k-1} + Gamma_u u_{k-1} + Gamma_0 y_{k-1} + Gamma_1 y_k.
 //!
-//! u_{k-1} really is piecewise constant (it is the controller's own held output), so that
-//! part is exact; y is taken as constant over the interval at its newest value y_k
-//! (a backward hold), which keeps the freshest measurement in the loop instead of a
-//! one-sample delay. The control law at t_k then uses x_hat_k to compute u_k.
+//! u_{k-1} really is piecewise constant (the controller's own held output): a zero-order hold,
+//! exact. The measurement is taken as moving linearly from y_{k-1} to y_k over the interval
+//! (a first-order hold): holding y at either end value instead would bias x1_hat by
+//! x2 Ts / 2 (0.25 mm at 0.5 m/s and 1 ms, as large as the paper's whole KESO error), while
+//! the ramp is exact for a constant-velocity stroke. The control law at t_k then uses
+//! x_hat_k to compute u_k.
 //!
 //! [`ObserverKind::KesoDiscrete`] uses the same update shape with the discrete Kalman
 //! filter in current-estimator form (predict with u_{k-1}, correct with y_k):
-//! Phi = (I - L C) Phi_d, Gamma_u = (I - L C) Gamma_d, Gamma_y = L.
+//! Phi = (I - L C) Phi_d, Gamma_u = (I - L C) Gamma_d, Gamma_0 = 0, Gamma_1 = L.
 
 use nalgebra::{Matrix4, RowVector4, SMatrix, Vector4};
 
@@ -23,9 +25,12 @@ use super::config::{ObserverConfig, ObserverKind};
 use super::error::{non_negative, positive, ConfigError};
 use super::linalg::{
     continuous_kalman_covariance, discrete_kalman_covariance, discretize_process_noise,
-    place_observer_poles, spectral_abscissa, spectral_radius, zero_order_hold,
+    held_and_ramp_hold, place_observer_poles, spectral_abscissa, spectral_radius, zero_order_hold,
 };
 use super::plant::NominalPlant;
+
+/// Number of f64 words of an observer's dynamic state.
+pub const OBSERVER_STATE_LEN: usize = 5;
 
 /// The extended system (9): states [x1, x2, x3, d], input u, output y = x1.
 pub fn extended_system(plant: &NominalPlant) -> (Matrix4<f64>, Vector4<f64>, RowVector4<f64>) {
@@ -145,7 +150,8 @@ fn check_gain(gain: &Vector4<f64>) -> Result<(), ConfigError> {
     }
 }
 
-/// A discrete extended state observer x_hat_k = Phi x_hat_{k-1} + Gamma_u u_{k-1} + Gamma_y y_k
+/// A discrete extended state observer
+/// x_hat_k = Phi x_hat_{k-1} + Gamma_u u_{k-1} + Gamma_0 y_{k-1} + Gamma_1 y_k
 /// (see the module documentation for the timing convention).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExtendedStateObserver {
@@ -153,8 +159,9 @@ pub struct ExtendedStateObserver {
     plant: NominalPlant,
     gain: Vector4<f64>,
     phi: Matrix4<f64>,
-    input: SMatrix<f64, 4, 2>,
+    input: SMatrix<f64, 4, 3>,
     state: Vector4<f64>,
+    previous_measurement: f64,
 }
 
 impl ExtendedStateObserver {
@@ -179,9 +186,9 @@ impl ExtendedStateObserver {
                 let (a, b, c) = extended_system(plant);
                 let (phi_d, gamma_d) = zero_order_hold(&a, &b, period);
                 let correction = Matrix4::identity() - gain * c;
-                let mut input = SMatrix::<f64, 4, 2>::zeros();
+                let mut input = SMatrix::<f64, 4, 3>::zeros();
                 input.set_column(0, &(correction * gamma_d));
-                input.set_column(1, &gain);
+                input.set_column(2, &gain);
                 (correction * phi_d, input, gain)
             }
             ObserverKind::LesoModelBased => {
@@ -208,6 +215,7 @@ impl ExtendedStateObserver {
             phi,
             input,
             state: Vector4::zeros(),
+            previous_measurement: 0.0,
         })
     }
 
@@ -216,7 +224,9 @@ impl ExtendedStateObserver {
     pub fn update(&mut self, applied_command: f64, measurement: f64) {
         self.state = self.phi * self.state
             + self.input.column(0) * applied_command
-            + self.input.column(1) * measurement;
+            + self.input.column(1) * self.previous_measurement
+            + self.input.column(2) * measurement;
+        self.previous_measurement = measurement;
     }
 
     /// The observer gain (K of eq. (10), L of a LESO, or the discrete filter gain).
@@ -251,15 +261,22 @@ impl ExtendedStateObserver {
     /// Seed from a measurement: x1_hat = y, the rest zero (bumpless enable).
     pub fn seed(&mut self, measurement: f64) {
         self.state = Vector4::new(measurement, 0.0, 0.0, 0.0);
+        self.previous_measurement = measurement;
     }
 
-    /// The state in a kind-independent form [x1, x2, x3, d_hat].
-    pub fn export(&self) -> [f64; 4] {
-        [self.state[0], self.state[1], self.state[2], self.disturbance()]
+    /// The state in a kind-independent form [x1, x2, x3, d_hat, y_{k-1}].
+    pub fn export(&self) -> [f64; OBSERVER_STATE_LEN] {
+        [
+            self.state[0],
+            self.state[1],
+            self.state[2],
+            self.disturbance(),
+            self.previous_measurement,
+        ]
     }
 
     /// Restore from the kind-independent form of [`Self::export`].
-    pub fn import(&mut self, words: [f64; 4]) {
+    pub fn import(&mut self, words: [f64; OBSERVER_STATE_LEN]) {
         let fourth = match self.kind {
             ObserverKind::LesoIntegratorChain => {
                 self.plant.a1 * words[1] + self.plant.a2 * words[2] + self.plant.b * words[3]
@@ -267,20 +284,17 @@ impl ExtendedStateObserver {
             _ => words[3],
         };
         self.state = Vector4::new(words[0], words[1], words[2], fourth);
+        self.previous_measurement = words[4];
     }
 }
 
-/// ZOH discretization of x' = (A - K C) x + [B K] [u; y] over `period`.
+/// Discretization of x' = (A - K C) x + B u + K y over `period`, u held, y ramped.
 fn continuous_observer_zoh(
     a: &Matrix4<f64>,
     b: &Vector4<f64>,
     c: &RowVector4<f64>,
     gain: &Vector4<f64>,
     period: f64,
-) -> (Matrix4<f64>, SMatrix<f64, 4, 2>) {
-    let closed = a - gain * c;
-    let mut inputs = SMatrix::<f64, 4, 2>::zeros();
-    inputs.set_column(0, b);
-    inputs.set_column(1, gain);
-    zero_order_hold(&closed, &inputs, period)
+) -> (Matrix4<f64>, SMatrix<f64, 4, 3>) {
+    held_and_ramp_hold(&(a - gain * c), b, gain, period)
 }

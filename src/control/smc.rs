@@ -68,7 +68,12 @@ impl SlidingSurface {
 
     /// The equivalent part of (15): u_eq = (S_c B)^-1 [S_c X_d' - S_c A X] - d, with S_c B = b.
     #[inline]
-    pub fn equivalent_command(&self, reference_term: f64, model_term: f64, disturbance: f64) -> f64 {
+    pub fn equivalent_command(
+        &self,
+        reference_term: f64,
+        model_term: f64,
+        disturbance: f64,
+    ) -> f64 {
         (reference_term - model_term) / self.plant.b - disturbance
     }
 
@@ -223,7 +228,10 @@ impl AdaptiveGain {
 
     /// Back to the initial gain (reset).
     pub fn reset(&mut self) {
-        self.gain = self.config.base_gain.clamp(self.config.min_gain, self.config.max_gain);
+        self.gain = self
+            .config
+            .base_gain
+            .clamp(self.config.min_gain, self.config.max_gain);
         self.desired_gain = self.gain;
         self.differentiator.seed(0.0);
         self.has_previous = false;
