@@ -1,35 +1,48 @@
-//! Linear filters discretized exactly with a zero-order hold: the optional
-//! low-pass in front of the observer (Section IV.B.2) and the tracking
-//! differentiators that give reference derivatives and d(s_hat)/dt (eq. (19)).
+//! Linear filters of sampled signals: the optional low-pass in front of the observer
+//! (Section IV.B.2) and the tracking differentiators that give reference derivatives and
+//! the rate in eq. (19).
+//!
+//! Each is discretized exactly for an input that moves linearly between samples (a
+//! first-order hold). A zero-order hold would feed the filter a staircase whose steps, seen
+//! through a differentiator's last channel, are impulses: at 1 kHz the third derivative of a
+//! 0.5 m stroke came out with errors of thousands of m/s^3.
 
 use nalgebra::{SMatrix, SVector};
 
 use super::error::{positive, ConfigError};
-use super::linalg::zero_order_hold;
+use super::linalg::held_and_ramp_hold;
 
-/// A single-input LTI filter x_{k+1} = Phi x_k + Gamma w_k, exact for an input held over Ts.
+/// A single-input LTI filter x_k = Phi x_{k-1} + Gamma_0 w_{k-1} + Gamma_1 w_k, exact for an
+/// input that moves linearly from w_{k-1} to w_k over the sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HeldInputFilter<const N: usize> {
+pub struct SampledFilter<const N: usize> {
     phi: SMatrix<f64, N, N>,
-    gamma: SVector<f64, N>,
+    previous_gain: SVector<f64, N>,
+    current_gain: SVector<f64, N>,
     state: SVector<f64, N>,
+    previous_input: f64,
 }
 
-impl<const N: usize> HeldInputFilter<N> {
+impl<const N: usize> SampledFilter<N> {
     /// Discretize x' = A x + B w over `period`.
     pub fn new(a: SMatrix<f64, N, N>, b: SVector<f64, N>, period: f64) -> Self {
-        let (phi, gamma) = zero_order_hold(&a, &b, period);
+        let (phi, inputs) = held_and_ramp_hold(&a, &SVector::zeros(), &b, period);
         Self {
             phi,
-            gamma,
+            previous_gain: inputs.column(1).into_owned(),
+            current_gain: inputs.column(2).into_owned(),
             state: SVector::zeros(),
+            previous_input: 0.0,
         }
     }
 
-    /// Advance one sample with input `w` held over it; returns the new state.
+    /// Advance one sample to the input `w`; returns the new state.
     #[inline]
     pub fn step(&mut self, w: f64) -> &SVector<f64, N> {
-        self.state = self.phi * self.state + self.gamma * w;
+        self.state = self.phi * self.state
+            + self.previous_gain * self.previous_input
+            + self.current_gain * w;
+        self.previous_input = w;
         &self.state
     }
 
@@ -39,10 +52,17 @@ impl<const N: usize> HeldInputFilter<N> {
         &self.state
     }
 
-    /// Overwrite the state (reset, restore).
+    /// The last input.
     #[inline]
-    pub fn set_state(&mut self, state: SVector<f64, N>) {
+    pub fn previous_input(&self) -> f64 {
+        self.previous_input
+    }
+
+    /// Overwrite the state and the last input (reset, restore).
+    #[inline]
+    pub fn set_state(&mut self, state: SVector<f64, N>, previous_input: f64) {
         self.state = state;
+        self.previous_input = previous_input;
     }
 }
 
@@ -53,7 +73,7 @@ pub const PREFILTER_DAMPING: f64 = 0.707;
 /// "LPF" in front of the LESO. State [filtered value, its rate].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LowPass2 {
-    filter: HeldInputFilter<2>,
+    filter: SampledFilter<2>,
 }
 
 impl LowPass2 {
@@ -71,7 +91,7 @@ impl LowPass2 {
         let a = SMatrix::<f64, 2, 2>::new(0.0, 1.0, -wc * wc, -2.0 * PREFILTER_DAMPING * wc);
         let b = SVector::<f64, 2>::new(0.0, wc * wc);
         Ok(Self {
-            filter: HeldInputFilter::new(a, b, period),
+            filter: SampledFilter::new(a, b, period),
         })
     }
 
@@ -83,16 +103,18 @@ impl LowPass2 {
 
     /// Settle the filter at `x` (no transient on enable).
     pub fn seed(&mut self, x: f64) {
-        self.filter.set_state(SVector::<f64, 2>::new(x, 0.0));
+        self.filter.set_state(SVector::<f64, 2>::new(x, 0.0), x);
     }
 
-    pub fn state(&self) -> [f64; 2] {
+    /// [value, rate, last input].
+    pub fn state(&self) -> [f64; 3] {
         let s = self.filter.state();
-        [s[0], s[1]]
+        [s[0], s[1], self.filter.previous_input()]
     }
 
-    pub fn set_state(&mut self, state: [f64; 2]) {
-        self.filter.set_state(SVector::<f64, 2>::from(state));
+    pub fn set_state(&mut self, state: [f64; 3]) {
+        self.filter
+            .set_state(SVector::<f64, 2>::new(state[0], state[1]), state[2]);
     }
 }
 
@@ -101,7 +123,7 @@ impl LowPass2 {
 /// its first N-1 derivatives, free of the noise amplification of finite differences.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackingDifferentiator<const N: usize> {
-    filter: HeldInputFilter<N>,
+    filter: SampledFilter<N>,
 }
 
 impl<const N: usize> TrackingDifferentiator<N> {
@@ -121,7 +143,7 @@ impl<const N: usize> TrackingDifferentiator<N> {
         let mut b = SVector::<f64, N>::zeros();
         b[N - 1] = bandwidth.powi(N as i32);
         Ok(Self {
-            filter: HeldInputFilter::new(a, b, period),
+            filter: SampledFilter::new(a, b, period),
         })
     }
 
@@ -135,14 +157,19 @@ impl<const N: usize> TrackingDifferentiator<N> {
     pub fn seed(&mut self, x: f64) {
         let mut s = SVector::<f64, N>::zeros();
         s[0] = x;
-        self.filter.set_state(s);
+        self.filter.set_state(s, x);
     }
 
     pub fn state(&self) -> &SVector<f64, N> {
         self.filter.state()
     }
 
-    pub fn set_state(&mut self, state: SVector<f64, N>) {
-        self.filter.set_state(state);
+    /// The last input.
+    pub fn previous_input(&self) -> f64 {
+        self.filter.previous_input()
+    }
+
+    pub fn set_state(&mut self, state: SVector<f64, N>, previous_input: f64) {
+        self.filter.set_state(state, previous_input);
     }
 }

@@ -204,7 +204,7 @@ pub struct Diagnostics {
 
 /// Number of f64 words of the controller's dynamic state ([`Controller::export_state`]).
 pub const STATE_LEN: usize =
-    OBSERVER_STATE_LEN + 2 + 4 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 4 + DIAGNOSTIC_LEN;
+    OBSERVER_STATE_LEN + 3 + 5 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 4 + DIAGNOSTIC_LEN;
 const DIAGNOSTIC_LEN: usize = 11;
 
 /// The sampled-data KESO-ASMC controller (or one of the paper's baselines).
@@ -477,8 +477,9 @@ impl Controller {
     pub fn export_state(&self, out: &mut [f64; STATE_LEN]) {
         let mut w = Writer { out, at: 0 };
         w.put(&self.observer.export());
-        w.put(&self.prefilter.map_or([0.0; 2], |p| p.state()));
+        w.put(&self.prefilter.map_or([0.0; 3], |p| p.state()));
         w.put(self.reference_differentiator.state().as_slice());
+        w.put(&[self.reference_differentiator.previous_input()]);
         w.put(&self.adaptive.export());
         w.put(&self.pid.export());
         w.put(&[
@@ -516,9 +517,9 @@ impl Controller {
             return Err(StateError::Invalid { index, value });
         }
         const FLAGS: [usize; 5] = [
-            OBSERVER_STATE_LEN + 2 + 4 + ADAPTIVE_STATE_LEN - 1,
-            OBSERVER_STATE_LEN + 2 + 4 + ADAPTIVE_STATE_LEN + 3,
-            OBSERVER_STATE_LEN + 2 + 4 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 2,
+            OBSERVER_STATE_LEN + 3 + 5 + ADAPTIVE_STATE_LEN - 1,
+            OBSERVER_STATE_LEN + 3 + 5 + ADAPTIVE_STATE_LEN + 3,
+            OBSERVER_STATE_LEN + 3 + 5 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 2,
             STATE_LEN - 2,
             STATE_LEN - 1,
         ];
@@ -530,13 +531,15 @@ impl Controller {
         }
         let mut r = Reader { words, at: 0 };
         self.observer.import(r.take());
-        let prefilter: [f64; 2] = r.take();
+        let prefilter: [f64; 3] = r.take();
         if let Some(p) = &mut self.prefilter {
             p.set_state(prefilter);
         }
-        let reference: [f64; 4] = r.take();
-        self.reference_differentiator
-            .set_state(SVector::<f64, 4>::from(reference));
+        let reference: [f64; 5] = r.take();
+        self.reference_differentiator.set_state(
+            SVector::<f64, 4>::new(reference[0], reference[1], reference[2], reference[3]),
+            reference[4],
+        );
         self.adaptive.import(r.take());
         self.pid.import(r.take());
         let [previous_command, last_good, needs_seed, _]: [f64; 4] = r.take();

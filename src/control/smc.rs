@@ -152,7 +152,7 @@ pub struct AdaptiveGain {
 }
 
 /// Number of f64 words of [`AdaptiveGain`]'s dynamic state.
-pub const ADAPTIVE_STATE_LEN: usize = 7;
+pub const ADAPTIVE_STATE_LEN: usize = 8;
 
 impl AdaptiveGain {
     pub fn new(config: &AdaptationConfig, period: f64) -> Result<Self, ConfigError> {
@@ -244,6 +244,7 @@ impl AdaptiveGain {
             self.desired_gain,
             d[0],
             d[1],
+            self.differentiator.previous_input(),
             self.previous_sliding,
             self.previous_action,
             f64::from(u8::from(self.has_previous)),
@@ -254,9 +255,9 @@ impl AdaptiveGain {
         self.gain = w[0].clamp(self.config.min_gain, self.config.max_gain);
         self.desired_gain = w[1];
         self.differentiator
-            .set_state(nalgebra::SVector::<f64, 2>::new(w[2], w[3]));
-        self.previous_sliding = w[4];
-        self.previous_action = w[5];
-        self.has_previous = w[6] != 0.0;
+            .set_state(nalgebra::SVector::<f64, 2>::new(w[2], w[3]), w[4]);
+        self.previous_sliding = w[5];
+        self.previous_action = w[6];
+        self.has_previous = w[7] != 0.0;
     }
 }
