@@ -1,0 +1,87 @@
+//! EHA plant and reference trajectory as plain Rust (no FMI, no unsafe, no
+//! allocation per step): the "practical EHA system" the paper simulates in
+//! Amesim (Fig. 1 and Fig. 3), for reproducing the paper without Amesim.
+//!
+//! # Hydraulic circuit (Fig. 1)
+//!
+//! A servo motor drives a bidirectional fixed-displacement pump (speed loop
+//! `tau w' = sat(K_a u, +-w_max) - w`, eq. (2) with a 3 ms lag and a 4000 rpm
+//! limit) that moves `D_p w` from chamber B to chamber A of a double-rod
+//! cylinder. Both chamber pressures are states (gauge, tank = 0):
+//!
+//! ```text
+//! V_A/beta p_A' =  D_p w - A_p x' - C_t (p_A - p_B) - C_e p_A + q_chk,A - q_rel + ...
+//! V_B/beta p_B' = -D_p w + A_p x' + C_t (p_A - p_B) - C_e p_B + q_chk,B + q_rel + ...
+//! V_A = V0 + A_p (L/2 + x - x_mid),   V_B = V0 + A_p (L/2 - x + x_mid)
+//! ```
+//!
+//! * make-up check valves from the auxiliary source at `charge_pressure` (1
+//!   MPa): a stiff one-way flow `G (p_charge - p_i)` into a chamber below it;
+//! * two cross-port relief valves (25 MPa cracking, linear flow above);
+//! * internal leakage C_t (Table 1's total leakage), optional external leakage;
+//! * an optional flushing valve (shuttle-selected bleed of the low side),
+//!   off by default (see [`PlantParameters::flushing_conductance`]).
+//!
+//! While the valves are closed and `C_e = 0`, subtracting the two equations
+//! gives exactly the paper's eq. (1) for `p_L = p_A - p_B` with
+//! `V_c(x) = V_A V_B / (V_A + V_B)` (the series compliance of the two
+//! chambers). The dead volume is chosen so that `V_c(mid-stroke) = 0.5 A_p`
+//! (Table 1), which makes the small-signal model at mid-stroke, with the full
+//! 1300 kg coupled mass, exactly the paper's a1 = -10874.8, a2 = -91.673,
+//! b = 591.52 (tested in `tests/plant_linearization.rs`). Away from mid-stroke
+//! V_c shrinks (0.375 A_p at the ends of the reference motion), and whenever a
+//! chamber sits on its make-up check valve only the other chamber is compliant
+//! — both real deviations from the nominal model that the observer must absorb.
+//!
+//! # Load (Fig. 3, pulley and wire rope)
+//!
+//! The moving mass m_p = 1300 kg of Table 1 is split into the carriage (piston,
+//! rods and rope anchor, 200 kg) and a hanging load (1100 kg). The cylinder
+//! stands vertically and pulls the rope down over an overhead sheave: `+x`
+//! lifts the load, and the carriage weight acts along `+x`. The rope only
+//! pulls: tension `max(0, k s + c s')` for stretch `s = x - x_pickup - z > 0`,
+//! else 0. The load (height `z`) obeys `m_L z'' = T - m_L g + F_floor` with a
+//! one-sided spring-damper floor (landing pad) at `z = 0`. The carriage obeys
+//! eq. (3): `m_c x'' = A_p p_L - F_L - f_f`, `F_L = T - m_c g - F_stop - F_ext`,
+//! with Stribeck/Coulomb friction smoothed by `tanh(v / 1 mm/s)`, viscous
+//! friction, and stiff spring-damper end stops at `x_mid -+ L/2`.
+//!
+//! **Why the chambers swap twice per cycle.** Below `x_pickup` = 0.02 m the
+//! load rests on the floor and the rope is slack: the pressure must hold up the
+//! carriage alone, `p_L ~ -m_c g / A_p = -0.25 MPa` (chamber B high). Early in
+//! the rise the rope tightens, lifts the load off the pad, and `p_L` jumps to
+//! about `(m_L - m_c) g / A_p = +1.12 MPa` (chamber A high): first swap. Late in
+//! the fall the load lands, the rope goes slack and `p_L` returns to negative
+//! values (friction adds to the carriage weight while moving down): second
+//! swap. Both happen while moving (about 0.23 m/s), with a rope snatch on
+//! pick-up and a pressure impact on landing, and the effective moving mass
+//! jumps between 200 kg and 1300 kg — the "model discontinuity and pressure
+//! impact" the paper reports at its chamber transitions. With the default
+//! reference the swaps come at about 0.7 s and 4.8 s of each 5 s cycle (the
+//! paper's unspecified trajectory gives 1.1 s and 4.1 s).
+//!
+//! # Integration
+//!
+//! Classic RK4 with equal substeps of at most `max_step` = 10 us per call of
+//! [`Plant::advance`], landing exactly on the end of the communication step;
+//! input held over the step.
+//!
+//! # Measurement
+//!
+//! See [`noise`]: `y = x_p + white + 1e-4 sin(4 pi t) + 1e-5 sin(40 pi t)`,
+//! one white sample (variance 1e-7 m^2) per output instant, seeded and
+//! restorable. True states are separate outputs ([`PlantOutputs`]).
+
+#![forbid(unsafe_code)]
+
+mod model;
+pub mod noise;
+mod params;
+pub mod reference;
+
+pub use model::{
+    evaluate, idx, Auxiliary, Plant, PlantError, PlantOutputs, StateVector, NUM_STATES,
+};
+pub use noise::{MeasurementNoise, NoiseParameters, Xoshiro256PlusPlus};
+pub use params::{NominalModel, ParameterError, PlantParameters};
+pub use reference::{ReferenceError, ReferenceParameters, ReferenceSample, ReferenceTrajectory};
