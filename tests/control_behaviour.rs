@@ -225,6 +225,7 @@ fn pid_anti_windup_limits_overshoot_after_saturation() {
     let run = |anti_windup_time: f64| {
         let mut cfg = config(ControllerKind::Pid);
         cfg.pid.anti_windup_time = anti_windup_time;
+        cfg.limits.max_command = 10.0;
         let mut controller = Controller::new(&cfg).unwrap();
         let mut eha = NominalEha::new(nominal(), 0.0);
         let mut peak: f64 = 0.0;
@@ -281,7 +282,7 @@ fn non_finite_or_absurd_inputs_hold_the_command_raise_the_fault_and_recover() {
         };
         let u = controller.step(&m);
         let d = controller.diagnostics();
-        assert!(u.is_finite() && u.abs() <= 10.0, "k = {k}: u = {u}");
+        assert!(u.is_finite() && u.abs() <= 15.0, "k = {k}: u = {u}");
         assert!(d.position_estimate.is_finite() && d.disturbance_estimate.is_finite());
         if bad || k == 1200 {
             assert!(d.fault, "k = {k}: fault flag not raised");

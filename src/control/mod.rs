@@ -83,9 +83,12 @@ impl Default for PidConfig {
 }
 
 impl Default for ActuatorLimits {
+    /// +-15 V: with K_a = 25.13 rad/(s V) a 3600 rpm pump-speed command, enough for a 0.67 m/s
+    /// stroke (~340 rad/s with leakage). 1e4 V/s: a full-scale reversal takes 3 ms, a servo
+    /// drive's speed-loop slew, while a 1 ms sample may still move 10 V.
     fn default() -> Self {
         Self {
-            max_command: 10.0,
+            max_command: 15.0,
             max_rate: 1e4,
         }
     }
