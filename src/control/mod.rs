@@ -125,7 +125,8 @@ impl ControllerConfig {
         self.adaptation.validate()?;
         self.pid.validate()?;
         positive("max_command", self.limits.max_command)?;
-        if !(self.limits.max_rate > 0.0) {
+        // +inf is allowed (no rate limit); NaN and <= 0 are not.
+        if self.limits.max_rate.is_nan() || self.limits.max_rate <= 0.0 {
             return Err(ConfigError::NotPositive {
                 name: "max_rate",
                 value: self.limits.max_rate,

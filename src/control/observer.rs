@@ -205,7 +205,7 @@ impl ExtendedStateObserver {
             }
         };
         let radius = spectral_radius(&phi).ok_or(ConfigError::Unstable("observer"))?;
-        if !(radius < 1.0) || !phi.iter().all(|v| v.is_finite()) {
+        if radius.is_nan() || radius >= 1.0 || !phi.iter().all(|v| v.is_finite()) {
             return Err(ConfigError::Unstable("discretized observer"));
         }
         Ok(Self {
