@@ -225,6 +225,7 @@ pub struct Controller {
     previous_command: f64,
     last_good_measurement: f64,
     needs_seed: bool,
+    needs_reference_seed: bool,
     diagnostics: Diagnostics,
 }
 
@@ -261,6 +262,7 @@ impl Controller {
             previous_command: 0.0,
             last_good_measurement: 0.0,
             needs_seed: true,
+            needs_reference_seed: true,
             diagnostics: Diagnostics::default(),
         };
         controller.diagnostics.switching_gain = controller.current_gain();
@@ -307,21 +309,19 @@ impl Controller {
     pub fn reset(&mut self, measurement: f64) {
         self.adaptive.reset();
         self.pid.reset();
-        if measurement.is_finite() && measurement.abs() <= self.config.signal_limit {
-            self.seed(measurement, None);
+        self.needs_reference_seed = true;
+        if self.usable(measurement) {
+            self.seed(measurement);
             self.needs_seed = false;
         } else {
             self.needs_seed = true;
         }
     }
 
-    fn seed(&mut self, measurement: f64, reference: Option<f64>) {
+    fn seed(&mut self, measurement: f64) {
         self.observer.seed(measurement);
         if let Some(prefilter) = &mut self.prefilter {
             prefilter.seed(measurement);
-        }
-        if let Some(position) = reference {
-            self.reference_differentiator.seed(position);
         }
         self.last_good_measurement = measurement;
     }
@@ -356,11 +356,14 @@ impl Controller {
             return self.hold(measurement_ok.then_some(input.y));
         }
         if self.needs_seed {
-            self.seed(input.y, Some(reference.position));
+            self.seed(input.y);
             self.needs_seed = false;
-        } else if !supplied && self.diagnostics.fault {
-            // The reference may have jumped while it was unusable: re-seed its differentiator.
+        }
+        // After a reset, or when the reference may have jumped while it was unusable, the
+        // differentiator starts at the reference at rest rather than chasing a step.
+        if self.needs_reference_seed || self.diagnostics.fault {
             self.reference_differentiator.seed(reference.position);
+            self.needs_reference_seed = false;
         }
 
         let filtered = match &mut self.prefilter {
@@ -490,7 +493,7 @@ impl Controller {
             self.previous_command,
             self.last_good_measurement,
             flag(self.needs_seed),
-            0.0,
+            flag(self.needs_reference_seed),
         ]);
         let d = &self.diagnostics;
         w.put(&[
@@ -520,10 +523,11 @@ impl Controller {
         if let Some((index, &value)) = words.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(StateError::Invalid { index, value });
         }
-        const FLAGS: [usize; 5] = [
+        const FLAGS: [usize; 6] = [
             OBSERVER_STATE_LEN + 3 + 5 + ADAPTIVE_STATE_LEN - 1,
             OBSERVER_STATE_LEN + 3 + 5 + ADAPTIVE_STATE_LEN + 3,
             OBSERVER_STATE_LEN + 3 + 5 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 2,
+            OBSERVER_STATE_LEN + 3 + 5 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 3,
             STATE_LEN - 2,
             STATE_LEN - 1,
         ];
@@ -546,10 +550,11 @@ impl Controller {
         );
         self.adaptive.import(r.take());
         self.pid.import(r.take());
-        let [previous_command, last_good, needs_seed, _]: [f64; 4] = r.take();
+        let [previous_command, last_good, needs_seed, needs_reference_seed]: [f64; 4] = r.take();
         self.previous_command = previous_command;
         self.last_good_measurement = last_good;
         self.needs_seed = needs_seed != 0.0;
+        self.needs_reference_seed = needs_reference_seed != 0.0;
         let d: [f64; DIAGNOSTIC_LEN] = r.take();
         self.diagnostics = Diagnostics {
             command: d[0],
