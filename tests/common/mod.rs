@@ -1,8 +1,9 @@
 //! Shared fixtures for the control tests: the nominal plant of eq. (4) integrated by RK4 and
-//! the paper's reference (1 m stroke, 5 s period, trapezoidal velocity).
+//! the paper's reference trajectory.
 #![allow(dead_code)]
 
 use keso_asmc::control::{Controller, Diagnostics, Measurement, NominalPlant, Reference};
+use keso_asmc::plant::reference::ReferenceTrajectory;
 
 /// x''' = a1 x' + a2 x'' + b (u + d): the nominal EHA of eq. (4)/(6), integrated with RK4 at a
 /// step `substeps` times finer than the controller's Ts, u held over each sample.
@@ -45,33 +46,15 @@ fn add(x: [f64; 3], k: [f64; 3], h: f64) -> [f64; 3] {
     [x[0] + h * k[0], x[1] + h * k[1], x[2] + h * k[2]]
 }
 
-/// Reciprocating trapezoidal-velocity reference: 1 m stroke, 5 s period. Each half period
-/// (2.5 s) moves 1 m with 0.5 s of constant acceleration, 1.5 s at 0.5 m/s and 0.5 s of
-/// deceleration (a = 1 m/s^2); up first, then down.
+/// The paper's reference (1 m stroke, 5 s period, trapezoidal velocity) from
+/// [`keso_asmc::plant::reference`], as the controller's [`Reference`].
 pub fn trapezoidal_reference(t: f64) -> Reference {
-    const HALF: f64 = 2.5;
-    const RAMP: f64 = 0.5;
-    const SPEED: f64 = 1.0 / (HALF - RAMP);
-    const ACCEL: f64 = SPEED / RAMP;
-    let phase = t.rem_euclid(2.0 * HALF);
-    let (tau, direction, start) = if phase < HALF {
-        (phase, 1.0, 0.0)
-    } else {
-        (phase - HALF, -1.0, 1.0)
-    };
-    let (s, v, a) = if tau < RAMP {
-        (0.5 * ACCEL * tau * tau, ACCEL * tau, ACCEL)
-    } else if tau < HALF - RAMP {
-        (0.5 * ACCEL * RAMP * RAMP + SPEED * (tau - RAMP), SPEED, 0.0)
-    } else {
-        let rest = HALF - tau;
-        (1.0 - 0.5 * ACCEL * rest * rest, ACCEL * rest, -ACCEL)
-    };
+    let sample = ReferenceTrajectory::default().sample(t);
     Reference {
-        position: start + direction * s,
-        velocity: direction * v,
-        acceleration: direction * a,
-        jerk: 0.0,
+        position: sample.position,
+        velocity: sample.velocity,
+        acceleration: sample.acceleration,
+        jerk: sample.jerk,
     }
 }
 
