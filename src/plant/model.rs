@@ -437,7 +437,7 @@ impl Plant {
 
     /// Measured displacement y at the current sample instant [m].
     pub fn measured_position(&self) -> f64 {
-        self.s[idx::X] + self.white + self.params.noise.harmonic(self.t)
+        self.s[idx::X] + (self.white + self.params.noise.harmonic(self.t))
     }
 
     /// All outputs at the current instant (with the last input).
