@@ -1,0 +1,1159 @@
+//! The FMI 3.0 C front end, written once, generic over a [`Model`].
+//!
+//! [`export_fmi3!`](crate::export_fmi3) emits every function of `fmi3Functions.h` with its
+//! exact name and signature (checked at compile time against the `fmi-sys` bindgen types) as
+//! a thin forwarder to the generic functions here. Each of them:
+//! - checks its pointers (NULL instance: fmi3Error; NULL arrays with a non-zero count: error;
+//!   counts that do not match: error) before building slices;
+//! - runs its body under `catch_unwind`: a panic becomes fmi3Fatal with a log line and makes
+//!   the instance refuse every further call but fmi3FreeInstance;
+//! - turns the instance logic's typed [`Outcome`] into an `fmi3Status` and logs failures and
+//!   warnings through the importer's logger (if any), passing back its `instanceEnvironment`
+//!   and a non-NULL category.
+//!
+//! This module and the export macro hold all of the crate's unsafe code.
+#![deny(unsafe_op_in_unsafe_fn)]
+
+use std::ffi::{c_char, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr;
+
+pub use fmi_sys::fmi3 as sys;
+use sys::*;
+
+use super::instance::{Core, Instance};
+use super::log::{self, LogSettings};
+use super::model::Model;
+use super::status::{Failure, Outcome, Severity, Success};
+
+/// Marks a live instance (checked before every use; cleared when freed).
+const INSTANCE_TAG: u64 = 0x4B45_534F_464D_4933; // "KESOFMI3"
+/// Marks a live FMU state.
+const STATE_TAG: u64 = 0x4B45_534F_5354_4154; // "KESOSTAT"
+
+/// The FMI 3.0 status of an outcome.
+pub fn status_of(o: &Outcome) -> fmi3Status {
+    match o {
+        Ok(Success::Ok) => fmi3Status_fmi3OK,
+        Ok(Success::Warning(_)) => fmi3Status_fmi3Warning,
+        Err(f) => match f.severity {
+            Severity::Discard => fmi3Status_fmi3Discard,
+            Severity::Error => fmi3Status_fmi3Error,
+            Severity::Fatal => fmi3Status_fmi3Fatal,
+        },
+    }
+}
+
+/// The importer's logger.
+struct Logger {
+    callback: fmi3LogMessageCallback,
+    environment: fmi3InstanceEnvironment,
+    settings: LogSettings,
+}
+
+impl Logger {
+    fn log(&self, status: fmi3Status, category: usize, message: &str) {
+        if !self.settings.wants(category) {
+            return;
+        }
+        raw_log(
+            self.callback,
+            self.environment,
+            status,
+            log::CATEGORIES[category].c_name,
+            message,
+        );
+    }
+}
+
+/// A C string of `message` (interior NULs replaced).
+fn c_message(message: &str) -> CString {
+    CString::new(message.replace('\0', " ")).unwrap_or_default()
+}
+
+fn raw_log(
+    callback: fmi3LogMessageCallback,
+    environment: fmi3InstanceEnvironment,
+    status: fmi3Status,
+    category: &CStr,
+    message: &str,
+) {
+    if let Some(cb) = callback {
+        let msg = c_message(message);
+        // SAFETY: `cb` is the importer's fmi3LogMessageCallback; both strings are valid,
+        // NUL-terminated and outlive the call; `environment` is passed back unchanged.
+        unsafe { cb(environment, status, category.as_ptr(), msg.as_ptr()) };
+    }
+}
+
+/// What an `fmi3Instance` points to.
+pub struct Fmi3Instance<M: Model> {
+    tag: u64,
+    poisoned: bool,
+    logger: Logger,
+    inner: Instance<M>,
+}
+
+impl<M: Model> Fmi3Instance<M> {
+    fn report(&self, call: &str, outcome: Outcome) -> fmi3Status {
+        let status = status_of(&outcome);
+        match &outcome {
+            Ok(Success::Ok) => {}
+            Ok(Success::Warning(m)) => self.logger.log(status, log::WARNING, &prefixed(call, m)),
+            Err(f) => self.logger.log(
+                status,
+                log::failure_category(f.severity),
+                &prefixed(call, &f.message),
+            ),
+        }
+        status
+    }
+
+    fn event(&self, message: impl FnOnce() -> String) {
+        if self.logger.settings.wants(log::EVENTS) {
+            self.logger.log(fmi3Status_fmi3OK, log::EVENTS, &message());
+        }
+    }
+}
+
+fn prefixed(call: &str, message: &str) -> String {
+    if message.contains(call) {
+        message.to_owned()
+    } else {
+        format!("{call}: {message}")
+    }
+}
+
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> &str {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        s
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s
+    } else {
+        "(no message)"
+    }
+}
+
+/// Run `body` on the instance behind `ptr` with every check and the panic barrier.
+///
+/// # Safety
+/// `ptr` is NULL or a pointer returned by [`instantiate_co_simulation`] for the same `M` and
+/// not yet freed, used by one thread at a time (the FMI contract).
+#[inline]
+unsafe fn with_instance<M: Model>(
+    ptr: fmi3Instance,
+    call: &'static str,
+    body: impl FnOnce(&mut Fmi3Instance<M>) -> Outcome,
+) -> fmi3Status {
+    if ptr.is_null() {
+        return fmi3Status_fmi3Error;
+    }
+    // SAFETY: by this function's contract a non-NULL `ptr` came from `Box::into_raw` of an
+    // `Fmi3Instance<M>` that is still alive and not used elsewhere right now.
+    let inst = unsafe { &mut *ptr.cast::<Fmi3Instance<M>>() };
+    if inst.tag != INSTANCE_TAG {
+        return fmi3Status_fmi3Error;
+    }
+    if inst.poisoned {
+        inst.logger.log(
+            fmi3Status_fmi3Error,
+            log::ERROR,
+            &format!("{call}: the instance had a fatal error; only fmi3FreeInstance is allowed"),
+        );
+        return fmi3Status_fmi3Error;
+    }
+    match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
+        Ok(outcome) => inst.report(call, outcome),
+        Err(payload) => {
+            inst.poisoned = true;
+            inst.logger.log(
+                fmi3Status_fmi3Fatal,
+                log::FATAL,
+                &format!("{call}: internal error (panic: {})", panic_text(&*payload)),
+            );
+            fmi3Status_fmi3Fatal
+        }
+    }
+}
+
+/// A slice from a C array (`n == 0` allows NULL).
+///
+/// # Safety
+/// A non-NULL `p` points to `n` initialized `T` valid for `'a` and not mutated meanwhile.
+unsafe fn slice<'a, T>(p: *const T, n: usize, name: &str) -> Result<&'a [T], Failure> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if p.is_null() {
+        return Err(Failure::error(format!(
+            "{name} is NULL but its count is {n}"
+        )));
+    }
+    if !p.is_aligned() {
+        return Err(Failure::error(format!("{name} is not aligned")));
+    }
+    // SAFETY: non-NULL, aligned, and by contract `n` valid elements.
+    Ok(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+/// A mutable slice from a C array (`n == 0` allows NULL).
+///
+/// # Safety
+/// A non-NULL `p` points to `n` writable `T` valid for `'a` and not aliased meanwhile.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, name: &str) -> Result<&'a mut [T], Failure> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if p.is_null() {
+        return Err(Failure::error(format!(
+            "{name} is NULL but its count is {n}"
+        )));
+    }
+    if !p.is_aligned() {
+        return Err(Failure::error(format!("{name} is not aligned")));
+    }
+    // SAFETY: non-NULL, aligned, and by contract `n` writable, unaliased elements.
+    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+/// A Rust string from a C string (NULL gives None; invalid UTF-8 is replaced).
+///
+/// # Safety
+/// A non-NULL `p` points to a NUL-terminated string valid during the call.
+unsafe fn string(p: fmi3String) -> Option<String> {
+    if p.is_null() {
+        None
+    } else {
+        // SAFETY: non-NULL and NUL-terminated by contract.
+        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+    }
+}
+
+/// Write through an out-pointer, refusing NULL.
+///
+/// # Safety
+/// A non-NULL `p` is valid for a write of `T`.
+unsafe fn put<T>(p: *mut T, value: T, name: &str) -> Result<(), Failure> {
+    if p.is_null() || !p.is_aligned() {
+        return Err(Failure::error(format!("{name} is NULL")));
+    }
+    // SAFETY: non-NULL, aligned and writable by contract.
+    unsafe { p.write(value) };
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// Inquire version, logging
+// ---------------------------------------------------------------------------------------------
+
+pub fn get_version() -> *const c_char {
+    c"3.0".as_ptr()
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3SetDebugLogging.
+pub unsafe fn set_debug_logging<M: Model>(
+    instance: fmi3Instance,
+    logging_on: fmi3Boolean,
+    n_categories: usize,
+    categories: *const fmi3String,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M>(instance, "fmi3SetDebugLogging", |inst| {
+            let cats = slice(categories, n_categories, "categories")?;
+            let mut names = Vec::with_capacity(cats.len());
+            for &c in cats {
+                names.push(string(c).ok_or_else(|| Failure::error("a category is NULL"))?);
+            }
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            inst.logger
+                .settings
+                .set(logging_on, &names)
+                .map_err(Failure::error)?;
+            Ok(Success::Ok)
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Instantiation
+// ---------------------------------------------------------------------------------------------
+
+/// # Safety
+/// FMI 3.0 contract of fmi3InstantiateModelExchange.
+pub unsafe fn instantiate_model_exchange<M: Model>(
+    _instance_name: fmi3String,
+    _token: fmi3String,
+    _resource_path: fmi3String,
+    _visible: fmi3Boolean,
+    _logging_on: fmi3Boolean,
+    environment: fmi3InstanceEnvironment,
+    log_message: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    let _ = catch_unwind(|| {
+        raw_log(
+            log_message,
+            environment,
+            fmi3Status_fmi3Error,
+            log::CATEGORIES[log::ERROR].c_name,
+            &format!(
+                "fmi3InstantiateModelExchange: {} supports Co-Simulation only",
+                M::info().model_name
+            ),
+        )
+    });
+    ptr::null_mut()
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3InstantiateScheduledExecution.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate_scheduled_execution<M: Model>(
+    _instance_name: fmi3String,
+    _token: fmi3String,
+    _resource_path: fmi3String,
+    _visible: fmi3Boolean,
+    _logging_on: fmi3Boolean,
+    environment: fmi3InstanceEnvironment,
+    log_message: fmi3LogMessageCallback,
+    _clock_update: fmi3ClockUpdateCallback,
+    _lock: fmi3LockPreemptionCallback,
+    _unlock: fmi3UnlockPreemptionCallback,
+) -> fmi3Instance {
+    let _ = catch_unwind(|| {
+        raw_log(
+            log_message,
+            environment,
+            fmi3Status_fmi3Error,
+            log::CATEGORIES[log::ERROR].c_name,
+            &format!(
+                "fmi3InstantiateScheduledExecution: {} supports Co-Simulation only",
+                M::info().model_name
+            ),
+        )
+    });
+    ptr::null_mut()
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3InstantiateCoSimulation.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate_co_simulation<M: Model>(
+    instance_name: fmi3String,
+    token: fmi3String,
+    resource_path: fmi3String,
+    _visible: fmi3Boolean,
+    logging_on: fmi3Boolean,
+    event_mode_used: fmi3Boolean,
+    _early_return_allowed: fmi3Boolean,
+    required_intermediate_variables: *const fmi3ValueReference,
+    n_required_intermediate_variables: usize,
+    environment: fmi3InstanceEnvironment,
+    log_message: fmi3LogMessageCallback,
+    _intermediate_update: fmi3IntermediateUpdateCallback,
+) -> fmi3Instance {
+    let fail = |message: &str| {
+        raw_log(
+            log_message,
+            environment,
+            fmi3Status_fmi3Error,
+            log::CATEGORIES[log::ERROR].c_name,
+            &format!("fmi3InstantiateCoSimulation: {message}"),
+        );
+        ptr::null_mut()
+    };
+    let result = catch_unwind(AssertUnwindSafe(|| -> Result<fmi3Instance, Failure> {
+        // SAFETY: FMI contract: strings are NULL or NUL-terminated.
+        let name = unsafe { string(instance_name) }
+            .ok_or_else(|| Failure::error("instanceName is NULL"))?;
+        // SAFETY: as above.
+        let token =
+            unsafe { string(token) }.ok_or_else(|| Failure::error("instantiationToken is NULL"))?;
+        let expected = M::info().instantiation_token;
+        if token != expected {
+            return Err(Failure::error(format!(
+                "instantiationToken `{token}` does not match this FMU's `{expected}` \
+                 (modelDescription.xml and binary of different builds?)"
+            )));
+        }
+        // SAFETY: as above (resourcePath may be NULL).
+        let resources = unsafe { string(resource_path) };
+        // SAFETY: FMI contract: the array holds the given count.
+        let required = unsafe {
+            slice(
+                required_intermediate_variables,
+                n_required_intermediate_variables,
+                "requiredIntermediateVariables",
+            )
+        }?;
+        if !required.is_empty() {
+            return Err(Failure::error(
+                "this FMU provides no intermediate updates (providesIntermediateUpdate=\"false\"): \
+                 requiredIntermediateVariables must be empty",
+            ));
+        }
+        let inner = Instance::<M>::new(&name, resources, event_mode_used)?;
+        let boxed = Box::new(Fmi3Instance {
+            tag: INSTANCE_TAG,
+            poisoned: false,
+            logger: Logger {
+                callback: log_message,
+                environment,
+                settings: LogSettings::new(logging_on),
+            },
+            inner,
+        });
+        boxed.event(|| format!("fmi3InstantiateCoSimulation: instance `{name}` created"));
+        Ok(Box::into_raw(boxed).cast())
+    }));
+    match result {
+        Ok(Ok(p)) => p,
+        Ok(Err(f)) => fail(&f.message),
+        Err(payload) => fail(&format!(
+            "internal error (panic: {})",
+            panic_text(&*payload)
+        )),
+    }
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3FreeInstance (NULL does nothing).
+pub unsafe fn free_instance<M: Model>(instance: fmi3Instance) {
+    if instance.is_null() {
+        return;
+    }
+    let p = instance.cast::<Fmi3Instance<M>>();
+    // SAFETY: non-NULL instances come from `Box::into_raw` and are freed once (FMI contract).
+    let tag_ok = unsafe { (*p).tag } == INSTANCE_TAG;
+    if !tag_ok {
+        return;
+    }
+    // SAFETY: as above; the tag is cleared so a double free is caught as long as the memory
+    // has not been reused.
+    unsafe { (*p).tag = 0 };
+    // SAFETY: as above; ownership returns to Rust exactly once.
+    let boxed = unsafe { Box::from_raw(p) };
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Lifecycle
+// ---------------------------------------------------------------------------------------------
+
+/// # Safety
+/// FMI 3.0 contract of fmi3EnterInitializationMode.
+pub unsafe fn enter_initialization_mode<M: Model>(
+    instance: fmi3Instance,
+    tolerance_defined: fmi3Boolean,
+    tolerance: fmi3Float64,
+    start_time: fmi3Float64,
+    stop_time_defined: fmi3Boolean,
+    stop_time: fmi3Float64,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M>(instance, "fmi3EnterInitializationMode", |i| {
+            i.event(|| format!("fmi3EnterInitializationMode(startTime = {start_time})"));
+            i.inner.enter_initialization_mode(
+                tolerance_defined.then_some(tolerance),
+                start_time,
+                stop_time_defined.then_some(stop_time),
+            )
+        })
+    }
+}
+
+macro_rules! simple_call {
+    ($(#[$doc:meta])* $fn:ident, $call:literal, $method:ident) => {
+        $(#[$doc])*
+        /// # Safety
+        /// FMI 3.0 contract of the function of that name.
+        pub unsafe fn $fn<M: Model>(instance: fmi3Instance) -> fmi3Status {
+            // SAFETY: forwarded contract.
+            unsafe {
+                with_instance::<M>(instance, $call, |i| {
+                    i.event(|| $call.to_string());
+                    i.inner.$method()
+                })
+            }
+        }
+    };
+}
+
+simple_call!(
+    exit_initialization_mode,
+    "fmi3ExitInitializationMode",
+    exit_initialization_mode
+);
+simple_call!(enter_event_mode, "fmi3EnterEventMode", enter_event_mode);
+simple_call!(enter_step_mode, "fmi3EnterStepMode", enter_step_mode);
+simple_call!(terminate, "fmi3Terminate", terminate);
+simple_call!(reset, "fmi3Reset", reset);
+
+/// # Safety
+/// FMI 3.0 contract of fmi3DoStep.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub unsafe fn do_step<M: Model>(
+    instance: fmi3Instance,
+    current_communication_point: fmi3Float64,
+    communication_step_size: fmi3Float64,
+    _no_set_fmu_state_prior_to_current_point: fmi3Boolean,
+    event_handling_needed: *mut fmi3Boolean,
+    terminate_simulation: *mut fmi3Boolean,
+    early_return: *mut fmi3Boolean,
+    last_successful_time: *mut fmi3Float64,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M>(instance, "fmi3DoStep", |i| {
+            if event_handling_needed.is_null()
+                || terminate_simulation.is_null()
+                || early_return.is_null()
+                || last_successful_time.is_null()
+            {
+                return Err(Failure::error(
+                    "eventHandlingNeeded, terminateSimulation, earlyReturn and lastSuccessfulTime must not be NULL",
+                ));
+            }
+            i.event(|| {
+                format!(
+                    "fmi3DoStep(currentCommunicationPoint = {current_communication_point}, \
+                     communicationStepSize = {communication_step_size})"
+                )
+            });
+            let outcome = i
+                .inner
+                .do_step(current_communication_point, communication_step_size);
+            put(event_handling_needed, false, "eventHandlingNeeded")?;
+            put(terminate_simulation, false, "terminateSimulation")?;
+            put(early_return, false, "earlyReturn")?;
+            put(last_successful_time, i.inner.time(), "lastSuccessfulTime")?;
+            outcome
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Getters and setters
+// ---------------------------------------------------------------------------------------------
+
+macro_rules! getter {
+    ($fn:ident, $call:literal, $t:ty, $method:ident) => {
+        /// # Safety
+        /// FMI 3.0 contract of the function of that name.
+        pub unsafe fn $fn<M: Model>(
+            instance: fmi3Instance,
+            vrs: *const fmi3ValueReference,
+            n_vrs: usize,
+            values: *mut $t,
+            n_values: usize,
+        ) -> fmi3Status {
+            // SAFETY: forwarded contract.
+            unsafe {
+                with_instance::<M>(instance, $call, |i| {
+                    let vrs = slice(vrs, n_vrs, "valueReferences")?;
+                    let out = slice_mut(values, n_values, "values")?;
+                    i.inner.$method(vrs, out)
+                })
+            }
+        }
+    };
+}
+
+macro_rules! setter {
+    ($fn:ident, $call:literal, $t:ty, $method:ident) => {
+        /// # Safety
+        /// FMI 3.0 contract of the function of that name.
+        pub unsafe fn $fn<M: Model>(
+            instance: fmi3Instance,
+            vrs: *const fmi3ValueReference,
+            n_vrs: usize,
+            values: *const $t,
+            n_values: usize,
+        ) -> fmi3Status {
+            // SAFETY: forwarded contract.
+            unsafe {
+                with_instance::<M>(instance, $call, |i| {
+                    let vrs = slice(vrs, n_vrs, "valueReferences")?;
+                    let vals = slice(values, n_values, "values")?;
+                    i.inner.$method(vrs, vals)
+                })
+            }
+        }
+    };
+}
+
+getter!(get_float64, "fmi3GetFloat64", fmi3Float64, get_float64);
+getter!(get_int64, "fmi3GetInt64", fmi3Int64, get_int64);
+getter!(get_boolean, "fmi3GetBoolean", fmi3Boolean, get_boolean);
+setter!(set_float64, "fmi3SetFloat64", fmi3Float64, set_float64);
+setter!(set_int64, "fmi3SetInt64", fmi3Int64, set_int64);
+setter!(set_boolean, "fmi3SetBoolean", fmi3Boolean, set_boolean);
+
+/// Shared body of the accessors for types no variable of the project has.
+///
+/// # Safety
+/// `vrs` is NULL or points to `n_vrs` value references.
+unsafe fn no_such_type<M: Model>(
+    instance: fmi3Instance,
+    call: &'static str,
+    type_name: &'static str,
+    vrs: *const fmi3ValueReference,
+    n_vrs: usize,
+    n_values: Option<usize>,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M>(instance, call, |i| {
+            let vrs = slice(vrs, n_vrs, "valueReferences")?;
+            if let Some(n) = n_values {
+                if n != vrs.len() {
+                    return Err(Failure::error(format!(
+                        "nValues ({n}) must equal nValueReferences ({})",
+                        vrs.len()
+                    )));
+                }
+            }
+            if vrs.is_empty() {
+                return Ok(Success::Ok);
+            }
+            Err(i.inner.wrong_type(vrs, call, type_name))
+        })
+    }
+}
+
+macro_rules! unsupported_type {
+    ($get:ident, $set:ident, $gcall:literal, $scall:literal, $t:ty, $name:literal) => {
+        /// # Safety
+        /// FMI 3.0 contract of the function of that name.
+        pub unsafe fn $get<M: Model>(
+            instance: fmi3Instance,
+            vrs: *const fmi3ValueReference,
+            n_vrs: usize,
+            _values: *mut $t,
+            n_values: usize,
+        ) -> fmi3Status {
+            // SAFETY: forwarded contract.
+            unsafe { no_such_type::<M>(instance, $gcall, $name, vrs, n_vrs, Some(n_values)) }
+        }
+        /// # Safety
+        /// FMI 3.0 contract of the function of that name.
+        pub unsafe fn $set<M: Model>(
+            instance: fmi3Instance,
+            vrs: *const fmi3ValueReference,
+            n_vrs: usize,
+            _values: *const $t,
+            n_values: usize,
+        ) -> fmi3Status {
+            // SAFETY: forwarded contract.
+            unsafe { no_such_type::<M>(instance, $scall, $name, vrs, n_vrs, Some(n_values)) }
+        }
+    };
+}
+
+unsupported_type!(
+    get_float32,
+    set_float32,
+    "fmi3GetFloat32",
+    "fmi3SetFloat32",
+    fmi3Float32,
+    "Float32"
+);
+unsupported_type!(
+    get_int8,
+    set_int8,
+    "fmi3GetInt8",
+    "fmi3SetInt8",
+    fmi3Int8,
+    "Int8"
+);
+unsupported_type!(
+    get_uint8,
+    set_uint8,
+    "fmi3GetUInt8",
+    "fmi3SetUInt8",
+    fmi3UInt8,
+    "UInt8"
+);
+unsupported_type!(
+    get_int16,
+    set_int16,
+    "fmi3GetInt16",
+    "fmi3SetInt16",
+    fmi3Int16,
+    "Int16"
+);
+unsupported_type!(
+    get_uint16,
+    set_uint16,
+    "fmi3GetUInt16",
+    "fmi3SetUInt16",
+    fmi3UInt16,
+    "UInt16"
+);
+unsupported_type!(
+    get_int32,
+    set_int32,
+    "fmi3GetInt32",
+    "fmi3SetInt32",
+    fmi3Int32,
+    "Int32"
+);
+unsupported_type!(
+    get_uint32,
+    set_uint32,
+    "fmi3GetUInt32",
+    "fmi3SetUInt32",
+    fmi3UInt32,
+    "UInt32"
+);
+unsupported_type!(
+    get_uint64,
+    set_uint64,
+    "fmi3GetUInt64",
+    "fmi3SetUInt64",
+    fmi3UInt64,
+    "UInt64"
+);
+unsupported_type!(
+    get_string,
+    set_string,
+    "fmi3GetString",
+    "fmi3SetString",
+    fmi3String,
+    "String"
+);
+
+/// # Safety
+/// FMI 3.0 contract of fmi3GetBinary.
+pub unsafe fn get_binary<M: Model>(
+    instance: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    n_vrs: usize,
+    _sizes: *mut usize,
+    _values: *mut fmi3Binary,
+    n_values: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        no_such_type::<M>(
+            instance,
+            "fmi3GetBinary",
+            "Binary",
+            vrs,
+            n_vrs,
+            Some(n_values),
+        )
+    }
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3SetBinary.
+pub unsafe fn set_binary<M: Model>(
+    instance: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    n_vrs: usize,
+    _sizes: *const usize,
+    _values: *const fmi3Binary,
+    n_values: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        no_such_type::<M>(
+            instance,
+            "fmi3SetBinary",
+            "Binary",
+            vrs,
+            n_vrs,
+            Some(n_values),
+        )
+    }
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3GetClock.
+pub unsafe fn get_clock<M: Model>(
+    instance: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    n_vrs: usize,
+    _values: *mut fmi3Clock,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe { no_such_type::<M>(instance, "fmi3GetClock", "Clock", vrs, n_vrs, None) }
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3SetClock.
+pub unsafe fn set_clock<M: Model>(
+    instance: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    n_vrs: usize,
+    _values: *const fmi3Clock,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe { no_such_type::<M>(instance, "fmi3SetClock", "Clock", vrs, n_vrs, None) }
+}
+
+// ---------------------------------------------------------------------------------------------
+// FMU state
+// ---------------------------------------------------------------------------------------------
+
+/// What an `fmi3FMUState` points to.
+struct StateBox<M: Model> {
+    tag: u64,
+    core: Core<M>,
+}
+
+/// # Safety
+/// A non-NULL `p` was returned by this module for the same `M` and not freed.
+unsafe fn state_ref<'a, M: Model>(p: fmi3FMUState) -> Result<&'a mut StateBox<M>, Failure> {
+    if p.is_null() {
+        return Err(Failure::error("FMUState is NULL"));
+    }
+    // SAFETY: by contract a live StateBox<M> allocated by this module.
+    let s = unsafe { &mut *p.cast::<StateBox<M>>() };
+    if s.tag != STATE_TAG {
+        return Err(Failure::error(
+            "FMUState is not a live FMU state of this FMU",
+        ));
+    }
+    Ok(s)
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3GetFMUState.
+pub unsafe fn get_fmu_state<M: Model>(
+    instance: fmi3Instance,
+    fmu_state: *mut fmi3FMUState,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M>(instance, "fmi3GetFMUState", |i| {
+            if fmu_state.is_null() {
+                return Err(Failure::error("FMUState is NULL"));
+            }
+            let existing = *fmu_state;
+            if existing.is_null() {
+                let b = Box::new(StateBox {
+                    tag: STATE_TAG,
+                    core: i.inner.snapshot()?,
+                });
+                *fmu_state = Box::into_raw(b).cast();
+            } else {
+                let s = state_ref::<M>(existing)?;
+                i.inner.snapshot_into(&mut s.core)?;
+            }
+            Ok(Success::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3SetFMUState.
+pub unsafe fn set_fmu_state<M: Model>(
+    instance: fmi3Instance,
+    fmu_state: fmi3FMUState,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M>(instance, "fmi3SetFMUState", |i| {
+            let s = state_ref::<M>(fmu_state)?;
+            i.inner.restore(&s.core);
+            Ok(Success::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3FreeFMUState.
+pub unsafe fn free_fmu_state<M: Model>(
+    instance: fmi3Instance,
+    fmu_state: *mut fmi3FMUState,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M>(instance, "fmi3FreeFMUState", |_| {
+            if fmu_state.is_null() {
+                return Err(Failure::error("FMUState is NULL"));
+            }
+            let p = *fmu_state;
+            if p.is_null() {
+                return Ok(Success::Ok);
+            }
+            let s = state_ref::<M>(p)?;
+            s.tag = 0;
+            drop(Box::from_raw(p.cast::<StateBox<M>>()));
+            *fmu_state = ptr::null_mut();
+            Ok(Success::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3SerializedFMUStateSize.
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    instance: fmi3Instance,
+    fmu_state: fmi3FMUState,
+    size: *mut usize,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M>(instance, "fmi3SerializedFMUStateSize", |_| {
+            let s = state_ref::<M>(fmu_state)?;
+            let n = Instance::<M>::serialize(&s.core).len();
+            put(size, n, "size")?;
+            Ok(Success::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3SerializeFMUState.
+pub unsafe fn serialize_fmu_state<M: Model>(
+    instance: fmi3Instance,
+    fmu_state: fmi3FMUState,
+    serialized_state: *mut fmi3Byte,
+    size: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M>(instance, "fmi3SerializeFMUState", |_| {
+            let s = state_ref::<M>(fmu_state)?;
+            let bytes = Instance::<M>::serialize(&s.core);
+            if size != bytes.len() {
+                return Err(Failure::error(format!(
+                    "size is {size}, fmi3SerializedFMUStateSize said {}",
+                    bytes.len()
+                )));
+            }
+            let out = slice_mut(serialized_state, size, "serializedState")?;
+            out.copy_from_slice(&bytes);
+            Ok(Success::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// FMI 3.0 contract of fmi3DeserializeFMUState.
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    instance: fmi3Instance,
+    serialized_state: *const fmi3Byte,
+    size: usize,
+    fmu_state: *mut fmi3FMUState,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M>(instance, "fmi3DeserializeFMUState", |_| {
+            if fmu_state.is_null() {
+                return Err(Failure::error("FMUState is NULL"));
+            }
+            let bytes = slice(serialized_state, size, "serializedState")?;
+            let core = Instance::<M>::deserialize(bytes)?;
+            let existing = *fmu_state;
+            if existing.is_null() {
+                *fmu_state = Box::into_raw(Box::new(StateBox {
+                    tag: STATE_TAG,
+                    core,
+                }))
+                .cast();
+            } else {
+                state_ref::<M>(existing)?.core = core;
+            }
+            Ok(Success::Ok)
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Everything this FMU does not provide: fmi3Error with a message.
+// ---------------------------------------------------------------------------------------------
+
+/// # Safety
+/// `instance` as in every FMI 3.0 function.
+pub unsafe fn unsupported<M: Model>(
+    instance: fmi3Instance,
+    call: &'static str,
+    why: &'static str,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M>(instance, call, |_| {
+            Err(Failure::error(format!(
+                "{call} is not supported by {}: {why}",
+                M::info().model_name
+            )))
+        })
+    }
+}
+
+/// Why Model Exchange functions fail.
+pub const NO_ME: &str = "it is a Co-Simulation FMU (no Model Exchange)";
+/// Why Scheduled Execution and clock functions fail.
+pub const NO_CLOCKS: &str = "it has no clocks (no Scheduled Execution)";
+/// Why event functions fail.
+pub const NO_EVENTS: &str = "it has no Event Mode (hasEventMode=\"false\")";
+
+/// Emit the complete FMI 3.0 C API for a model type: every function of `fmi3Functions.h`,
+/// `#[no_mangle]`, with its exact signature (each checked at compile time against the
+/// `fmi-sys` bindgen function type), forwarding to the generic functions of
+/// [`crate::fmi::fmi3`]. Use it once in a cdylib crate: `keso_asmc::export_fmi3!(MyModel);`.
+#[macro_export]
+macro_rules! export_fmi3 {
+    ($model:ty) => {
+        /// The FMI 3.0 C API of this FMU (generated by `export_fmi3!`).
+        #[allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
+        pub mod fmi3_exports {
+            use $crate::fmi::fmi3 as f;
+            use $crate::fmi::fmi3::sys::*;
+            type M = $model;
+
+            $crate::__fmi3_fn!(fmi3GetVersion, fmi3GetVersionTYPE, () -> *const ::std::ffi::c_char = f::get_version());
+            $crate::__fmi3_fn!(fmi3SetDebugLogging, fmi3SetDebugLoggingTYPE, (instance: fmi3Instance, loggingOn: fmi3Boolean, nCategories: usize, categories: *const fmi3String) -> fmi3Status
+                = f::set_debug_logging::<M>(instance, loggingOn, nCategories, categories));
+            $crate::__fmi3_fn!(fmi3InstantiateModelExchange, fmi3InstantiateModelExchangeTYPE, (instanceName: fmi3String, instantiationToken: fmi3String, resourcePath: fmi3String, visible: fmi3Boolean, loggingOn: fmi3Boolean, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback) -> fmi3Instance
+                = f::instantiate_model_exchange::<M>(instanceName, instantiationToken, resourcePath, visible, loggingOn, instanceEnvironment, logMessage));
+            $crate::__fmi3_fn!(fmi3InstantiateCoSimulation, fmi3InstantiateCoSimulationTYPE, (instanceName: fmi3String, instantiationToken: fmi3String, resourcePath: fmi3String, visible: fmi3Boolean, loggingOn: fmi3Boolean, eventModeUsed: fmi3Boolean, earlyReturnAllowed: fmi3Boolean, requiredIntermediateVariables: *const fmi3ValueReference, nRequiredIntermediateVariables: usize, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback, intermediateUpdate: fmi3IntermediateUpdateCallback) -> fmi3Instance
+                = f::instantiate_co_simulation::<M>(instanceName, instantiationToken, resourcePath, visible, loggingOn, eventModeUsed, earlyReturnAllowed, requiredIntermediateVariables, nRequiredIntermediateVariables, instanceEnvironment, logMessage, intermediateUpdate));
+            $crate::__fmi3_fn!(fmi3InstantiateScheduledExecution, fmi3InstantiateScheduledExecutionTYPE, (instanceName: fmi3String, instantiationToken: fmi3String, resourcePath: fmi3String, visible: fmi3Boolean, loggingOn: fmi3Boolean, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback, clockUpdate: fmi3ClockUpdateCallback, lockPreemption: fmi3LockPreemptionCallback, unlockPreemption: fmi3UnlockPreemptionCallback) -> fmi3Instance
+                = f::instantiate_scheduled_execution::<M>(instanceName, instantiationToken, resourcePath, visible, loggingOn, instanceEnvironment, logMessage, clockUpdate, lockPreemption, unlockPreemption));
+            $crate::__fmi3_fn!(fmi3FreeInstance, fmi3FreeInstanceTYPE, (instance: fmi3Instance) -> () = f::free_instance::<M>(instance));
+
+            $crate::__fmi3_fn!(fmi3EnterInitializationMode, fmi3EnterInitializationModeTYPE, (instance: fmi3Instance, toleranceDefined: fmi3Boolean, tolerance: fmi3Float64, startTime: fmi3Float64, stopTimeDefined: fmi3Boolean, stopTime: fmi3Float64) -> fmi3Status
+                = f::enter_initialization_mode::<M>(instance, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime));
+            $crate::__fmi3_fn!(fmi3ExitInitializationMode, fmi3ExitInitializationModeTYPE, (instance: fmi3Instance) -> fmi3Status = f::exit_initialization_mode::<M>(instance));
+            $crate::__fmi3_fn!(fmi3EnterEventMode, fmi3EnterEventModeTYPE, (instance: fmi3Instance) -> fmi3Status = f::enter_event_mode::<M>(instance));
+            $crate::__fmi3_fn!(fmi3Terminate, fmi3TerminateTYPE, (instance: fmi3Instance) -> fmi3Status = f::terminate::<M>(instance));
+            $crate::__fmi3_fn!(fmi3Reset, fmi3ResetTYPE, (instance: fmi3Instance) -> fmi3Status = f::reset::<M>(instance));
+
+            $crate::__fmi3_accessors!(
+                fmi3GetFloat32 fmi3GetFloat32TYPE fmi3SetFloat32 fmi3SetFloat32TYPE fmi3Float32 get_float32 set_float32;
+                fmi3GetFloat64 fmi3GetFloat64TYPE fmi3SetFloat64 fmi3SetFloat64TYPE fmi3Float64 get_float64 set_float64;
+                fmi3GetInt8 fmi3GetInt8TYPE fmi3SetInt8 fmi3SetInt8TYPE fmi3Int8 get_int8 set_int8;
+                fmi3GetUInt8 fmi3GetUInt8TYPE fmi3SetUInt8 fmi3SetUInt8TYPE fmi3UInt8 get_uint8 set_uint8;
+                fmi3GetInt16 fmi3GetInt16TYPE fmi3SetInt16 fmi3SetInt16TYPE fmi3Int16 get_int16 set_int16;
+                fmi3GetUInt16 fmi3GetUInt16TYPE fmi3SetUInt16 fmi3SetUInt16TYPE fmi3UInt16 get_uint16 set_uint16;
+                fmi3GetInt32 fmi3GetInt32TYPE fmi3SetInt32 fmi3SetInt32TYPE fmi3Int32 get_int32 set_int32;
+                fmi3GetUInt32 fmi3GetUInt32TYPE fmi3SetUInt32 fmi3SetUInt32TYPE fmi3UInt32 get_uint32 set_uint32;
+                fmi3GetInt64 fmi3GetInt64TYPE fmi3SetInt64 fmi3SetInt64TYPE fmi3Int64 get_int64 set_int64;
+                fmi3GetUInt64 fmi3GetUInt64TYPE fmi3SetUInt64 fmi3SetUInt64TYPE fmi3UInt64 get_uint64 set_uint64;
+                fmi3GetBoolean fmi3GetBooleanTYPE fmi3SetBoolean fmi3SetBooleanTYPE fmi3Boolean get_boolean set_boolean;
+                fmi3GetString fmi3GetStringTYPE fmi3SetString fmi3SetStringTYPE fmi3String get_string set_string;
+            );
+            $crate::__fmi3_fn!(fmi3GetBinary, fmi3GetBinaryTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, valueSizes: *mut usize, values: *mut fmi3Binary, nValues: usize) -> fmi3Status
+                = f::get_binary::<M>(instance, valueReferences, nValueReferences, valueSizes, values, nValues));
+            $crate::__fmi3_fn!(fmi3SetBinary, fmi3SetBinaryTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, valueSizes: *const usize, values: *const fmi3Binary, nValues: usize) -> fmi3Status
+                = f::set_binary::<M>(instance, valueReferences, nValueReferences, valueSizes, values, nValues));
+            $crate::__fmi3_fn!(fmi3GetClock, fmi3GetClockTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Clock) -> fmi3Status
+                = f::get_clock::<M>(instance, valueReferences, nValueReferences, values));
+            $crate::__fmi3_fn!(fmi3SetClock, fmi3SetClockTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Clock) -> fmi3Status
+                = f::set_clock::<M>(instance, valueReferences, nValueReferences, values));
+
+            $crate::__fmi3_fn!(fmi3GetNumberOfVariableDependencies, fmi3GetNumberOfVariableDependenciesTYPE, (instance: fmi3Instance, valueReference: fmi3ValueReference, nDependencies: *mut usize) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetNumberOfVariableDependencies", "dependencies are in modelDescription.xml (providesPerElementDependencies=\"false\")"));
+            $crate::__fmi3_fn!(fmi3GetVariableDependencies, fmi3GetVariableDependenciesTYPE, (instance: fmi3Instance, dependent: fmi3ValueReference, elementIndicesOfDependent: *mut usize, independents: *mut fmi3ValueReference, elementIndicesOfIndependents: *mut usize, dependencyKinds: *mut fmi3DependencyKind, nDependencies: usize) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetVariableDependencies", "dependencies are in modelDescription.xml (providesPerElementDependencies=\"false\")"));
+
+            $crate::__fmi3_fn!(fmi3GetFMUState, fmi3GetFMUStateTYPE, (instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status = f::get_fmu_state::<M>(instance, FMUState));
+            $crate::__fmi3_fn!(fmi3SetFMUState, fmi3SetFMUStateTYPE, (instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status = f::set_fmu_state::<M>(instance, FMUState));
+            $crate::__fmi3_fn!(fmi3FreeFMUState, fmi3FreeFMUStateTYPE, (instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status = f::free_fmu_state::<M>(instance, FMUState));
+            $crate::__fmi3_fn!(fmi3SerializedFMUStateSize, fmi3SerializedFMUStateSizeTYPE, (instance: fmi3Instance, FMUState: fmi3FMUState, size: *mut usize) -> fmi3Status
+                = f::serialized_fmu_state_size::<M>(instance, FMUState, size));
+            $crate::__fmi3_fn!(fmi3SerializeFMUState, fmi3SerializeFMUStateTYPE, (instance: fmi3Instance, FMUState: fmi3FMUState, serializedState: *mut fmi3Byte, size: usize) -> fmi3Status
+                = f::serialize_fmu_state::<M>(instance, FMUState, serializedState, size));
+            $crate::__fmi3_fn!(fmi3DeserializeFMUState, fmi3DeserializeFMUStateTYPE, (instance: fmi3Instance, serializedState: *const fmi3Byte, size: usize, FMUState: *mut fmi3FMUState) -> fmi3Status
+                = f::deserialize_fmu_state::<M>(instance, serializedState, size, FMUState));
+
+            $crate::__fmi3_fn!(fmi3GetDirectionalDerivative, fmi3GetDirectionalDerivativeTYPE, (instance: fmi3Instance, unknowns: *const fmi3ValueReference, nUnknowns: usize, knowns: *const fmi3ValueReference, nKnowns: usize, seed: *const fmi3Float64, nSeed: usize, sensitivity: *mut fmi3Float64, nSensitivity: usize) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetDirectionalDerivative", "providesDirectionalDerivatives=\"false\""));
+            $crate::__fmi3_fn!(fmi3GetAdjointDerivative, fmi3GetAdjointDerivativeTYPE, (instance: fmi3Instance, unknowns: *const fmi3ValueReference, nUnknowns: usize, knowns: *const fmi3ValueReference, nKnowns: usize, seed: *const fmi3Float64, nSeed: usize, sensitivity: *mut fmi3Float64, nSensitivity: usize) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetAdjointDerivative", "providesAdjointDerivatives=\"false\""));
+            $crate::__fmi3_fn!(fmi3EnterConfigurationMode, fmi3EnterConfigurationModeTYPE, (instance: fmi3Instance) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3EnterConfigurationMode", "it has no structural parameters"));
+            $crate::__fmi3_fn!(fmi3ExitConfigurationMode, fmi3ExitConfigurationModeTYPE, (instance: fmi3Instance) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3ExitConfigurationMode", "it has no structural parameters"));
+            $crate::__fmi3_fn!(fmi3GetIntervalDecimal, fmi3GetIntervalDecimalTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, intervals: *mut fmi3Float64, qualifiers: *mut fmi3IntervalQualifier) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetIntervalDecimal", f::NO_CLOCKS));
+            $crate::__fmi3_fn!(fmi3GetIntervalFraction, fmi3GetIntervalFractionTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, counters: *mut fmi3UInt64, resolutions: *mut fmi3UInt64, qualifiers: *mut fmi3IntervalQualifier) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetIntervalFraction", f::NO_CLOCKS));
+            $crate::__fmi3_fn!(fmi3GetShiftDecimal, fmi3GetShiftDecimalTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, shifts: *mut fmi3Float64) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetShiftDecimal", f::NO_CLOCKS));
+            $crate::__fmi3_fn!(fmi3GetShiftFraction, fmi3GetShiftFractionTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, counters: *mut fmi3UInt64, resolutions: *mut fmi3UInt64) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetShiftFraction", f::NO_CLOCKS));
+            $crate::__fmi3_fn!(fmi3SetIntervalDecimal, fmi3SetIntervalDecimalTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, intervals: *const fmi3Float64) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3SetIntervalDecimal", f::NO_CLOCKS));
+            $crate::__fmi3_fn!(fmi3SetIntervalFraction, fmi3SetIntervalFractionTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, counters: *const fmi3UInt64, resolutions: *const fmi3UInt64) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3SetIntervalFraction", f::NO_CLOCKS));
+            $crate::__fmi3_fn!(fmi3SetShiftDecimal, fmi3SetShiftDecimalTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, shifts: *const fmi3Float64) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3SetShiftDecimal", f::NO_CLOCKS));
+            $crate::__fmi3_fn!(fmi3SetShiftFraction, fmi3SetShiftFractionTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, counters: *const fmi3UInt64, resolutions: *const fmi3UInt64) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3SetShiftFraction", f::NO_CLOCKS));
+            $crate::__fmi3_fn!(fmi3EvaluateDiscreteStates, fmi3EvaluateDiscreteStatesTYPE, (instance: fmi3Instance) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3EvaluateDiscreteStates", f::NO_EVENTS));
+            $crate::__fmi3_fn!(fmi3UpdateDiscreteStates, fmi3UpdateDiscreteStatesTYPE, (instance: fmi3Instance, discreteStatesNeedUpdate: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean, nominalsOfContinuousStatesChanged: *mut fmi3Boolean, valuesOfContinuousStatesChanged: *mut fmi3Boolean, nextEventTimeDefined: *mut fmi3Boolean, nextEventTime: *mut fmi3Float64) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3UpdateDiscreteStates", f::NO_EVENTS));
+
+            $crate::__fmi3_fn!(fmi3EnterContinuousTimeMode, fmi3EnterContinuousTimeModeTYPE, (instance: fmi3Instance) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3EnterContinuousTimeMode", f::NO_ME));
+            $crate::__fmi3_fn!(fmi3CompletedIntegratorStep, fmi3CompletedIntegratorStepTYPE, (instance: fmi3Instance, noSetFMUStatePriorToCurrentPoint: fmi3Boolean, enterEventMode: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3CompletedIntegratorStep", f::NO_ME));
+            $crate::__fmi3_fn!(fmi3SetTime, fmi3SetTimeTYPE, (instance: fmi3Instance, time: fmi3Float64) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3SetTime", f::NO_ME));
+            $crate::__fmi3_fn!(fmi3SetContinuousStates, fmi3SetContinuousStatesTYPE, (instance: fmi3Instance, continuousStates: *const fmi3Float64, nContinuousStates: usize) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3SetContinuousStates", f::NO_ME));
+            $crate::__fmi3_fn!(fmi3GetContinuousStateDerivatives, fmi3GetContinuousStateDerivativesTYPE, (instance: fmi3Instance, derivatives: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetContinuousStateDerivatives", f::NO_ME));
+            $crate::__fmi3_fn!(fmi3GetEventIndicators, fmi3GetEventIndicatorsTYPE, (instance: fmi3Instance, eventIndicators: *mut fmi3Float64, nEventIndicators: usize) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetEventIndicators", f::NO_ME));
+            $crate::__fmi3_fn!(fmi3GetContinuousStates, fmi3GetContinuousStatesTYPE, (instance: fmi3Instance, continuousStates: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetContinuousStates", f::NO_ME));
+            $crate::__fmi3_fn!(fmi3GetNominalsOfContinuousStates, fmi3GetNominalsOfContinuousStatesTYPE, (instance: fmi3Instance, nominals: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetNominalsOfContinuousStates", f::NO_ME));
+            $crate::__fmi3_fn!(fmi3GetNumberOfEventIndicators, fmi3GetNumberOfEventIndicatorsTYPE, (instance: fmi3Instance, nEventIndicators: *mut usize) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetNumberOfEventIndicators", f::NO_ME));
+            $crate::__fmi3_fn!(fmi3GetNumberOfContinuousStates, fmi3GetNumberOfContinuousStatesTYPE, (instance: fmi3Instance, nContinuousStates: *mut usize) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetNumberOfContinuousStates", f::NO_ME));
+
+            $crate::__fmi3_fn!(fmi3EnterStepMode, fmi3EnterStepModeTYPE, (instance: fmi3Instance) -> fmi3Status = f::enter_step_mode::<M>(instance));
+            $crate::__fmi3_fn!(fmi3GetOutputDerivatives, fmi3GetOutputDerivativesTYPE, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, orders: *const fmi3Int32, values: *mut fmi3Float64, nValues: usize) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3GetOutputDerivatives", "maxOutputDerivativeOrder is 0"));
+            $crate::__fmi3_fn!(fmi3DoStep, fmi3DoStepTYPE, (instance: fmi3Instance, currentCommunicationPoint: fmi3Float64, communicationStepSize: fmi3Float64, noSetFMUStatePriorToCurrentPoint: fmi3Boolean, eventHandlingNeeded: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean, earlyReturn: *mut fmi3Boolean, lastSuccessfulTime: *mut fmi3Float64) -> fmi3Status
+                = f::do_step::<M>(instance, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint, eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime));
+            $crate::__fmi3_fn!(fmi3ActivateModelPartition, fmi3ActivateModelPartitionTYPE, (instance: fmi3Instance, clockReference: fmi3ValueReference, activationTime: fmi3Float64) -> fmi3Status
+                = f::unsupported::<M>(instance, "fmi3ActivateModelPartition", f::NO_CLOCKS));
+        }
+    };
+}
+
+/// One exported function plus its compile-time signature check against the bindgen type of
+/// `fmi3Functions.h` (internal to `export_fmi3!`).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_fn {
+    ($name:ident, $ty:ident, ($($arg:ident: $t:ty),*) -> $ret:ty = $body:expr) => {
+        #[no_mangle]
+        #[allow(unused_variables)]
+        pub unsafe extern "C" fn $name($($arg: $t),*) -> $ret {
+            // SAFETY: the importer calls this function under the FMI 3.0 contract of its
+            // name; the generic function checks every pointer it can (NULL, tags, counts,
+            // alignment) before use and catches panics.
+            unsafe { $body }
+        }
+        const _: $ty = Some($name);
+    };
+}
+
+/// Getter/setter pairs (internal to `export_fmi3!`).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_accessors {
+    ($($g:ident $gt:ident $s:ident $st:ident $t:ident $gf:ident $sf:ident;)*) => {
+        $(
+            $crate::__fmi3_fn!($g, $gt, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut $t, nValues: usize) -> fmi3Status
+                = f::$gf::<M>(instance, valueReferences, nValueReferences, values, nValues));
+            $crate::__fmi3_fn!($s, $st, (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const $t, nValues: usize) -> fmi3Status
+                = f::$sf::<M>(instance, valueReferences, nValueReferences, values, nValues));
+        )*
+    };
+}

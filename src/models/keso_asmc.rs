@@ -1,0 +1,395 @@
+//! KesoAsmc.fmu: the control core's [`Controller`] as an FMI model.
+//!
+//! # Time (sampled-data, zero-order hold)
+//! The controller samples at `t_k = t_start + k Ts` (`t_start` from
+//! fmi3EnterInitializationMode). `fmi3DoStep(t, h)` runs every sample with
+//! `t_k < t + h - 1e-6 Ts` that has not run yet (see [`crate::fmi::clock`]): the sample at
+//! `t` itself (within the tolerance) uses the inputs the importer set at `t`; samples inside
+//! the step use the same held inputs. After the step the outputs hold the values of the last
+//! sample run (the zero-order hold that drives u over `[t_k, t_k + Ts)`); a step shorter than
+//! Ts that contains no sample leaves them unchanged. So with h = Ts the u read after
+//! `fmi3DoStep(t, Ts)` is the command computed from y(t), to apply over `[t, t + Ts)`. Any
+//! step pattern that sets the same inputs at the same sample instants produces bitwise the
+//! same samples.
+//!
+//! # Parameters
+//! Tunable parameters set during Step Mode are applied (the controller re-tuned, keeping its
+//! dynamic state) before the next sample, or at once when a calculated parameter is read or
+//! an FMU state is taken; an inconsistent combination is reported then, naming the variable.
+//! Fixed parameters (the plant, Ts, the kinds, f_c, differentiator bandwidths) can only be
+//! set before fmi3ExitInitializationMode.
+#![forbid(unsafe_code)]
+
+use crate::control::{
+    ActuatorLimits, AdaptationConfig, Controller, ControllerConfig, ControllerKind, Diagnostics,
+    Measurement, ObserverConfig, ObserverKind, PhysicalParameters, PidConfig, PlantModel,
+    Reference, ReferenceDerivatives, SwitchingFunction, STATE_LEN,
+};
+use crate::fmi::clock::SampleClock;
+use crate::fmi::model::{Model, ModelInfo, Values};
+use crate::fmi::state::{StateReader, StateWriter};
+use crate::fmi::status::{Failure, Outcome, OK};
+
+include!(concat!(env!("OUT_DIR"), "/KesoAsmc.rs"));
+
+/// Control-core parameter names and the FMU variables they come from (for messages).
+const NAMES: &[(&str, &str)] = &[
+    ("piston_area", "A_p"),
+    ("pump_displacement", "D_p"),
+    ("moving_mass", "m_p"),
+    ("bulk_modulus", "beta_e"),
+    ("leakage_coefficient", "C_t"),
+    ("chamber_volume", "V_c"),
+    ("motor_gain", "K_a"),
+    ("sample_period", "Ts"),
+    ("process_noise_variance", "Q"),
+    ("measurement_noise_variance", "R"),
+    ("bandwidth", "w0"),
+    ("prefilter_cutoff_hz", "f_c"),
+    ("surface_lambda", "lambda"),
+    ("width", "boundaryLayer"),
+    ("fixed_switching_gain", "k_s_fixed"),
+    ("base_gain", "k_b"),
+    ("rate_constant", "lambda_ks"),
+    ("rate_proportional", "lambda_ac"),
+    ("min_gain", "k_min"),
+    ("max_gain", "k_max"),
+    ("differentiator_bandwidth", "w_s"),
+    ("proportional", "k_p"),
+    ("integral", "k_i"),
+    ("derivative", "k_d"),
+    ("derivative_filter_time", "T_f"),
+    ("anti_windup_time", "T_t"),
+    ("max_command", "u_max"),
+    ("max_rate", "du_max"),
+    ("reference_differentiator_bandwidth", "w_ref"),
+    ("signal_limit", "signalLimit"),
+];
+
+/// A configuration error as an FMI failure naming the FMU variables involved.
+fn config_failure(e: &crate::control::ConfigError) -> Failure {
+    let mut text = e.to_string();
+    let mut vars = Vec::new();
+    for (core, fmu) in NAMES {
+        if text.contains(&format!("`{core}`")) {
+            vars.push(format!("`{fmu}`"));
+        }
+    }
+    if !vars.is_empty() {
+        text.push_str(&format!(" (FMU variable {})", vars.join(", ")));
+    }
+    Failure::error(text)
+}
+
+fn enum_error(name: &str, value: i64) -> Failure {
+    Failure::error(format!("`{name}` = {value} is not a known item"))
+}
+
+/// The controller configuration the parameters in `values` describe.
+pub fn config_from(values: &Values) -> Result<ControllerConfig, Failure> {
+    let v = values;
+    let observer_kind = match v[OBSERVERKIND] {
+        1 => ObserverKind::Keso,
+        2 => ObserverKind::KesoDiscrete,
+        3 => ObserverKind::LesoModelBased,
+        4 => ObserverKind::LesoIntegratorChain,
+        x => return Err(enum_error("observerKind", x)),
+    };
+    let controller = match v[CONTROLLERKIND] {
+        1 => ControllerKind::AdaptiveSmc,
+        2 => ControllerKind::FixedSmc,
+        3 => ControllerKind::Pid,
+        x => return Err(enum_error("controllerKind", x)),
+    };
+    let reference_derivatives = match v[REFERENCESOURCE] {
+        1 => ReferenceDerivatives::TrackingDifferentiator,
+        2 => ReferenceDerivatives::Supplied,
+        x => return Err(enum_error("referenceSource", x)),
+    };
+    Ok(ControllerConfig {
+        plant: PlantModel::Physical(PhysicalParameters {
+            piston_area: v[A_P],
+            pump_displacement: v[D_P],
+            moving_mass: v[M_P],
+            bulk_modulus: v[BETA_E],
+            leakage_coefficient: v[C_T],
+            chamber_volume: v[V_C],
+            motor_gain: v[K_A],
+        }),
+        sample_period: v[TS],
+        observer: ObserverConfig {
+            kind: observer_kind,
+            process_noise_variance: v[Q],
+            measurement_noise_variance: v[R],
+            bandwidth: v[W0],
+            prefilter_cutoff_hz: (v[F_C] > 0.0).then_some(v[F_C]),
+        },
+        controller,
+        surface_lambda: v[LAMBDA],
+        switching: if v[BOUNDARYLAYER] > 0.0 {
+            SwitchingFunction::BoundaryLayer {
+                width: v[BOUNDARYLAYER],
+            }
+        } else {
+            SwitchingFunction::Sign
+        },
+        fixed_switching_gain: v[K_S_FIXED],
+        adaptation: AdaptationConfig {
+            base_gain: v[K_B],
+            rate_constant: v[LAMBDA_KS],
+            rate_proportional: v[LAMBDA_AC],
+            min_gain: v[K_MIN],
+            max_gain: v[K_MAX],
+            differentiator_bandwidth: v[W_S],
+            literal_desired_gain: v[LITERALEQ19],
+        },
+        pid: PidConfig {
+            proportional: v[K_P],
+            integral: v[K_I],
+            derivative: v[K_D],
+            derivative_filter_time: v[T_F],
+            anti_windup_time: v[T_T],
+        },
+        limits: ActuatorLimits {
+            max_command: v[U_MAX],
+            max_rate: if v[DU_MAX] > 0.0 {
+                v[DU_MAX]
+            } else {
+                f64::INFINITY
+            },
+        },
+        reference_derivatives,
+        reference_differentiator_bandwidth: v[W_REF],
+        signal_limit: v[SIGNALLIMIT],
+    })
+}
+
+fn build(values: &Values) -> Result<Controller, Failure> {
+    let config = config_from(values)?;
+    Controller::new(&config).map_err(|e| config_failure(&e))
+}
+
+fn write_calculated(values: &mut Values, c: &Controller) {
+    let p = c.plant();
+    values[A1] = p.a1;
+    values[A2] = p.a2;
+    values[B] = p.b;
+    let [l1, l2, l3, l4] = c.observer_gain();
+    values[L1] = l1;
+    values[L2] = l2;
+    values[L3] = l3;
+    values[L4] = l4;
+}
+
+#[inline]
+fn write_outputs(values: &mut Values, d: &Diagnostics) {
+    values[U] = d.command;
+    values[X1_HAT] = d.position_estimate;
+    values[X2_HAT] = d.velocity_estimate;
+    values[X3_HAT] = d.acceleration_estimate;
+    values[D_HAT] = d.disturbance_estimate;
+    values[S_HAT] = d.sliding_variable;
+    values[K_S] = d.switching_gain;
+    values[K_S0] = d.desired_switching_gain;
+    values[E] = d.tracking_error;
+    values[SATURATED] = d.saturated;
+    values[FAULT] = d.fault;
+}
+
+/// The KesoAsmc model: the controller (once initialized), its sample clock and whether
+/// tunable parameters changed since it was last tuned.
+#[derive(Debug, Clone)]
+pub struct KesoAsmcModel {
+    controller: Option<Box<Controller>>,
+    clock: SampleClock,
+    retune: bool,
+}
+
+impl KesoAsmcModel {
+    fn controller(&mut self) -> Result<&mut Controller, Failure> {
+        self.controller
+            .as_deref_mut()
+            .ok_or_else(|| Failure::error("the controller is not initialized"))
+    }
+
+    fn retune(&mut self, values: &mut Values) -> Outcome {
+        let config = config_from(values)?;
+        let c = self.controller()?;
+        c.reconfigure(&config).map_err(|e| config_failure(&e))?;
+        write_calculated(values, c);
+        self.retune = false;
+        OK
+    }
+}
+
+impl Model for KesoAsmcModel {
+    fn info() -> &'static ModelInfo {
+        &MODEL_INFO
+    }
+
+    fn new(values: &Values) -> Self {
+        Self {
+            controller: None,
+            clock: SampleClock::new(0.0, values[TS]),
+            retune: false,
+        }
+    }
+
+    fn update(&mut self, values: &mut Values, running: bool) -> Outcome {
+        if running {
+            return self.retune(values);
+        }
+        // Before the run: what initialization would give (the same code as at its end).
+        let mut c = build(values)?;
+        c.reset(values[Y]);
+        write_calculated(values, &c);
+        write_outputs(values, &c.diagnostics());
+        OK
+    }
+
+    fn parameters_changed(&mut self) {
+        self.retune = true;
+    }
+
+    fn exit_initialization_mode(&mut self, values: &mut Values, start_time: f64) -> Outcome {
+        let mut c = build(values)?;
+        c.reset(values[Y]);
+        write_calculated(values, &c);
+        write_outputs(values, &c.diagnostics());
+        self.clock = SampleClock::new(start_time, values[TS]);
+        self.controller = Some(Box::new(c));
+        self.retune = false;
+        OK
+    }
+
+    #[inline]
+    fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Outcome {
+        if self.retune {
+            self.retune(values)?;
+        }
+        let end = t + h;
+        let measurement = Measurement {
+            y: values[Y],
+            reference: Reference {
+                position: values[X_REF],
+                velocity: values[DX_REF],
+                acceleration: values[DDX_REF],
+                jerk: values[DDDX_REF],
+            },
+            known_state: None,
+        };
+        let Some(c) = self.controller.as_deref_mut() else {
+            return Err(Failure::error("the controller is not initialized"));
+        };
+        let mut ran = false;
+        while self.clock.take_due(end).is_some() {
+            c.step(&measurement);
+            ran = true;
+        }
+        if ran {
+            write_outputs(values, &c.diagnostics());
+        }
+        OK
+    }
+
+    const STATE_VERSION: u32 = 1;
+
+    fn save_state(&self, w: &mut StateWriter) {
+        w.f64(self.clock.t0());
+        w.u64(self.clock.next_index());
+        match &self.controller {
+            None => w.bool(false),
+            Some(c) => {
+                w.bool(true);
+                let mut words = [0.0; STATE_LEN];
+                c.export_state(&mut words);
+                w.f64s(&words);
+            }
+        }
+    }
+
+    fn load_state(values: &Values, r: &mut StateReader) -> Result<Self, Failure> {
+        let t0 = r.f64()?;
+        let next = r.u64()?;
+        if !t0.is_finite() {
+            return Err(Failure::error(
+                "serialized FMU state: sample clock start is not finite",
+            ));
+        }
+        let controller = if r.bool()? {
+            let words: [f64; STATE_LEN] = r.f64s()?;
+            let mut c = build(values)?;
+            c.import_state(&words)
+                .map_err(|e| Failure::error(format!("serialized FMU state: {e}")))?;
+            Some(Box::new(c))
+        } else {
+            None
+        };
+        Ok(Self {
+            controller,
+            clock: SampleClock::from_parts(t0, values[TS], next),
+            retune: false,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi::instance::Instance;
+
+    #[test]
+    fn the_declared_start_values_are_the_control_cores_defaults() {
+        let values = Values::start(&MODEL_INFO);
+        assert_eq!(config_from(&values).unwrap(), ControllerConfig::default());
+    }
+
+    #[test]
+    fn the_calculated_parameters_are_the_controllers_gains_for_table_1() {
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        let mut g = [0.0; 7];
+        i.get_float64(
+            &[vr::A1, vr::A2, vr::B, vr::L1, vr::L2, vr::L3, vr::L4],
+            &mut g,
+        )
+        .unwrap();
+        let c = Controller::new(&ControllerConfig::default()).unwrap();
+        let p = c.plant();
+        assert_eq!(&g[..3], &[p.a1, p.a2, p.b]);
+        assert_eq!(&g[3..], &c.observer_gain());
+        // a1 = -A_p^2 beta_e / (m_p V_c) = -(7.854e-3)^2 * 9e8 / (1300 * 3.927e-3) = -10874.
+        assert!((p.a1 + 10874.0).abs() < 1.0, "a1 = {}", p.a1);
+    }
+
+    #[test]
+    fn an_inconsistent_parameter_is_reported_with_its_fmu_name() {
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.set_float64(&[vr::K_MAX], &[100.0]).unwrap(); // below k_b = 200
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        let e = i.exit_initialization_mode().unwrap_err();
+        assert!(e.message.contains("k_max"), "{}", e.message);
+    }
+
+    #[test]
+    fn the_fmu_samples_equal_the_plain_controller_for_one_sample_per_step() {
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let mut c = Controller::new(&ControllerConfig::default()).unwrap();
+        c.reset(0.0);
+        for k in 0..200 {
+            let t = k as f64 * 1e-3;
+            let (xr, y) = (0.01 * (t * 5.0).sin(), 0.009 * (t * 5.0).sin());
+            i.set_float64(&[vr::X_REF, vr::Y], &[xr, y]).unwrap();
+            i.do_step(t, 1e-3).unwrap();
+            let u = c.step(&Measurement {
+                y,
+                reference: Reference::position(xr),
+                known_state: None,
+            });
+            let mut out = [0.0];
+            i.get_float64(&[vr::U], &mut out).unwrap();
+            assert_eq!(out[0].to_bits(), u.to_bits(), "sample {k}");
+        }
+    }
+}

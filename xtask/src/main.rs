@@ -1,0 +1,2 @@
+//! Project tasks (packaging): filled in by the next commit.
+fn main() {}
