@@ -1,2 +1,178 @@
-//! Project tasks (packaging): filled in by the next commit.
-fn main() {}
+//! Project tasks.
+//!
+//! - `cargo run -p xtask -- fmu`: build the FMU binaries (release: LTO, stripped) and write
+//!   `dist/KesoAsmc.fmu` (modelDescription.xml, binaries/x86_64-linux/KesoAsmc.so,
+//!   documentation/, licenses/), checking that the library exports exactly the fmi3 functions
+//!   it should and nothing else.
+//! - `cargo run -p xtask -- readme [--check]`: write (or check) the README's variable table,
+//!   generated from the model description.
+
+use std::fs;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use keso_asmc::fmi::model::ModelInfo;
+use keso_asmc::fmi::xml;
+use keso_asmc::models::keso_asmc::MODEL_INFO as KESO_ASMC;
+
+/// One FMU of the project: its table and the cargo package of its binary.
+struct Fmu {
+    info: &'static ModelInfo,
+    package: &'static str,
+    lib_file: &'static str,
+    doc: &'static str,
+    license: &'static str,
+}
+
+const FMUS: &[Fmu] = &[Fmu {
+    info: &KESO_ASMC,
+    package: "keso-asmc-fmu",
+    lib_file: "libkeso_asmc_fmu.so",
+    doc: "fmus/keso-asmc/documentation/index.html",
+    license: "fmus/keso-asmc/LICENSE.txt",
+}];
+
+const TABLE_START: &str =
+    "<!-- BEGIN KesoAsmc variables (generated: cargo run -p xtask -- readme) -->";
+const TABLE_END: &str = "<!-- END KesoAsmc variables -->";
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+fn generation_time() -> String {
+    let secs = std::env::var("SOURCE_DATE_EPOCH")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| {
+            SystemTime::now()
+                .duration_since(UNIX_EPOCH)
+                .map(|d| d.as_secs())
+                .unwrap_or(0)
+        });
+    xml::xs_date_time(secs)
+}
+
+fn exported_symbols(lib: &Path) -> Result<Vec<String>, String> {
+    let out = Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(lib)
+        .output()
+        .map_err(|e| format!("nm: {e}"))?;
+    if !out.status.success() {
+        return Err(format!("nm failed on {}", lib.display()));
+    }
+    let mut names: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().nth(2).map(str::to_owned))
+        .collect();
+    names.sort();
+    Ok(names)
+}
+
+fn package(fmu: &Fmu) -> Result<PathBuf, String> {
+    let root = root();
+    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+        .current_dir(&root)
+        .args(["build", "--release", "-p", fmu.package])
+        .status()
+        .map_err(|e| format!("cargo: {e}"))?;
+    if !status.success() {
+        return Err(format!("building {} failed", fmu.package));
+    }
+    let target = std::env::var("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| root.join("target"));
+    let lib = target.join("release").join(fmu.lib_file);
+    let syms = exported_symbols(&lib)?;
+    let extra: Vec<&String> = syms.iter().filter(|s| !s.starts_with("fmi3")).collect();
+    if !extra.is_empty() || syms.len() != 75 {
+        return Err(format!(
+            "{} must export exactly the 75 fmi3 functions, exports {} symbols (non-fmi3: {extra:?})",
+            lib.display(),
+            syms.len()
+        ));
+    }
+    let id = fmu.info.model_identifier;
+    let dist = root.join("dist");
+    fs::create_dir_all(&dist).map_err(|e| e.to_string())?;
+    let path = dist.join(format!("{id}.fmu"));
+    let file = fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut z = zip::ZipWriter::new(file);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    let mut add = |name: &str, bytes: &[u8]| -> Result<(), String> {
+        z.start_file(name, opts).map_err(|e| e.to_string())?;
+        z.write_all(bytes).map_err(|e| e.to_string())
+    };
+    let md = xml::model_description(fmu.info, &generation_time());
+    add("modelDescription.xml", md.as_bytes())?;
+    let so = fs::read(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
+    add(&format!("binaries/x86_64-linux/{id}.so"), &so)?;
+    let doc = fs::read(root.join(fmu.doc)).map_err(|e| format!("{}: {e}", fmu.doc))?;
+    add("documentation/index.html", &doc)?;
+    let license = fs::read(root.join(fmu.license)).map_err(|e| format!("{}: {e}", fmu.license))?;
+    add("licenses/LICENSE.txt", &license)?;
+    z.finish().map_err(|e| e.to_string())?;
+    Ok(path)
+}
+
+/// The README with its generated table replaced.
+fn readme_with_table(readme: &str) -> Result<String, String> {
+    let start = readme
+        .find(TABLE_START)
+        .ok_or("README.md has no table start marker")?;
+    let end = readme
+        .find(TABLE_END)
+        .ok_or("README.md has no table end marker")?;
+    let table = xml::markdown_table(&KESO_ASMC);
+    Ok(format!(
+        "{}{TABLE_START}\n{table}{}",
+        &readme[..start],
+        &readme[end..]
+    ))
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("fmu") => FMUS
+            .iter()
+            .try_for_each(|f| package(f).map(|p| println!("wrote {}", p.display()))),
+        Some("model-description") => {
+            print!("{}", xml::model_description(&KESO_ASMC, &generation_time()));
+            Ok(())
+        }
+        Some("readme") => {
+            let path = root().join("README.md");
+            let check = args.get(1).is_some_and(|a| a == "--check");
+            fs::read_to_string(&path)
+                .map_err(|e| e.to_string())
+                .and_then(|old| {
+                    let new = readme_with_table(&old)?;
+                    if check {
+                        if new == old {
+                            Ok(())
+                        } else {
+                            Err("README.md variable table is stale: run `cargo run -p xtask -- readme`".into())
+                        }
+                    } else {
+                        fs::write(&path, new).map_err(|e| e.to_string())
+                    }
+                })
+        }
+        _ => Err("usage: cargo run -p xtask -- fmu | readme [--check] | model-description".into()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
