@@ -508,3 +508,35 @@ fn reconfigure_refuses_a_bad_value_and_keeps_the_old_tuning() {
     controller.reconfigure(&good).unwrap();
     assert!((controller.observer_gain()[0] - 11.977).abs() < 0.12);
 }
+
+#[test]
+fn boundary_layer_removes_the_chattering_of_sgn_without_losing_accuracy() {
+    // Two cycles on the nominal plant with d = 0.3 sin t, noise-free. Measured: total variation
+    // of u 6715 V with sgn against 116 V with the 0.5 m/s^2 layer; MAE 0.146 mm for both.
+    let run = |switching| {
+        let mut cfg = config(ControllerKind::AdaptiveSmc);
+        cfg.switching = switching;
+        let mut controller = Controller::new(&cfg).unwrap();
+        let log = run_closed_loop(&mut controller, nominal(), 10.0, |t| 0.3 * t.sin(), |_| 0.0);
+        let mae = log
+            .iter()
+            .map(|(t, _, x)| (x[0] - trapezoidal_reference(*t).position).abs())
+            .sum::<f64>()
+            / log.len() as f64;
+        let variation: f64 = log
+            .windows(2)
+            .map(|w| (w[1].1.command - w[0].1.command).abs())
+            .sum();
+        (mae, variation)
+    };
+    let (sign_mae, sign_variation) = run(SwitchingFunction::Sign);
+    let (layer_mae, layer_variation) = run(ControllerConfig::default().switching);
+    assert!(
+        sign_variation > 20.0 * layer_variation,
+        "variation of u: sgn {sign_variation}, layer {layer_variation}"
+    );
+    assert!(
+        layer_mae < 1.1 * sign_mae,
+        "MAE: sgn {sign_mae}, layer {layer_mae}"
+    );
+}

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Every test of the project: the Rust tests of the whole workspace (unit, integration,
+# benchmarks run once as tests), then the FMU tests with fmpy when they exist.
+# Needs: cargo, libclang (bindgen of the FMI headers), python3 with venv.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+cargo test --workspace --all-targets
+
+if compgen -G "fmu-tests/test_*.py" >/dev/null; then
+  venv=${VENV:-.venv}
+  if [ ! -x "$venv/bin/python" ]; then
+    python3 -m venv "$venv"
+    "$venv/bin/pip" install --quiet --disable-pip-version-check -r fmu-tests/requirements.txt
+  fi
+  cargo run --quiet --release -p xtask -- fmu
+  "$venv/bin/python" -m pytest fmu-tests -q
+fi
