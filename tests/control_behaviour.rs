@@ -315,7 +315,7 @@ fn reset_seeds_the_observer_from_the_measurement_so_enabling_mid_run_gives_no_ki
         known_state: None,
     });
     assert!(u.abs() < 1e-9, "first command after reset {u}");
-    assert!(d.fault == false);
+    assert!(!d.fault);
     assert!((controller.diagnostics().position_estimate - 0.3).abs() < 1e-12);
 }
 
