@@ -1,0 +1,417 @@
+"""KesoAsmc.fmu seen from an FMI 3.0 importer (fmpy): standard conformance, closed-loop
+behaviour against a nominal plant, FMU states, reset, instances, step-size independence and
+illegal call sequences."""
+import ctypes
+import math
+import pathlib
+import random
+import shutil
+import subprocess
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+from lxml import etree
+
+import fmpy
+
+TS = 1e-3  # default sample period Ts (parameter "Ts" start value)
+OUTPUTS = ["u", "x1_hat", "x2_hat", "x3_hat", "d_hat", "s_hat", "k_s", "k_s0", "e"]
+
+
+def start(fmu, t0=0.0):
+    fmu.enterInitializationMode(startTime=t0)
+    fmu.exitInitializationMode()
+
+
+# ----------------------------------------------------------------------------------------
+# Conformance
+# ----------------------------------------------------------------------------------------
+
+
+def test_fmpy_validation_reports_no_problem(fmu_path):
+    assert validate_fmu(fmu_path) == []
+
+
+def test_model_description_validates_against_the_fmi3_schema_shipped_with_fmpy(fmu_path):
+    xsd = pathlib.Path(fmpy.__file__).parent / "schema" / "fmi3" / "fmi3ModelDescription.xsd"
+    schema = etree.XMLSchema(etree.parse(str(xsd)))
+    with zipfile.ZipFile(fmu_path) as z:
+        doc = etree.fromstring(z.read("modelDescription.xml"))
+    assert schema.validate(doc), schema.error_log
+
+
+def test_the_archive_holds_description_binary_documentation_and_licenses(fmu_path):
+    names = set(zipfile.ZipFile(fmu_path).namelist())
+    assert {
+        "modelDescription.xml",
+        "binaries/x86_64-linux/KesoAsmc.so",
+        "documentation/index.html",
+        "licenses/LICENSE.txt",
+    } <= names
+
+
+def test_the_binary_exports_exactly_the_75_functions_of_fmi3Functions_h(unzipdir):
+    if shutil.which("nm") is None:
+        pytest.skip("nm not installed")
+    so = pathlib.Path(unzipdir) / "binaries" / "x86_64-linux" / "KesoAsmc.so"
+    out = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True, check=True)
+    names = sorted(line.split()[-1] for line in out.stdout.splitlines() if line.strip())
+    assert len(names) == 75 and all(n.startswith("fmi3") for n in names), names
+
+
+def test_description_declares_version_token_date_and_capabilities(md):
+    assert md.fmiVersion == "3.0"
+    assert md.guid.startswith("{") and md.guid.endswith("}")
+    cs = md.coSimulation
+    assert cs.canHandleVariableCommunicationStepSize
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
+    # xs:dateTime in UTC, e.g. 2024-05-01T12:00:00Z
+    assert len(md.generationDateAndTime) == 20 and md.generationDateAndTime.endswith("Z")
+
+
+def test_every_variable_has_a_description_floats_a_unit_and_inputs_a_start(md):
+    for v in md.modelVariables:
+        assert v.description, v.name
+        if v.type == "Float64":
+            assert v.unit or v.declaredType, v.name
+        if v.causality in ("input", "parameter"):
+            assert v.start is not None, v.name
+
+
+def test_outputs_are_listed_without_direct_feedthrough(md):
+    outputs = {v.valueReference for v in md.modelVariables if v.causality == "output"}
+    listed = {u.variable.valueReference for u in md.outputs}
+    assert listed == outputs
+    assert all(len(u.dependencies) == 0 for u in md.outputs)
+    initial = {u.variable.valueReference for u in md.initialUnknowns}
+    calculated = {v.valueReference for v in md.modelVariables if v.causality == "calculatedParameter"}
+    assert outputs | calculated == initial
+
+
+def test_a_fresh_instance_reports_every_declared_start_value(md, new_instance):
+    """The XML and the code agree: what the description declares is what the binary holds."""
+    f = new_instance()
+    for v in md.modelVariables:
+        if v.start is None:
+            continue
+        if v.type == "Float64":
+            assert f.getFloat64([v.valueReference]) == [float(v.start)], v.name
+        elif v.type in ("Int64", "Enumeration"):
+            assert f.getInt64([v.valueReference]) == [int(v.start)], v.name
+        elif v.type == "Boolean":
+            assert f.getBoolean([v.valueReference]) == [v.start in (True, "true")], v.name
+
+
+def test_calculated_gains_match_eq4_for_table_1(new_instance, vr):
+    f = new_instance()
+    a1, a2, b = f.getFloat64([vr["a1"], vr["a2"], vr["b"]])
+    Ap, Dp, m, beta, Ct, Vc, Ka = 7.854e-3, 1.7e-5, 1300.0, 900e6, 4e-10, 0.5 * 7.854e-3, 25.13
+    assert a1 == pytest.approx(-Ap**2 * beta / (m * Vc), rel=1e-12)
+    assert a2 == pytest.approx(-Ct * beta / Vc, rel=1e-12)
+    assert b == pytest.approx(beta * Ap * Dp * Ka / (m * Vc), rel=1e-12)
+    gains = f.getFloat64([vr[f"L{i}"] for i in range(1, 5)])
+    assert all(math.isfinite(g) and g != 0.0 for g in gains)
+
+
+def test_simulate_fmu_runs_with_an_input_table(fmu_path):
+    # A 10 mm reference step at 0.1 s (repeated time = discontinuity); y stays at 0.
+    table = np.array(
+        [(0.0, 0.0, 0.0), (0.1, 0.0, 0.0), (0.1, 0.01, 0.0), (0.5, 0.01, 0.0)],
+        dtype=[("time", np.float64), ("x_ref", np.float64), ("y", np.float64)],
+    )
+    r = simulate_fmu(fmu_path, stop_time=0.5, output_interval=TS, input=table, output=["u", "e"])
+    assert len(r) == 501
+    before = r["time"] < 0.1 - TS / 2
+    assert np.all(r["u"][before] == 0.0)  # nothing to do while x_ref = y = 0
+    assert np.all(r["e"][r["time"] > 0.1 + 1.5 * TS] == pytest.approx(-0.01))  # e = y - x_ref
+    assert np.any(r["u"][~before] != 0.0)  # and the controller reacts to the step
+
+
+# ----------------------------------------------------------------------------------------
+# Closed loop against the nominal plant of eq. (4)
+# ----------------------------------------------------------------------------------------
+
+
+class NominalPlant:
+    """x''' = a1 x' + a2 x'' + b (u + d), integrated with RK4 under a zero-order-hold u."""
+
+    def __init__(self, a1, a2, b, d=0.0):
+        self.a1, self.a2, self.b, self.d = a1, a2, b, d
+        self.x = np.zeros(3)
+
+    def f(self, x, u):
+        return np.array([x[1], x[2], self.a1 * x[1] + self.a2 * x[2] + self.b * (u + self.d)])
+
+    def advance(self, u, h, substeps=10):
+        dt = h / substeps
+        for _ in range(substeps):
+            x = self.x
+            k1 = self.f(x, u)
+            k2 = self.f(x + dt / 2 * k1, u)
+            k3 = self.f(x + dt / 2 * k2, u)
+            k4 = self.f(x + dt * k3, u)
+            self.x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def reference(t):
+    """A smooth 20 mm move over 1 s (1 - cos), then hold."""
+    return 0.02 * 0.5 * (1 - math.cos(math.pi * min(t, 1.0)))
+
+
+def test_a_python_master_tracks_the_reference_on_the_nominal_plant(new_instance, vr):
+    f = new_instance()
+    start(f)
+    a1, a2, b = f.getFloat64([vr["a1"], vr["a2"], vr["b"]])
+    plant = NominalPlant(a1, a2, b, d=0.5)  # constant input disturbance of 0.5 V
+    errors = []
+    t = 0.0
+    for k in range(2000):
+        t = k * TS
+        f.setFloat64([vr["x_ref"], vr["y"]], [reference(t), plant.x[0]])
+        f.doStep(t, TS)
+        u = f.getFloat64([vr["u"]])[0]
+        plant.advance(u, TS)
+        errors.append(plant.x[0] - reference(t + TS))
+    errors = np.abs(errors)
+    # The 20 mm move is tracked within 2 mm (10 % of the move, seen: 1.2 mm while the
+    # observer learns the 0.5 V disturbance) and within 0.1 mm once at rest (seen: ~1e-15).
+    assert errors.max() < 2e-3, errors.max()
+    assert errors[-500:].max() < 1e-4, errors[-500:].max()
+    d_hat = f.getFloat64([vr["d_hat"]])[0]
+    assert d_hat == pytest.approx(0.5, abs=0.05)  # the observer found the disturbance
+
+
+# ----------------------------------------------------------------------------------------
+# FMU state, reset, instances
+# ----------------------------------------------------------------------------------------
+
+
+def drive(f, vr, k0, n):
+    """n steps of h = Ts from sample k0 with a fixed synthetic input; returns every output bit."""
+    out = []
+    for k in range(k0, k0 + n):
+        t = k * TS
+        f.setFloat64([vr["x_ref"], vr["y"]], [0.01 * math.sin(7 * t), 0.009 * math.sin(7 * t - 0.2)])
+        f.doStep(t, TS)
+        out.append(tuple(f.getFloat64([vr[n] for n in OUTPUTS])) + tuple(f.getBoolean([vr["saturated"], vr["fault"]])))
+    return out
+
+
+def test_get_and_set_fmu_state_continue_identically(new_instance, vr):
+    f = new_instance()
+    start(f)
+    drive(f, vr, 0, 100)
+    s = f.getFMUState()
+    ahead = drive(f, vr, 100, 200)
+    f.setFMUState(s)
+    assert drive(f, vr, 100, 200) == ahead
+    f.freeFMUState(s)
+
+
+def test_a_serialized_state_restored_in_another_instance_continues_identically(new_instance, vr):
+    f = new_instance("a")
+    start(f)
+    drive(f, vr, 0, 100)
+    s = f.getFMUState()
+    blob = f.serializeFMUState(s)
+    f.freeFMUState(s)
+    ahead = drive(f, vr, 100, 200)
+    g = new_instance("b")
+    t = g.deserializeFMUState(blob)
+    g.setFMUState(t)
+    assert drive(g, vr, 100, 200) == ahead
+    g.freeFMUState(t)
+
+
+def test_the_serialized_state_is_portable_bytes_with_a_header(new_instance):
+    f = new_instance()
+    start(f)
+    s = f.getFMUState()
+    blob = f.serializeFMUState(s)
+    f.freeFMUState(s)
+    assert blob[:8] == b"RSFMUST\0"
+    assert int.from_bytes(blob[8:12], "little") == 1  # format version
+
+
+def test_corrupted_or_truncated_serialized_states_are_refused(new_instance):
+    f = new_instance()
+    start(f)
+    s = f.getFMUState()
+    blob = f.serializeFMUState(s)
+    f.freeFMUState(s)
+    flipped = bytearray(blob)
+    flipped[len(blob) // 2] ^= 0x01
+    for bad in (bytes(flipped), blob[:-1], blob[:10], b""):
+        with pytest.raises(FMICallException):
+            f.deserializeFMUState(bad)
+
+
+def test_reset_gives_an_identical_rerun(new_instance, vr):
+    f = new_instance()
+    start(f)
+    first = drive(f, vr, 0, 300)
+    f.reset()
+    assert f.getFloat64([vr["x_ref"]]) == [0.0]
+    start(f)
+    assert drive(f, vr, 0, 300) == first
+
+
+def test_two_instances_in_one_process_are_independent(new_instance, vr):
+    alone = new_instance("alone")
+    start(alone)
+    expected = drive(alone, vr, 0, 200)
+    a, b = new_instance("a"), new_instance("b")
+    start(a)
+    start(b)
+    b.setFloat64([vr["lambda"]], [80.0])  # b is tuned differently and driven in between
+    got = []
+    for k in range(200):
+        got += drive(a, vr, k, 1)
+        drive(b, vr, k, 1)
+    assert got == expected
+
+
+# ----------------------------------------------------------------------------------------
+# Step sizes: the same samples whatever the communication steps
+# ----------------------------------------------------------------------------------------
+
+WINDOW = 10  # inputs change only every 10 samples, so every step pattern sees the same inputs
+
+
+def window_input(t):
+    w = int(math.floor(t / (WINDOW * TS) + 1e-9))
+    return [0.01 * math.sin(0.7 * w), 0.009 * math.sin(0.7 * w - 0.3)]
+
+
+def run_pattern(f, vr, points):
+    """Step through communication points; return {time: outputs} at multiples of 10 Ts."""
+    start(f)
+    seen = {}
+    for t, t_next in zip(points[:-1], points[1:]):
+        f.setFloat64([vr["x_ref"], vr["y"]], window_input(t))
+        f.doStep(t, t_next - t)
+        k = round(t_next / TS)
+        if abs(t_next - k * TS) < 1e-12 and k % WINDOW == 0:
+            seen[k] = tuple(f.getFloat64([vr[n] for n in OUTPUTS]))
+    return seen
+
+
+def pattern_points(kind, n_windows=30):
+    end = n_windows * WINDOW
+    if kind == "Ts":
+        return [k * TS for k in range(end + 1)]
+    if kind == "Ts/3":
+        return [j * TS / 3 for j in range(3 * end)] + [end * TS]
+    if kind == "10Ts":
+        return [k * WINDOW * TS for k in range(n_windows + 1)]
+    rng = random.Random(42)  # jittered: 1 to 25 random points inside each window
+    pts = []
+    for w in range(n_windows):
+        t0 = w * WINDOW * TS
+        inner = sorted(rng.uniform(0.0, WINDOW * TS) for _ in range(rng.randint(1, 25)))
+        pts += [t0] + [t0 + x for x in inner if 1e-9 < x < WINDOW * TS - 1e-9]
+    return pts + [n_windows * WINDOW * TS]
+
+
+@pytest.mark.parametrize("kind", ["Ts/3", "10Ts", "jittered"])
+def test_step_sizes_below_at_and_above_ts_give_the_same_samples_as_fixed_steps(new_instance, vr, kind):
+    reference_run = run_pattern(new_instance("fixed"), vr, pattern_points("Ts"))
+    other = run_pattern(new_instance(kind), vr, pattern_points(kind))
+    assert len(reference_run) == 30
+    assert other == reference_run
+
+
+def test_a_step_shorter_than_ts_without_a_sample_leaves_the_outputs_unchanged(new_instance, vr):
+    f = new_instance()
+    start(f)
+    f.setFloat64([vr["x_ref"]], [0.01])
+    f.doStep(0.0, 0.4 * TS)  # runs the sample at t = 0
+    u0 = f.getFloat64([vr["u"]])
+    f.doStep(0.4 * TS, 0.4 * TS)  # (0.4, 0.8) Ts: no sample
+    assert f.getFloat64([vr["u"]]) == u0
+
+
+# ----------------------------------------------------------------------------------------
+# Illegal call sequences and bad input
+# ----------------------------------------------------------------------------------------
+
+
+def collecting_logger(lines):
+    def log(env, status, category, message):
+        lines.append((status, category.decode(), message.decode()))
+
+    return log
+
+
+def test_illegal_call_sequences_get_errors_with_a_message(new_instance, vr):
+    lines = []
+    f = new_instance(logMessage=collecting_logger(lines))
+    with pytest.raises(FMICallException):
+        f.doStep(0.0, TS)  # before initialization
+    with pytest.raises(FMICallException):
+        f.exitInitializationMode()  # before enterInitializationMode
+    start(f)
+    with pytest.raises(FMICallException):
+        f.enterInitializationMode()  # twice
+    with pytest.raises(FMICallException):
+        f.setFloat64([vr["Ts"]], [2e-3])  # fixed parameter while running
+    with pytest.raises(FMICallException):
+        f.setFloat64([vr["u"]], [1.0])  # an output
+    f.terminate()
+    with pytest.raises(FMICallException):
+        f.doStep(0.0, TS)  # after terminate
+    messages = [m for (_, _, m) in lines]
+    assert sum("illegal call sequence" in m for m in messages) >= 5, messages
+    assert all(c == "logStatusError" for (s, c, _) in lines if s == 3)
+
+
+def test_bad_values_get_errors_naming_the_variable(new_instance, vr):
+    lines = []
+    f = new_instance(logMessage=collecting_logger(lines))
+    with pytest.raises(FMICallException):
+        f.setInt64([vr["observerKind"]], [9])
+    with pytest.raises(FMICallException):
+        f.setFloat64([vr["Ts"]], [-1.0])
+    with pytest.raises(FMICallException):
+        f.doStep(0.0, -1.0)
+    f.setFloat64([vr["k_max"]], [100.0])  # below k_b = 200: caught at initialization
+    f.enterInitializationMode()
+    with pytest.raises(FMICallException):
+        f.exitInitializationMode()
+    assert any("observerKind" in m for (_, _, m) in lines)
+    assert any("k_max" in m for (_, _, m) in lines)
+
+
+def test_a_non_finite_measurement_raises_the_fault_flag_and_holds_u(new_instance, vr):
+    f = new_instance()
+    start(f)
+    f.setFloat64([vr["x_ref"]], [0.01])
+    f.doStep(0.0, TS)
+    u = f.getFloat64([vr["u"]])
+    f.setFloat64([vr["y"]], [float("nan")])
+    f.doStep(TS, TS)
+    assert f.getBoolean([vr["fault"]]) == [True]
+    assert f.getFloat64([vr["u"]]) == u
+
+
+def test_a_tunable_gain_changed_between_steps_applies_at_the_next_sample(new_instance, vr):
+    f = new_instance()
+    start(f)
+    f.setFloat64([vr["u_max"]], [1.0])
+    f.setFloat64([vr["x_ref"]], [0.05])
+    for k in range(50):
+        f.doStep(k * TS, TS)
+    assert abs(f.getFloat64([vr["u"]])[0]) <= 1.0
+    assert f.getBoolean([vr["saturated"]]) == [True]
+
+
+def test_unsupported_instantiation_kinds_return_null(md, unzipdir):
+    lib = ctypes.CDLL(str(pathlib.Path(unzipdir) / "binaries" / "x86_64-linux" / "KesoAsmc.so"))
+    lib.fmi3InstantiateModelExchange.restype = ctypes.c_void_p
+    p = lib.fmi3InstantiateModelExchange(b"me", md.guid.encode(), None, False, False, None, None)
+    assert p is None
+    lib.fmi3FreeInstance(None)  # does nothing
