@@ -13,7 +13,7 @@ pub type StateVector = [f64; NUM_STATES];
 
 /// Indices into [`StateVector`].
 pub mod idx {
-    /// Carriage (piston) position x_p [m].
+    /// Carriage (piston) position x_p \[m\].
     pub const X: usize = 0;
     /// Carriage velocity [m/s].
     pub const V: usize = 1;
@@ -24,7 +24,7 @@ pub mod idx {
     /// Pump (motor) speed [rad/s]. With `speed_time_constant == 0` it is not
     /// integrated but set to `sat(K_a u)` after every step.
     pub const OMEGA: usize = 4;
-    /// Height of the hanging load above the unloaded floor surface [m]
+    /// Height of the hanging load above the unloaded floor surface \[m\]
     /// (negative while it compresses the landing pad).
     pub const Z: usize = 5;
     /// Load velocity [m/s].
@@ -55,7 +55,7 @@ pub struct Auxiliary {
     pub pump_speed: f64,
     /// Pump flow from B to A, D_p w [m^3/s].
     pub pump_flow: f64,
-    /// Load pressure p_L = p_A - p_B [Pa].
+    /// Load pressure p_L = p_A - p_B \[Pa\].
     pub load_pressure: f64,
     /// Chamber volumes [m^3] (floored at 10 % of the dead volume).
     pub volume_a: f64,
@@ -70,16 +70,16 @@ pub struct Auxiliary {
     /// Flushing flow out of A and B to tank [m^3/s] (>= 0).
     pub flushing_flow_a: f64,
     pub flushing_flow_b: f64,
-    /// Rope tension [N] (>= 0), the external load force F_L on the carriage
+    /// Rope tension \[N\] (>= 0), the external load force F_L on the carriage
     /// apart from gravity.
     pub rope_tension: f64,
-    /// Floor contact force on the load [N] (>= 0).
+    /// Floor contact force on the load \[N\] (>= 0).
     pub floor_force: f64,
-    /// Friction force f_f on the carriage [N], opposing the velocity.
+    /// Friction force f_f on the carriage \[N\], opposing the velocity.
     pub friction_force: f64,
-    /// End-stop force on the carriage [N] (+: pushes towards +x).
+    /// End-stop force on the carriage \[N\] (+: pushes towards +x).
     pub end_stop_force: f64,
-    /// Total load force F_L of eq. (3) [N]: `A_p p_L - m_c a - f_f` =
+    /// Total load force F_L of eq. (3) \[N\]: `A_p p_L - m_c a - f_f` =
     /// rope tension - carriage weight component - end stop - external force.
     pub load_force: f64,
     /// Carriage acceleration [m/s^2].
@@ -87,7 +87,7 @@ pub struct Auxiliary {
 }
 
 /// Right-hand side of the plant equations: derivatives and algebraic values
-/// at state `s` with input `u` [V] and external force `f_ext` [N, +x].
+/// at state `s` with input `u` \[V\] and external force `f_ext` [N, +x].
 #[inline]
 pub fn evaluate(
     p: &PlantParameters,
@@ -215,42 +215,42 @@ pub fn evaluate(
 /// Everything the plant reports at the current instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PlantOutputs {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
-    /// Measured displacement y = x_p + noise [m] (the only signal the paper's
+    /// Measured displacement y = x_p + noise \[m\] (the only signal the paper's
     /// controller sees).
     pub measured_position: f64,
-    /// Noise part of `measured_position` [m].
+    /// Noise part of `measured_position` \[m\].
     pub measurement_noise: f64,
-    /// True carriage position x_p [m].
+    /// True carriage position x_p \[m\].
     pub position: f64,
     /// True velocity [m/s].
     pub velocity: f64,
     /// True acceleration [m/s^2].
     pub acceleration: f64,
-    /// Load pressure p_L = p_A - p_B [Pa].
+    /// Load pressure p_L = p_A - p_B \[Pa\].
     pub load_pressure: f64,
-    /// Chamber A pressure [Pa].
+    /// Chamber A pressure \[Pa\].
     pub pressure_a: f64,
-    /// Chamber B pressure [Pa].
+    /// Chamber B pressure \[Pa\].
     pub pressure_b: f64,
     /// Pump speed [rad/s].
     pub pump_speed: f64,
     /// Pump flow B to A [m^3/s].
     pub pump_flow: f64,
-    /// Rope tension [N].
+    /// Rope tension \[N\].
     pub rope_tension: f64,
-    /// Total load force F_L of eq. (3) [N].
+    /// Total load force F_L of eq. (3) \[N\].
     pub load_force: f64,
-    /// Friction force f_f [N].
+    /// Friction force f_f \[N\].
     pub friction_force: f64,
-    /// End-stop force [N].
+    /// End-stop force \[N\].
     pub end_stop_force: f64,
-    /// Hanging load height above the unloaded floor [m].
+    /// Hanging load height above the unloaded floor \[m\].
     pub load_position: f64,
     /// Hanging load velocity [m/s].
     pub load_velocity: f64,
-    /// Floor contact force on the load [N].
+    /// Floor contact force on the load \[N\].
     pub floor_force: f64,
     /// Net relief flow A to B [m^3/s].
     pub relief_flow: f64,
@@ -346,7 +346,7 @@ impl Plant {
         &self.params
     }
 
-    /// Current time [s].
+    /// Current time \[s\].
     pub fn time(&self) -> f64 {
         self.t
     }
@@ -371,7 +371,7 @@ impl Plant {
         Ok(())
     }
 
-    /// Additional external force on the carriage along +x [N], held until
+    /// Additional external force on the carriage along +x \[N\], held until
     /// changed (a disturbance input; default 0).
     pub fn set_external_force(&mut self, f: f64) -> Result<(), PlantError> {
         if !f.is_finite() {
@@ -389,7 +389,7 @@ impl Plant {
         evaluate(&self.params, s, u, self.f_ext).0
     }
 
-    /// Integrates from `t` to `t + dt` with the control input `u` [V] held
+    /// Integrates from `t` to `t + dt` with the control input `u` \[V\] held
     /// constant (zero-order hold), by classic RK4 with `n = ceil(dt / max_step)`
     /// equal substeps `dt / n`, so the end time is hit exactly. A new
     /// measurement-noise sample is drawn at the end if `dt > 0`; `dt == 0` only
@@ -435,7 +435,7 @@ impl Plant {
         Ok(())
     }
 
-    /// Measured displacement y at the current sample instant [m].
+    /// Measured displacement y at the current sample instant \[m\].
     pub fn measured_position(&self) -> f64 {
         self.s[idx::X] + (self.white + self.params.noise.harmonic(self.t))
     }

@@ -110,13 +110,13 @@ pub struct NoiseParameters {
     pub enabled: bool,
     /// Per-sample variance of the white Gaussian part [m^2]. Paper: 1e-7.
     pub white_variance: f64,
-    /// Amplitude of the first harmonic [m]. Paper: 1e-4 (in 1e-4 sin(4 pi t)).
+    /// Amplitude of the first harmonic \[m\]. Paper: 1e-4 (in 1e-4 sin(4 pi t)).
     pub harmonic1_amplitude: f64,
-    /// Frequency of the first harmonic [Hz]. Paper: 2 Hz (4 pi rad/s).
+    /// Frequency of the first harmonic \[Hz\]. Paper: 2 Hz (4 pi rad/s).
     pub harmonic1_frequency: f64,
-    /// Amplitude of the second harmonic [m]. Paper: 1e-5 (in 1e-5 sin(40 pi t)).
+    /// Amplitude of the second harmonic \[m\]. Paper: 1e-5 (in 1e-5 sin(40 pi t)).
     pub harmonic2_amplitude: f64,
-    /// Frequency of the second harmonic [Hz]. Paper: 20 Hz (40 pi rad/s).
+    /// Frequency of the second harmonic \[Hz\]. Paper: 20 Hz (40 pi rad/s).
     pub harmonic2_frequency: f64,
     /// Seed of the white-noise generator (SplitMix64-expanded into xoshiro256++).
     pub seed: u64,
@@ -137,7 +137,7 @@ impl Default for NoiseParameters {
 }
 
 impl NoiseParameters {
-    /// The deterministic harmonic part at time `t` [s] (0 if disabled).
+    /// The deterministic harmonic part at time `t` \[s\] (0 if disabled).
     #[inline]
     pub fn harmonic(&self, t: f64) -> f64 {
         if !self.enabled {
@@ -175,7 +175,7 @@ impl MeasurementNoise {
         }
     }
 
-    /// Noise value (white + harmonic) of the next sample, taken at time `t` [s].
+    /// Noise value (white + harmonic) of the next sample, taken at time `t` \[s\].
     pub fn sample(&mut self, t: f64) -> f64 {
         self.params.draw_white(&mut self.rng) + self.params.harmonic(t)
     }

@@ -48,7 +48,7 @@ pub struct PlantParameters {
     pub piston_area: f64,
     /// Pump displacement D_p [m^3/rad]. Table 1: 1.70e-5.
     pub pump_displacement: f64,
-    /// Effective bulk modulus beta_e [Pa]. Table 1: 900 MPa.
+    /// Effective bulk modulus beta_e \[Pa\]. Table 1: 900 MPa.
     pub bulk_modulus: f64,
     /// Total internal (cross-piston and pump slip) leakage coefficient C_t
     /// [m^3/(s Pa)], flow C_t (p_A - p_B) from A to B. Table 1: 4e-10.
@@ -56,11 +56,11 @@ pub struct PlantParameters {
     /// External leakage coefficient of each chamber to tank [m^3/(s Pa)], flow
     /// C_e p_i. Default 0: the paper neglects external leakage.
     pub external_leakage: f64,
-    /// Cylinder stroke between the end stops [m]. Default 1.2 m: the 1 m
+    /// Cylinder stroke between the end stops \[m\]. Default 1.2 m: the 1 m
     /// reference motion plus 0.1 m of travel beyond each end, so the end stops
     /// are reached only on overshoot.
     pub stroke: f64,
-    /// Piston position at mid-stroke [m]. Default 0.5 m, the middle of the 1 m
+    /// Piston position at mid-stroke \[m\]. Default 0.5 m, the middle of the 1 m
     /// reference motion; the end stops are at `mid_stroke_position -+ stroke/2`.
     pub mid_stroke_position: f64,
     /// Dead volume of each side (cylinder end, ports, hoses, pump port) [m^3].
@@ -73,15 +73,16 @@ pub struct PlantParameters {
     /// impossible: the high-pressure chamber of a cylinder with >= 1 m stroke and
     /// a positive dead volume exceeds 0.5 A_p at mid-stroke.)
     pub dead_volume: f64,
-    /// Charge (auxiliary source) pressure [Pa]. Default 1 MPa, a usual charge
+    /// Charge (auxiliary source) pressure \[Pa\]. Default 1 MPa, a usual charge
     /// pressure for closed circuits; check valves keep both sides above it.
     pub charge_pressure: f64,
     /// Flow gradient of each anti-cavitation/make-up check valve [m^3/(s Pa)]:
     /// flow `G (p_charge - p_i)` into a chamber below charge pressure. Default
-    /// 1e-7 (6 L/min per 0.001 MPa): stiff enough that a chamber never falls more
-    /// than ~0.07 MPa below charge pressure even at full pump flow.
+    /// 1e-7 (6 L/min per 0.001 MPa): stiff enough that at full pump flow a
+    /// chamber stays within 0.071 MPa of charge pressure statically (measured
+    /// transient dip when starting against an end stop: 0.093 MPa).
     pub check_valve_conductance: f64,
-    /// Cracking pressure difference of the two cross-port relief valves [Pa]
+    /// Cracking pressure difference of the two cross-port relief valves \[Pa\]
     /// (A to B opens at p_A - p_B > p_relief, B to A at p_B - p_A > p_relief).
     /// Default 25 MPa, a usual relief setting for this pressure class.
     pub relief_pressure: f64,
@@ -95,13 +96,13 @@ pub struct PlantParameters {
     /// is compliant, which roughly halves the hydraulic stiffness relative to
     /// the nominal model (a harder plant; try e.g. 2e-10).
     pub flushing_conductance: f64,
-    /// Cracking pressure of the flushing relief [Pa]. Default 1 MPa (= charge
+    /// Cracking pressure of the flushing relief \[Pa\]. Default 1 MPa (= charge
     /// pressure).
     pub flushing_pressure: f64,
     /// Pressure difference over which the flushing shuttle shifts (tanh width)
-    /// [Pa]. Default 0.2 MPa.
+    /// \[Pa\]. Default 0.2 MPa.
     pub flushing_shift_pressure: f64,
-    /// Pressure of both chambers' low side at `reset` [Pa]; the high side is
+    /// Pressure of both chambers' low side at `reset` \[Pa\]; the high side is
     /// set to the static holding pressure above it. Default 2 MPa: the sealed
     /// closed circuit is pre-charged above charge pressure, so that at rest both
     /// chambers are compressible and the check valves are closed.
@@ -111,7 +112,7 @@ pub struct PlantParameters {
     /// Static speed gain K_a of the speed-controlled servo motor [rad/(s V)].
     /// Table 1: 25.13.
     pub speed_gain: f64,
-    /// Time constant of the closed speed loop [s], `tau w' = sat(K_a u) - w`.
+    /// Time constant of the closed speed loop \[s\], `tau w' = sat(K_a u) - w`.
     /// Default 3 ms (a vector-controlled servo drive with ~50 Hz speed
     /// bandwidth); 0 makes eq. (2) exact (`w = sat(K_a u)`).
     pub speed_time_constant: f64,
@@ -120,11 +121,11 @@ pub struct PlantParameters {
     pub max_pump_speed: f64,
 
     // ---- mechanics (eq. (3)) and the rope-and-pulley load (Fig. 3) ----
-    /// Mass of the piston, rods and the carriage carrying the rope anchor [kg].
+    /// Mass of the piston, rods and the carriage carrying the rope anchor \[kg\].
     /// Default 200 kg; together with `load_mass` it makes Table 1's m_p = 1300
     /// kg, the mass the nominal model assumes while the rope is taut.
     pub carriage_mass: f64,
-    /// Mass of the hanging load lifted through the rope [kg]. Default 1100 kg.
+    /// Mass of the hanging load lifted through the rope \[kg\]. Default 1100 kg.
     /// 0 removes the rope and the load entirely.
     pub load_mass: f64,
     /// Gravitational acceleration [m/s^2]. Default 9.81.
@@ -135,9 +136,9 @@ pub struct PlantParameters {
     /// carriage weight helps lifting and, with a slack rope, must be held by a
     /// negative load pressure. Range [-1, 1]; 0 for a horizontal cylinder.
     pub carriage_gravity_factor: f64,
-    /// Coulomb friction force F_c [N] (seals and carriage guides). Default 1000 N.
+    /// Coulomb friction force F_c \[N\] (seals and carriage guides). Default 1000 N.
     pub coulomb_friction: f64,
-    /// Break-away (Stribeck peak) friction force F_s >= F_c [N]. Default 1200 N.
+    /// Break-away (Stribeck peak) friction force F_s >= F_c \[N\]. Default 1200 N.
     pub static_friction: f64,
     /// Stribeck velocity [m/s]: friction falls from F_s to F_c as
     /// exp(-(v/v_st)^2). Default 0.01 m/s.
@@ -154,14 +155,15 @@ pub struct PlantParameters {
     /// Damping of the end stops [N s/m] (acting only while in contact and only
     /// pushing). Default 1e5 N s/m.
     pub end_stop_damping: f64,
-    /// Rope stiffness [N/m]. Default 1e6 N/m: a 16 mm steel wire rope of about 4
-    /// m free length plus sling (EA / L); static stretch 10.8 mm under the load.
+    /// Rope stiffness [N/m]. Default 1e6 N/m: EA / L of about 10 m of 16 mm
+    /// steel wire rope (EA about 1e7 N) including the sling; static stretch 10.8
+    /// mm under the load, rope-load mode about 30 rad/s (4.8 Hz).
     pub rope_stiffness: f64,
     /// Rope damping [N s/m] (structural, about 3 % of critical with the load).
     /// Default 2000 N s/m. Tension = max(0, k s + c s') while stretched.
     pub rope_damping: f64,
     /// Carriage position at which the rope is just tight with the load touching
-    /// the unloaded floor [m]. Below it the load rests on the floor and the rope
+    /// the unloaded floor \[m\]. Below it the load rests on the floor and the rope
     /// is slack. Default 0.02 m: the load is picked up early in the acceleration
     /// ramp of the rise (at about 0.23 m/s) and set down late in the fall.
     pub rope_pickup_position: f64,
@@ -170,11 +172,11 @@ pub struct PlantParameters {
     pub floor_stiffness: f64,
     /// Floor contact damping [N s/m]. Default 3e4 N s/m (20 % of critical).
     pub floor_damping: f64,
-    /// Carriage position at `reset` [m]. Default 0 (bottom of the reference).
+    /// Carriage position at `reset` \[m\]. Default 0 (bottom of the reference).
     pub initial_position: f64,
 
     // ---- integration ----
-    /// Largest internal RK4 step [s]. Default 10 us: the fastest modes are the
+    /// Largest internal RK4 step \[s\]. Default 10 us: the fastest modes are the
     /// make-up check valves (beta G / V up to 2.9e4 1/s, lambda h = 0.29) and
     /// the Coulomb smoothing (1.2e6 N s/m on 200 kg, 0.06); the oil column of
     /// the bare carriage (about 330 rad/s) and the end stops (710 rad/s) are
@@ -243,7 +245,7 @@ pub struct NominalModel {
 }
 
 impl PlantParameters {
-    /// Chamber volumes (V_A, V_B) [m^3] at piston position `x` [m] (not floored).
+    /// Chamber volumes (V_A, V_B) [m^3] at piston position `x` \[m\] (not floored).
     pub fn chamber_volumes(&self, x: f64) -> (f64, f64) {
         let xr = x - self.mid_stroke_position;
         let half = 0.5 * self.stroke;
@@ -260,12 +262,12 @@ impl PlantParameters {
         va * vb / (va + vb)
     }
 
-    /// Total moving mass with a taut rope, m_p of Table 1 [kg].
+    /// Total moving mass with a taut rope, m_p of Table 1 \[kg\].
     pub fn moving_mass(&self) -> f64 {
         self.carriage_mass + self.load_mass
     }
 
-    /// Position of the lower and upper end stops [m].
+    /// Position of the lower and upper end stops \[m\].
     pub fn end_stops(&self) -> (f64, f64) {
         let half = 0.5 * self.stroke;
         (

@@ -32,7 +32,7 @@ use thiserror::Error;
 /// One sample of the reference: `x_d` and its derivatives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ReferenceSample {
-    /// Desired position x_d [m].
+    /// Desired position x_d \[m\].
     pub position: f64,
     /// Desired velocity [m/s].
     pub velocity: f64,
@@ -46,20 +46,20 @@ pub struct ReferenceSample {
 /// Shape of the reciprocating trapezoidal-velocity reference.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReferenceParameters {
-    /// Lower end of the motion [m]. Default 0 (the plant's bottom dwell position).
+    /// Lower end of the motion \[m\]. Default 0 (the plant's bottom dwell position).
     pub bottom: f64,
-    /// Travel of one move [m]. Paper: 1 m.
+    /// Travel of one move \[m\]. Paper: 1 m.
     pub stroke: f64,
-    /// Cycle period [s]. Paper: 5 s.
+    /// Cycle period \[s\]. Paper: 5 s.
     pub period: f64,
-    /// Rest at the bottom before the rise, at the start of each cycle [s]. Default 0.5 s.
+    /// Rest at the bottom before the rise, at the start of each cycle \[s\]. Default 0.5 s.
     pub start_dwell: f64,
-    /// Duration of the rise and of the fall [s]. Default 2.0 s.
+    /// Duration of the rise and of the fall \[s\]. Default 2.0 s.
     pub move_time: f64,
     /// Duration of the acceleration (and of the deceleration) ramp of one move
-    /// [s]. Default 0.5 s; must not exceed `move_time / 2`.
+    /// \[s\]. Default 0.5 s; must not exceed `move_time / 2`.
     pub accel_time: f64,
-    /// Rest at the top between rise and fall [s]. Default 0.5 s.
+    /// Rest at the top between rise and fall \[s\]. Default 0.5 s.
     pub top_dwell: f64,
 }
 
@@ -186,7 +186,7 @@ impl ReferenceTrajectory {
     }
 
     /// Start of the rise, of the top dwell, of the fall and of the final bottom
-    /// dwell within one cycle [s].
+    /// dwell within one cycle \[s\].
     pub fn phase_starts(&self) -> [f64; 4] {
         let rise = self.p.start_dwell;
         let top = rise + self.p.move_time;
@@ -194,7 +194,7 @@ impl ReferenceTrajectory {
         [rise, top, fall, fall + self.p.move_time]
     }
 
-    /// Times within one cycle [s] and weights [m/s^2] of the jerk impulses
+    /// Times within one cycle \[s\] and weights [m/s^2] of the jerk impulses
     /// (acceleration jumps). Coincident corners (`accel_time == move_time/2`)
     /// appear as two entries at the same time.
     pub fn jerk_impulses(&self) -> [(f64, f64); 8] {
@@ -229,7 +229,7 @@ impl ReferenceTrajectory {
         }
     }
 
-    /// The reference at time `t` [s].
+    /// The reference at time `t` \[s\].
     pub fn sample(&self, t: f64) -> ReferenceSample {
         let bottom = self.p.bottom;
         if t.is_nan() || t < 0.0 {
