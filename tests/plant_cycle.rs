@@ -119,3 +119,31 @@ fn chambers_swap_twice_per_cycle_when_following_the_reference() {
     // Load pressure swings between the slack-rope and hanging-load levels.
     assert!(log.max_pl > 1.0e6 && log.min_pl < -0.2e6);
 }
+
+#[test]
+fn with_a_flushing_bleed_the_chambers_still_swap_twice_per_cycle() {
+    // The harder variant: the low side sits on the make-up check valve.
+    let p = PlantParameters {
+        flushing_conductance: 2e-10,
+        ..PlantParameters::default()
+    };
+    let log = run(p, 3.0, 1e-3);
+    eprintln!(
+        "flushing: swaps {:?}, max |e| = {:.4} m, min chamber pressure {:.3} MPa, max make-up flow {:.2e} m^3/s",
+        log.swaps,
+        log.max_abs_error,
+        log.min_low_pressure / 1e6,
+        log.max_check_flow
+    );
+    for cycle in 1..3 {
+        let t0 = cycle as f64 * 5.0;
+        let n = log
+            .swaps
+            .iter()
+            .filter(|(t, _)| *t >= t0 && *t < t0 + 5.0)
+            .count();
+        assert!(n >= 2, "cycle {cycle}: {n} swaps");
+    }
+    assert!(log.max_check_flow > 0.0);
+    assert!(log.min_low_pressure < 1.05 * p.charge_pressure);
+}
