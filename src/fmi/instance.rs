@@ -260,6 +260,8 @@ impl<M: Model> Instance<M> {
         }
         let end = t + h;
         let s = c.model.do_step(&mut c.values, t, h)?;
+        // The step took pending tunable parameters into account (Model::do_step's contract).
+        c.dirty = false;
         c.time = end;
         Ok(s)
     }

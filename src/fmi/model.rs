@@ -340,7 +340,8 @@ pub trait Model: Clone + Send + 'static {
     /// End of initialization at `start_time`: build the model from the parameters.
     fn exit_initialization_mode(&mut self, values: &mut Values, start_time: f64) -> Outcome;
 
-    /// Advance from `t` to `t + h` (h > 0 and finite; t is the instance's time).
+    /// Advance from `t` to `t + h` (h > 0 and finite; t is the instance's time), first taking
+    /// into account tunable parameters changed since the last step or [`Self::update`].
     fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Outcome;
 
     /// Layout version of [`Self::save_state`]'s words; bump on any change.
