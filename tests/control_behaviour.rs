@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{run_closed_loop, trapezoidal_reference, Noise, NominalEha};
+use common::{mae_and_variation, run_closed_loop, trapezoidal_reference, Noise, NominalEha};
 use keso_asmc::control::{
     ConfigError, Controller, ControllerConfig, ControllerKind, Measurement, ObserverKind,
     PhysicalParameters, PlantModel, Reference, ReferenceDerivatives, SwitchingFunction,
@@ -137,16 +137,7 @@ fn closed_loop_with_measurement_noise_keso_asmc_beats_pid_and_commands_less_nois
                     + 1e-4 * (4.0 * std::f64::consts::PI * k as f64 * TS).sin()
             },
         );
-        let mae = log
-            .iter()
-            .map(|(t, _, x)| (x[0] - trapezoidal_reference(*t).position).abs())
-            .sum::<f64>()
-            / log.len() as f64;
-        let variation: f64 = log
-            .windows(2)
-            .map(|w| (w[1].1.command - w[0].1.command).abs())
-            .sum();
-        (mae, variation)
+        mae_and_variation(&log)
     };
     let (asmc_mae, asmc_variation) = run(ControllerKind::AdaptiveSmc);
     let (pid_mae, pid_variation) = run(ControllerKind::Pid);
@@ -518,16 +509,7 @@ fn boundary_layer_removes_the_chattering_of_sgn_without_losing_accuracy() {
         cfg.switching = switching;
         let mut controller = Controller::new(&cfg).unwrap();
         let log = run_closed_loop(&mut controller, nominal(), 10.0, |t| 0.3 * t.sin(), |_| 0.0);
-        let mae = log
-            .iter()
-            .map(|(t, _, x)| (x[0] - trapezoidal_reference(*t).position).abs())
-            .sum::<f64>()
-            / log.len() as f64;
-        let variation: f64 = log
-            .windows(2)
-            .map(|w| (w[1].1.command - w[0].1.command).abs())
-            .sum();
-        (mae, variation)
+        mae_and_variation(&log)
     };
     let (sign_mae, sign_variation) = run(SwitchingFunction::Sign);
     let (layer_mae, layer_variation) = run(ControllerConfig::default().switching);

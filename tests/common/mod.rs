@@ -85,6 +85,20 @@ pub fn run_closed_loop(
     log
 }
 
+/// Mean absolute tracking error [m] and total variation of the command [V] of a run.
+pub fn mae_and_variation(log: &[(f64, Diagnostics, [f64; 3])]) -> (f64, f64) {
+    let mae = log
+        .iter()
+        .map(|(t, _, x)| (x[0] - trapezoidal_reference(*t).position).abs())
+        .sum::<f64>()
+        / log.len() as f64;
+    let variation = log
+        .windows(2)
+        .map(|w| (w[1].1.command - w[0].1.command).abs())
+        .sum();
+    (mae, variation)
+}
+
 /// A small deterministic Gaussian noise source (SplitMix64 + Box-Muller) for reproducible tests.
 pub struct Noise {
     state: u64,
