@@ -18,6 +18,13 @@
 //! an FMU state is taken; an inconsistent combination is reported then, naming the variable.
 //! Fixed parameters (the plant, Ts, the kinds, f_c, differentiator bandwidths) can only be
 //! set before fmi3ExitInitializationMode.
+//!
+//! # Known-state experiments
+//! With the fixed parameter `useKnownState` = true the control law takes x1, x2, x3 from the
+//! inputs `x1_true`, `x2_true`, `x3_true` (the paper's Sections IV.B and IV.C: the controller
+//! with the true states, to separate the observer's error from the control law's); the
+//! observer still runs on y, so its estimates stay readable as outputs. A non-finite or
+//! out-of-range known state is a faulty signal like a bad y (u held, `fault`).
 #![forbid(unsafe_code)]
 
 use crate::control::{
@@ -276,7 +283,8 @@ impl Model for KesoAsmcModel {
                 acceleration: values[DDX_REF],
                 jerk: values[DDDX_REF],
             },
-            known_state: None,
+            known_state: values[USEKNOWNSTATE]
+                .then(|| [values[X1_TRUE], values[X2_TRUE], values[X3_TRUE]]),
         };
         let Some(c) = self.controller.as_deref_mut() else {
             return Err(Failure::error("the controller is not initialized"));
@@ -337,6 +345,7 @@ impl Model for KesoAsmcModel {
 mod tests {
     use super::*;
     use crate::fmi::instance::Instance;
+    use crate::fmi::model::{Causality, Start, Variability};
 
     #[test]
     fn the_declared_start_values_are_the_control_cores_defaults() {
@@ -368,6 +377,84 @@ mod tests {
         i.enter_initialization_mode(None, 0.0, None).unwrap();
         let e = i.exit_initialization_mode().unwrap_err();
         assert!(e.message.contains("k_max"), "{}", e.message);
+    }
+
+    /// Runs 300 samples of a sine reference with a lagging y and a true state that differs
+    /// from what the observer can infer from y; returns the FMU's u and x1_hat per sample
+    /// next to the plain controller's.
+    fn known_state_run(use_known: bool) -> Vec<(f64, f64, f64, f64)> {
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.set_boolean(&[vr::USEKNOWNSTATE], &[use_known]).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let mut c = Controller::new(&ControllerConfig::default()).unwrap();
+        c.reset(0.0);
+        let mut out = Vec::new();
+        for k in 0..300 {
+            let t = k as f64 * 1e-3;
+            let (xr, y) = (0.01 * (t * 5.0).sin(), 0.009 * (t * 5.0).sin());
+            let truth = [
+                0.008 * (t * 5.0).sin(),
+                0.04 * (t * 5.0).cos(),
+                -0.2 * (t * 5.0).sin(),
+            ];
+            i.set_float64(
+                &[vr::X_REF, vr::Y, vr::X1_TRUE, vr::X2_TRUE, vr::X3_TRUE],
+                &[xr, y, truth[0], truth[1], truth[2]],
+            )
+            .unwrap();
+            i.do_step(t, 1e-3).unwrap();
+            let u = c.step(&Measurement {
+                y,
+                reference: Reference::position(xr),
+                known_state: Some(truth),
+            });
+            let mut got = [0.0; 2];
+            i.get_float64(&[vr::U, vr::X1_HAT], &mut got).unwrap();
+            out.push((got[0], u, got[1], c.diagnostics().position_estimate));
+        }
+        out
+    }
+
+    #[test]
+    fn with_use_known_state_the_law_uses_the_true_state_inputs_and_the_observer_still_runs() {
+        for (k, (u_fmu, u_plain, x1_fmu, x1_plain)) in known_state_run(true).into_iter().enumerate()
+        {
+            assert_eq!(u_fmu.to_bits(), u_plain.to_bits(), "u at sample {k}");
+            assert_eq!(x1_fmu.to_bits(), x1_plain.to_bits(), "x1_hat at sample {k}");
+        }
+    }
+
+    #[test]
+    fn without_use_known_state_the_true_state_inputs_are_ignored() {
+        let run = known_state_run(false);
+        // The FMU ignores x*_true: its u differs from the known-state controller's...
+        assert!(run.iter().any(|(u_fmu, u_known, _, _)| u_fmu != u_known));
+        // ...and equals a run with the inputs left at 0 (the default sample test below).
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        for (k, (u_fmu, ..)) in run.iter().enumerate() {
+            let t = k as f64 * 1e-3;
+            let (xr, y) = (0.01 * (t * 5.0).sin(), 0.009 * (t * 5.0).sin());
+            i.set_float64(&[vr::X_REF, vr::Y], &[xr, y]).unwrap();
+            i.do_step(t, 1e-3).unwrap();
+            let mut u = [0.0];
+            i.get_float64(&[vr::U], &mut u).unwrap();
+            assert_eq!(u[0].to_bits(), u_fmu.to_bits(), "sample {k}");
+        }
+    }
+
+    #[test]
+    fn use_known_state_is_a_fixed_parameter_off_by_default() {
+        let v = MODEL_INFO.variable(vr::USEKNOWNSTATE).unwrap();
+        assert_eq!(v.start, Some(Start::Boolean(false)));
+        assert_eq!(v.variability, Variability::Fixed);
+        for r in [vr::X1_TRUE, vr::X2_TRUE, vr::X3_TRUE] {
+            let v = MODEL_INFO.variable(r).unwrap();
+            assert_eq!(v.causality, Causality::Input);
+            assert_eq!(v.start, Some(Start::Float64(0.0)));
+        }
     }
 
     #[test]
