@@ -1,0 +1,71 @@
+"""Command line: python -m eha_experiments <experiment> [--out DIR] [--jobs N] [--check]"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from . import readme
+from .cosim import MissingFmu, run_all
+from .experiments import specs_for, summarize
+from .fmus import ROOT
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m eha_experiments", description=__doc__)
+    parser.add_argument("experiment", choices=["observers", "switching", "closed-loop", "all", "readme"],
+                        help="IV.B observers, IV.C switching gain, IV.D closed loop, all three, or "
+                             "the README's generated section of tables (runs all three)")
+    parser.add_argument("--out", default=str(ROOT / "out"), help="report directory (default: out/)")
+    parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: up to 2)")
+    parser.add_argument("--check", action="store_true", help="readme: fail if the README is stale")
+    parser.add_argument("--no-report", action="store_true", help="print the tables only")
+    args = parser.parse_args(argv)
+
+    t0 = time.perf_counter()
+    which = "all" if args.experiment == "readme" else args.experiment
+    specs = specs_for(which)
+    print(f"{which}: {len(specs)} co-simulation runs", flush=True)
+    try:
+        results = run_all(specs, jobs=args.jobs, progress=lambda line: print(line, flush=True))
+    except MissingFmu as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    summary = summarize(results)
+    from . import tables
+
+    print()
+    print(tables.all_tables(summary))
+
+    if args.experiment == "readme":
+        if args.check:
+            if readme.current() != readme.section(summary):
+                print("README.md: the generated section is stale; run `python -m eha_experiments readme`",
+                      file=sys.stderr)
+                return 1
+            print("README.md: generated section is up to date")
+        else:
+            changed = readme.update(summary)
+            print(f"README.md: generated section {'rewritten' if changed else 'already up to date'}")
+    elif not args.no_report:
+        import pathlib
+
+        from . import plots, report
+
+        out = pathlib.Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        figures = {}
+        if "observers" in summary:
+            figures.update(plots.observer_figures(results, out))
+        if "switching" in summary:
+            figures.update(plots.switching_figures(results, out))
+        if "closed-loop" in summary:
+            figures.update(plots.closed_loop_figures(results, out))
+        path = report.write(summary, figures, out)
+        print(f"report: {path.resolve()} ({len(figures)} figures)")
+    print(f"done in {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

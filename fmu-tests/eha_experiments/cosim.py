@@ -1,0 +1,184 @@
+"""The co-simulation master: KesoAsmc.fmu + EhaPlant.fmu + TrapezoidReference.fmu, h = Ts.
+
+At each communication point t_k = k h:
+
+1. read the reference (x_ref, dx_ref, ddx_ref, dddx_ref) and the plant outputs (y, x, v, a,
+   pressures) at t_k;
+2. set the controller inputs: the reference with its supplied derivatives, y, and for a
+   known-state run the plant's true x, v, a as x1_true, x2_true, x3_true;
+3. doStep the controller (t_k, h) and read u and its diagnostics (the sample at t_k);
+4. set the plant's u, doStep the plant (t_k, h);
+5. doStep the reference (t_k, h).
+
+Each run instantiates every FMU once. Every signal is recorded at t_k; the tracking error is
+e = x - x_ref with the plant's TRUE position (the controller's own `e` output is y - x_ref).
+"""
+from __future__ import annotations
+
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .fmus import FmuArchive, Instance, MissingFmu, Workdir
+
+REFERENCE_OUTPUTS = ["x_ref", "dx_ref", "ddx_ref", "dddx_ref"]
+PLANT_OUTPUTS = ["y", "x", "v", "a", "p_L", "p_A", "p_B", "F_rope"]
+CONTROLLER_OUTPUTS = ["u", "x1_hat", "x2_hat", "x3_hat", "d_hat", "s_hat", "k_s", "k_s0"]
+KNOWN_STATE_INPUTS = ["x1_true", "x2_true", "x3_true"]
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One co-simulation run."""
+
+    key: str  # identifier, e.g. "B.noisy.K1"
+    label: str  # for tables and plots, e.g. "KESO (K1)"
+    stop_time: float  # [s]
+    controller: dict = field(default_factory=dict)  # KesoAsmc parameters by name
+    known_state: bool = False  # the law uses the plant's true x, v, a
+    noise: bool = False  # plant measurement noise (Section IV.B.2)
+    plant: dict = field(default_factory=dict)  # further EhaPlant parameters
+
+
+def _controller_parameters(spec: RunSpec) -> dict:
+    # The reference FMU supplies exact derivatives: use them (referenceSource = Supplied).
+    params = {"referenceSource": "Supplied"}
+    if spec.known_state:
+        params["useKnownState"] = True
+    params.update(spec.controller)
+    return params
+
+
+class Archives:
+    """The three FMUs, extracted once into a temporary directory."""
+
+    def __init__(self, workdir: str):
+        self.controller = FmuArchive.open("controller", workdir)
+        self.plant = FmuArchive.open("plant", workdir)
+        self.reference = FmuArchive.open("reference", workdir)
+        self.plant.require(["u"] + PLANT_OUTPUTS[:4] + ["noiseEnabled"], "the plant coupling")
+        self.reference.require(REFERENCE_OUTPUTS, "the reference coupling")
+        self.controller.require(
+            ["x_ref", "dx_ref", "ddx_ref", "dddx_ref", "y"] + CONTROLLER_OUTPUTS, "the controller coupling"
+        )
+
+    def check(self, spec: RunSpec):
+        if spec.known_state:
+            self.controller.require(KNOWN_STATE_INPUTS + ["useKnownState"], f"the known-state run `{spec.label}`")
+
+
+def simulate(spec: RunSpec, archives: Archives) -> dict:
+    """Runs one spec; returns the recorded signals as numpy arrays (key "t" = t_k)."""
+    archives.check(spec)
+    ctrl = Instance(archives.controller, "controller")
+    plant = Instance(archives.plant, "plant")
+    ref = Instance(archives.reference, "reference")
+    try:
+        ctrl.set_parameters(_controller_parameters(spec))
+        plant.set_parameters({"noiseEnabled": spec.noise, **spec.plant})
+        for inst in (ctrl, plant, ref):
+            inst.start(0.0)
+        h = ctrl.get(["Ts"])[0]
+        n = int(round(spec.stop_time / h))
+
+        plant_names = [x for x in PLANT_OUTPUTS if x in plant.vars]
+        read_ref = ref.float_reader(REFERENCE_OUTPUTS)
+        read_plant = plant.float_reader(plant_names)
+        read_ctrl = ctrl.float_reader(CONTROLLER_OUTPUTS)
+        inputs = ["x_ref", "dx_ref", "ddx_ref", "dddx_ref", "y"]
+        if spec.known_state:
+            inputs += KNOWN_STATE_INPUTS
+        write_ctrl = ctrl.float_writer(inputs)
+        write_u = plant.float_writer(["u"])
+        step_ctrl, step_plant, step_ref = ctrl.stepper(), plant.stepper(), ref.stepper()
+        i_y, i_x, i_v, i_a = (plant_names.index(x) for x in ("y", "x", "v", "a"))
+
+        rec_ref = np.empty((n, len(REFERENCE_OUTPUTS)))
+        rec_plant = np.empty((n, len(plant_names)))
+        rec_ctrl = np.empty((n, len(CONTROLLER_OUTPUTS)))
+        t = 0.0
+        for k in range(n):
+            t = k * h
+            r = read_ref()
+            p = read_plant()
+            rec_ref[k] = r
+            rec_plant[k] = p
+            values = [r[0], r[1], r[2], r[3], p[i_y]]
+            if spec.known_state:
+                values += [p[i_x], p[i_v], p[i_a]]
+            write_ctrl(values)
+            step_ctrl(t, h)
+            c = read_ctrl()
+            rec_ctrl[k] = c
+            write_u((c[0],))
+            step_plant(t, h)
+            step_ref(t, h)
+
+        out = {"t": np.arange(n) * h, "Ts": h}
+        for i, name in enumerate(REFERENCE_OUTPUTS):
+            out[name] = rec_ref[:, i]
+        for i, name in enumerate(plant_names):
+            out[name] = rec_plant[:, i]
+        for i, name in enumerate(CONTROLLER_OUTPUTS):
+            out[name] = rec_ctrl[:, i]
+        out["e"] = out["x"] - out["x_ref"]  # true tracking error
+        out["lambda"] = ctrl.get(["lambda"])[0]
+        return out
+    finally:
+        for inst in (ref, plant, ctrl):
+            inst.free()
+
+
+# ------------------------------------------------------------------------------------------
+# Running many specs, two at a time on this 2-core machine, with a progress line per run
+# ------------------------------------------------------------------------------------------
+
+_archives = None
+
+
+def _worker_init(workdir):
+    global _archives
+    _archives = Archives(workdir)
+
+
+def _worker_run(spec: RunSpec):
+    t0 = time.perf_counter()
+    result = simulate(spec, _archives)
+    return spec.key, result, time.perf_counter() - t0
+
+
+def run_all(specs, jobs: int | None = None, progress=print) -> dict:
+    """Runs every spec (in `jobs` worker processes); returns {key: signals}."""
+    specs = list(specs)
+    jobs = jobs or min(len(specs), os.cpu_count() or 1, 2)
+    results = {}
+    t_start = time.perf_counter()
+    with Workdir() as workdir:
+        # Open the archives here first so that a missing FMU fails with its message at once.
+        Archives(workdir)
+        if jobs <= 1:
+            _worker_init(workdir)
+            for spec in specs:
+                key, res, dt = _worker_run(spec)
+                results[key] = res
+                progress(f"  {spec.label:<34} {spec.stop_time:5.1f} s simulated in {dt:5.2f} s (elapsed {time.perf_counter() - t_start:5.1f} s)")
+        else:
+            labels = {s.key: s for s in specs}
+            with ProcessPoolExecutor(jobs, initializer=_worker_init, initargs=(workdir,)) as pool:
+                futures = [pool.submit(_worker_run, s) for s in specs]
+                for fut in as_completed(futures):
+                    key, res, dt = fut.result()
+                    results[key] = res
+                    s = labels[key]
+                    progress(
+                        f"  {s.label:<34} {s.stop_time:5.1f} s simulated in {dt:5.2f} s "
+                        f"(elapsed {time.perf_counter() - t_start:5.1f} s)"
+                    )
+            results = {s.key: results[s.key] for s in specs}
+    return results
+
+
+__all__ = ["RunSpec", "simulate", "run_all", "MissingFmu", "Archives"]
