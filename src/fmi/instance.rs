@@ -205,6 +205,7 @@ impl<M: Model> Instance<M> {
         c.start_time = start_time;
         c.mode = Mode::InitializationMode;
         c.dirty = true;
+        c.model.enter_initialization_mode(start_time);
         OK
     }
 

@@ -337,6 +337,12 @@ pub trait Model: Clone + Send + 'static {
     /// Tunable parameters were set while running: take them into account at the next step.
     fn parameters_changed(&mut self) {}
 
+    /// fmi3EnterInitializationMode was called with `start_time`, before any
+    /// [`Self::update`] in Initialization Mode: a model whose initial outputs depend on the
+    /// time (e.g. a signal source) keeps it. Before this call the start time is unknown and
+    /// such a model should assume the default experiment's.
+    fn enter_initialization_mode(&mut self, _start_time: f64) {}
+
     /// End of initialization at `start_time`: build the model from the parameters.
     fn exit_initialization_mode(&mut self, values: &mut Values, start_time: f64) -> Outcome;
 

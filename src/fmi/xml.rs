@@ -249,6 +249,18 @@ pub fn model_description(info: &ModelInfo, generation_date_and_time: &str) -> St
     out
 }
 
+/// The README markers (start, end) between which `cargo run -p xtask -- readme` writes a
+/// model's [`markdown_table`] (the start marker line is followed by the table).
+pub fn readme_table_markers(info: &ModelInfo) -> (String, String) {
+    (
+        format!(
+            "<!-- BEGIN {} variables (generated: cargo run -p xtask -- readme) -->",
+            info.model_name
+        ),
+        format!("<!-- END {} variables -->", info.model_name),
+    )
+}
+
 fn md_cell(s: &str) -> String {
     s.replace('|', "\\|")
 }

@@ -1,11 +1,12 @@
 //! Project tasks.
 //!
-//! - `cargo run -p xtask -- fmu`: build the FMU binaries (release: LTO, stripped) and write
-//!   `dist/KesoAsmc.fmu` (modelDescription.xml, binaries/x86_64-linux/KesoAsmc.so,
-//!   documentation/, licenses/), checking that the library exports exactly the fmi3 functions
-//!   it should and nothing else.
-//! - `cargo run -p xtask -- readme [--check]`: write (or check) the README's variable table,
-//!   generated from the model description.
+//! - `cargo run -p xtask -- fmu`: build every FMU binary (release: LTO, stripped) and write
+//!   `dist/<Name>.fmu` for each (`KesoAsmc`, `EhaPlant`, `TrapezoidReference`:
+//!   modelDescription.xml, binaries/x86_64-linux/<Name>.so, documentation/, licenses/),
+//!   checking that each library exports exactly the fmi3 functions it should and nothing else.
+//! - `cargo run -p xtask -- readme [--check]`: write (or check) the README's variable table of
+//!   every FMU, generated from its model description.
+//! - `cargo run -p xtask -- model-description [Name]`: print one modelDescription.xml.
 
 use std::fs;
 use std::io::Write as _;
@@ -15,7 +16,9 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use keso_asmc::fmi::model::ModelInfo;
 use keso_asmc::fmi::xml;
+use keso_asmc::models::eha_plant::MODEL_INFO as EHA_PLANT;
 use keso_asmc::models::keso_asmc::MODEL_INFO as KESO_ASMC;
+use keso_asmc::models::trapezoid_reference::MODEL_INFO as TRAPEZOID_REFERENCE;
 
 /// One FMU of the project: its table and the cargo package of its binary.
 struct Fmu {
@@ -26,17 +29,29 @@ struct Fmu {
     license: &'static str,
 }
 
-const FMUS: &[Fmu] = &[Fmu {
-    info: &KESO_ASMC,
-    package: "keso-asmc-fmu",
-    lib_file: "libkeso_asmc_fmu.so",
-    doc: "fmus/keso-asmc/documentation/index.html",
-    license: "fmus/keso-asmc/LICENSE.txt",
-}];
-
-const TABLE_START: &str =
-    "<!-- BEGIN KesoAsmc variables (generated: cargo run -p xtask -- readme) -->";
-const TABLE_END: &str = "<!-- END KesoAsmc variables -->";
+const FMUS: &[Fmu] = &[
+    Fmu {
+        info: &KESO_ASMC,
+        package: "keso-asmc-fmu",
+        lib_file: "libkeso_asmc_fmu.so",
+        doc: "fmus/keso-asmc/documentation/index.html",
+        license: "fmus/keso-asmc/LICENSE.txt",
+    },
+    Fmu {
+        info: &EHA_PLANT,
+        package: "eha-plant-fmu",
+        lib_file: "libeha_plant_fmu.so",
+        doc: "fmus/eha-plant/documentation/index.html",
+        license: "fmus/eha-plant/LICENSE.txt",
+    },
+    Fmu {
+        info: &TRAPEZOID_REFERENCE,
+        package: "trapezoid-reference-fmu",
+        lib_file: "libtrapezoid_reference_fmu.so",
+        doc: "fmus/trapezoid-reference/documentation/index.html",
+        license: "fmus/trapezoid-reference/LICENSE.txt",
+    },
+];
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -122,20 +137,22 @@ fn package(fmu: &Fmu) -> Result<PathBuf, String> {
     Ok(path)
 }
 
-/// The README with its generated table replaced.
-fn readme_with_table(readme: &str) -> Result<String, String> {
-    let start = readme
-        .find(TABLE_START)
-        .ok_or("README.md has no table start marker")?;
-    let end = readme
-        .find(TABLE_END)
-        .ok_or("README.md has no table end marker")?;
-    let table = xml::markdown_table(&KESO_ASMC);
-    Ok(format!(
-        "{}{TABLE_START}\n{table}{}",
-        &readme[..start],
-        &readme[end..]
-    ))
+/// The README with every FMU's generated variable table replaced (between the markers of
+/// [`keso_asmc::fmi::xml::readme_table_markers`]).
+fn readme_with_tables(readme: &str) -> Result<String, String> {
+    let mut text = readme.to_owned();
+    for fmu in FMUS {
+        let (start_marker, end_marker) = xml::readme_table_markers(fmu.info);
+        let start = text
+            .find(&start_marker)
+            .ok_or_else(|| format!("README.md has no marker `{start_marker}`"))?;
+        let end = text
+            .find(&end_marker)
+            .ok_or_else(|| format!("README.md has no marker `{end_marker}`"))?;
+        let table = xml::markdown_table(fmu.info);
+        text = format!("{}{start_marker}\n{table}{}", &text[..start], &text[end..]);
+    }
+    Ok(text)
 }
 
 fn main() -> ExitCode {
@@ -145,8 +162,14 @@ fn main() -> ExitCode {
             .iter()
             .try_for_each(|f| package(f).map(|p| println!("wrote {}", p.display()))),
         Some("model-description") => {
-            print!("{}", xml::model_description(&KESO_ASMC, &generation_time()));
-            Ok(())
+            let name = args.get(1).map_or("KesoAsmc", String::as_str);
+            match FMUS.iter().find(|f| f.info.model_name == name) {
+                Some(f) => {
+                    print!("{}", xml::model_description(f.info, &generation_time()));
+                    Ok(())
+                }
+                None => Err(format!("no FMU called {name}")),
+            }
         }
         Some("readme") => {
             let path = root().join("README.md");
@@ -154,19 +177,21 @@ fn main() -> ExitCode {
             fs::read_to_string(&path)
                 .map_err(|e| e.to_string())
                 .and_then(|old| {
-                    let new = readme_with_table(&old)?;
+                    let new = readme_with_tables(&old)?;
                     if check {
                         if new == old {
                             Ok(())
                         } else {
-                            Err("README.md variable table is stale: run `cargo run -p xtask -- readme`".into())
+                            Err("README.md variable tables are stale: run `cargo run -p xtask -- readme`".into())
                         }
                     } else {
                         fs::write(&path, new).map_err(|e| e.to_string())
                     }
                 })
         }
-        _ => Err("usage: cargo run -p xtask -- fmu | readme [--check] | model-description".into()),
+        _ => Err(
+            "usage: cargo run -p xtask -- fmu | readme [--check] | model-description [Name]".into(),
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
