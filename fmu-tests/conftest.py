@@ -51,3 +51,64 @@ def new_instance(md, unzipdir):
     yield make
     for f in made:
         f.freeInstance()
+
+
+# ----------------------------------------------------------------------------------------
+# Every FMU of the project by model name (dist/<Name>.fmu, or $<NAME>_FMU), extracted once.
+# Used by test_plant_fmus.py; the KesoAsmc fixtures above stay as they are.
+# ----------------------------------------------------------------------------------------
+
+
+class Packaged:
+    """One packaged FMU: archive path, extraction directory, model description, vr by name."""
+
+    def __init__(self, name, path, unzipdir):
+        self.name = name
+        self.path = str(path)
+        self.unzipdir = unzipdir
+        self.md = read_model_description(self.path)
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+
+
+def fmu_archive(name):
+    env = "".join("_" + c if c.isupper() and i else c for i, c in enumerate(name)).upper() + "_FMU"
+    return pathlib.Path(os.environ.get(env, ROOT / "dist" / f"{name}.fmu"))
+
+
+@pytest.fixture(scope="session")
+def packaged(tmp_path_factory):
+    """packaged("EhaPlant") -> Packaged, extracted on first use and cached for the session."""
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            path = fmu_archive(name)
+            if not path.exists():
+                pytest.fail(f"{path} missing: build it with `cargo run -p xtask -- fmu`")
+            unzipdir = extract(str(path), unzipdir=str(tmp_path_factory.mktemp(name)))
+            cache[name] = Packaged(name, path, unzipdir)
+        return cache[name]
+
+    return get
+
+
+@pytest.fixture
+def new_slave(packaged):
+    """new_slave("EhaPlant", name=..., logMessage=...) -> instantiated FMU3Slave, freed after the test."""
+    made = []
+
+    def make(model, name=None, logMessage=None, loggingOn=False):
+        p = packaged(model)
+        f = FMU3Slave(
+            guid=p.md.guid,
+            unzipDirectory=p.unzipdir,
+            modelIdentifier=p.md.coSimulation.modelIdentifier,
+            instanceName=name or model.lower(),
+        )
+        f.instantiate(loggingOn=loggingOn, logMessage=logMessage)
+        made.append(f)
+        return f
+
+    yield make
+    for f in made:
+        f.freeInstance()
