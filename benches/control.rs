@@ -1,9 +1,11 @@
 //! Benchmarks of the control core: one controller sample and the KESO gain (Riccati solve).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use std::hint::black_box;
 use keso_asmc::control::observer::keso_gain;
-use keso_asmc::control::{Controller, ControllerConfig, Measurement, PhysicalParameters, Reference};
+use keso_asmc::control::{
+    Controller, ControllerConfig, Measurement, PhysicalParameters, Reference,
+};
+use std::hint::black_box;
 
 fn one_sample(c: &mut Criterion) {
     let mut controller = Controller::new(&ControllerConfig::default()).unwrap();
