@@ -41,6 +41,10 @@ class RunSpec:
     known_state: bool = False  # the law uses the plant's true x, v, a
     noise: bool = False  # plant measurement noise (Section IV.B.2)
     plant: dict = field(default_factory=dict)  # further EhaPlant parameters
+    # Observer comparison (IV.B): one controller instance per (key, parameters), all fed the
+    # same y and reference; the first one's u drives the plant. Their u must agree sample for
+    # sample (checked), i.e. every observer sees the same input u, as in the paper.
+    observers: tuple = ()
 
 
 def _controller_parameters(spec: RunSpec) -> dict:
@@ -71,35 +75,36 @@ class Archives:
 
 
 def simulate(spec: RunSpec, archives: Archives) -> dict:
-    """Runs one spec; returns the recorded signals as numpy arrays (key "t" = t_k)."""
+    """Runs one spec; returns {key: recorded signals as numpy arrays ("t" = t_k)}: one entry,
+    or one per observer of spec.observers (sharing the plant and reference signals)."""
     archives.check(spec)
-    ctrl = Instance(archives.controller, "controller")
+    members = list(spec.observers) or [(spec.key, {})]
+    ctrls = [Instance(archives.controller, f"controller-{i}") for i in range(len(members))]
     plant = Instance(archives.plant, "plant")
     ref = Instance(archives.reference, "reference")
     try:
-        ctrl.set_parameters(_controller_parameters(spec))
+        for ctrl, (_key, obs) in zip(ctrls, members):
+            ctrl.set_parameters({**_controller_parameters(spec), **obs})
         plant.set_parameters({"noiseEnabled": spec.noise, **spec.plant})
-        for inst in (ctrl, plant, ref):
+        for inst in (*ctrls, plant, ref):
             inst.start(0.0)
-        h = ctrl.get(["Ts"])[0]
+        h = ctrls[0].get(["Ts"])[0]
         n = int(round(spec.stop_time / h))
 
         plant_names = [x for x in PLANT_OUTPUTS if x in plant.vars]
         read_ref = ref.float_reader(REFERENCE_OUTPUTS)
         read_plant = plant.float_reader(plant_names)
-        read_ctrl = ctrl.float_reader(CONTROLLER_OUTPUTS)
         inputs = ["x_ref", "dx_ref", "ddx_ref", "dddx_ref", "y"]
         if spec.known_state:
             inputs += KNOWN_STATE_INPUTS
-        write_ctrl = ctrl.float_writer(inputs)
+        loop = [(c.float_writer(inputs), c.stepper(), c.float_reader(CONTROLLER_OUTPUTS)) for c in ctrls]
         write_u = plant.float_writer(["u"])
-        step_ctrl, step_plant, step_ref = ctrl.stepper(), plant.stepper(), ref.stepper()
+        step_plant, step_ref = plant.stepper(), ref.stepper()
         i_y, i_x, i_v, i_a = (plant_names.index(x) for x in ("y", "x", "v", "a"))
 
         rec_ref = np.empty((n, len(REFERENCE_OUTPUTS)))
         rec_plant = np.empty((n, len(plant_names)))
-        rec_ctrl = np.empty((n, len(CONTROLLER_OUTPUTS)))
-        t = 0.0
+        rec_ctrl = np.empty((len(ctrls), n, len(CONTROLLER_OUTPUTS)))
         for k in range(n):
             t = k * h
             r = read_ref()
@@ -109,26 +114,32 @@ def simulate(spec: RunSpec, archives: Archives) -> dict:
             values = [r[0], r[1], r[2], r[3], p[i_y]]
             if spec.known_state:
                 values += [p[i_x], p[i_v], p[i_a]]
-            write_ctrl(values)
-            step_ctrl(t, h)
-            c = read_ctrl()
-            rec_ctrl[k] = c
-            write_u((c[0],))
+            for j, (write, step, read) in enumerate(loop):
+                write(values)
+                step(t, h)
+                rec_ctrl[j, k] = read()
+            write_u((rec_ctrl[0, k, 0],))
             step_plant(t, h)
             step_ref(t, h)
 
-        out = {"t": np.arange(n) * h, "Ts": h}
+        if len(ctrls) > 1 and not np.array_equal(rec_ctrl[:, :, 0], np.broadcast_to(rec_ctrl[0, :, 0], rec_ctrl.shape[:2])):
+            raise RuntimeError(f"{spec.label}: the observers' instances computed different u, so they did not "
+                               "all see the applied input; use a law that does not depend on the observer")
+        shared = {"t": np.arange(n) * h, "Ts": h, "lambda": ctrls[0].get(["lambda"])[0]}
         for i, name in enumerate(REFERENCE_OUTPUTS):
-            out[name] = rec_ref[:, i]
+            shared[name] = rec_ref[:, i]
         for i, name in enumerate(plant_names):
-            out[name] = rec_plant[:, i]
-        for i, name in enumerate(CONTROLLER_OUTPUTS):
-            out[name] = rec_ctrl[:, i]
-        out["e"] = out["x"] - out["x_ref"]  # true tracking error
-        out["lambda"] = ctrl.get(["lambda"])[0]
+            shared[name] = rec_plant[:, i]
+        shared["e"] = shared["x"] - shared["x_ref"]  # true tracking error
+        out = {}
+        for j, (key, _obs) in enumerate(members):
+            res = dict(shared)
+            for i, name in enumerate(CONTROLLER_OUTPUTS):
+                res[name] = rec_ctrl[j, :, i]
+            out[key] = res
         return out
     finally:
-        for inst in (ref, plant, ctrl):
+        for inst in (ref, plant, *ctrls):
             inst.free()
 
 
@@ -163,7 +174,7 @@ def run_all(specs, jobs: int | None = None, progress=print) -> dict:
             _worker_init(workdir)
             for spec in specs:
                 key, res, dt = _worker_run(spec)
-                results[key] = res
+                results.update(res)
                 progress(f"  {spec.label:<34} {spec.stop_time:5.1f} s simulated in {dt:5.2f} s (elapsed {time.perf_counter() - t_start:5.1f} s)")
         else:
             labels = {s.key: s for s in specs}
@@ -171,13 +182,12 @@ def run_all(specs, jobs: int | None = None, progress=print) -> dict:
                 futures = [pool.submit(_worker_run, s) for s in specs]
                 for fut in as_completed(futures):
                     key, res, dt = fut.result()
-                    results[key] = res
+                    results.update(res)
                     s = labels[key]
                     progress(
                         f"  {s.label:<34} {s.stop_time:5.1f} s simulated in {dt:5.2f} s "
                         f"(elapsed {time.perf_counter() - t_start:5.1f} s)"
                     )
-            results = {s.key: results[s.key] for s in specs}
     return results
 
 

@@ -22,6 +22,8 @@ FIRST_TWO = (0.0, 2 * CYCLE)  # IV.D.2 evaluation window
 K1 = {"observerKind": "KESO", "Q": 0.172, "R": 1e-9}
 K2 = {"observerKind": "KESO", "Q": 0.172, "R": 1e-7}
 LESO = {"observerKind": "LESO_chain", "w0": 100.0, "f_c": 0.0}  # L = [4w0, 6w0^2, 4w0^3, w0^4]
+# Not in the paper: the model-based LESO (all four poles of (9) at -w0), for comparison.
+LESO_MODEL = {"observerKind": "LESO_model", "w0": 100.0, "f_c": 0.0}
 
 
 def lpf_leso(f_c):
@@ -36,11 +38,13 @@ OBSERVER_RUNS = [
     # (key, label, observer parameters, noise); the law uses the true state (known state).
     ("B.clean.K1", "KESO (K1)", K1, False),
     ("B.clean.LESO", "LESO", LESO, False),
+    ("B.clean.LESOm", "LESO, model-based (not in the paper)", LESO_MODEL, False),
     ("B.noisy.K1", "KESO (K1)", K1, True),
     ("B.noisy.K2", "KESO (K2)", K2, True),
     ("B.noisy.LESO", "LESO", LESO, True),
     ("B.noisy.LPF10", "LPF (10 Hz) + LESO", lpf_leso(10.0), True),
     ("B.noisy.LPF25", "LPF (25 Hz) + LESO", lpf_leso(25.0), True),
+    ("B.noisy.LESOm", "LESO, model-based (not in the paper)", LESO_MODEL, True),
 ]
 
 SWITCHING_RUNS = [
@@ -59,12 +63,27 @@ CLOSED_LOOP_RUNS = [
 
 
 def observer_specs():
-    # IV.B: the sliding-mode law (KESO-ASMC defaults otherwise) on the true state; the observer
-    # only observes (and supplies d_hat to the law, as in the paper's Fig. 2).
-    return [
-        RunSpec(key, f"IV.B {label}{' noisy' if noisy else ''}", 4 * CYCLE, dict(obs), True, noisy)
-        for key, label, obs, noisy in OBSERVER_RUNS
-    ]
+    # IV.B: every observer must see the same y and the same applied u (the paper: "Both LESO and
+    # KESO receive the same displacement signal and control input"). KesoAsmc.fmu has no input
+    # for an externally applied u, and in known-state mode its law still adds the observer's own
+    # d_hat, so each observer would drive (and see) a different u. The law here is therefore the
+    # PID, which uses y only: all observer instances compute the identical u (checked sample for
+    # sample by the master), the first one's drives the plant, and each observer only observes.
+    law = {"controllerKind": "PID"}
+    specs = []
+    for noisy in (False, True):
+        members = tuple((key, dict(obs)) for key, _label, obs, n in OBSERVER_RUNS if n == noisy)
+        specs.append(RunSpec(f"B.{'noisy' if noisy else 'clean'}",
+                             f"IV.B {len(members)} observers{', noisy' if noisy else ''}",
+                             4 * CYCLE, law, False, noisy, observers=members))
+    return specs
+
+
+def known_state_observer_specs():
+    # The brief's literal variant: the known-state law with the observer under test supplying
+    # d_hat to the law (each observer in its own loop). Kept for the report's remark on LESO.
+    return [RunSpec(f"Bk.{key[2:]}", f"IV.B known-state law, {label}{' noisy' if noisy else ''}", 4 * CYCLE,
+                    dict(obs), True, noisy) for key, label, obs, noisy in OBSERVER_RUNS if key.endswith(("K1", "LESO"))]
 
 
 def switching_specs():

@@ -29,6 +29,7 @@ def observers_text(summary):
     k1c, lc = o["B.clean.K1"], o["B.clean.LESO"]
     k1, k2, le = o["B.noisy.K1"], o["B.noisy.K2"], o["B.noisy.LESO"]
     f10, f25 = o["B.noisy.LPF10"], o["B.noisy.LPF25"]
+    lm = o["B.clean.LESOm"]
     ratio_x2 = le["x2_hat"] / k1["x2_hat"]
     ratio_x3 = le["x3_hat"] / k1["x3_hat"]
     ratio_d = le["d_hat"] / k1["d_hat"]
@@ -38,17 +39,27 @@ def observers_text(summary):
         "With the paper's noise (white, variance 1e-7 m², plus the 2 Hz and 20 Hz harmonics) LESO passes "
         f"{ratio_x2:.0f} times more high-frequency content into x2_hat, {ratio_x3:.0f} times more into x3_hat and "
         f"{ratio_d:.0f} times more into d_hat than KESO (K1); its x3 error is {le['x3'][0]:.3f} m/s² on average "
-        f"(paper 1.198). K2 (R = 1e-7) is the smoother KESO (x3_hat high-pass std {k2['x3_hat']:.4g} against "
-        f"{k1['x3_hat']:.4g} for K1) and pays with the larger x1 error ({k2['x1'][0]:.4f} against "
-        f"{k1['x1'][0]:.4f} mm; paper 0.4295 against 0.0917). The low-pass filter in front of LESO removes "
-        f"noise at the price of lag: the mean x1 error is {f10['x1'][0]:.4f} mm at 10 Hz and "
-        f"{f25['x1'][0]:.4f} mm at 25 Hz, with x3_hat high-pass std {f10['x3_hat']:.4g} and {f25['x3_hat']:.4g}. "
-        "The absolute numbers differ from Table 2 because the disturbance the observers must absorb is our "
-        "plant's, not Amesim's: ours has the rope snatch and landing impact at the chamber swaps, a moving "
-        "mass that is 200 kg below the rope pick-up, and chamber volumes that change with stroke; the paper "
-        "does not say how its errors are sampled either (we use every 1 ms sample of cycles 3-4). In every "
-        "run the law runs on the true state and takes d_hat from the observer under test, so each observer "
-        "sees its own (slightly different) input u, where the paper feeds one u to both observers."
+        f"(paper 1.198). K2 (R = 1e-7) is the smoother KESO in d_hat (high-pass std {k2['d_hat']:.4g} against "
+        f"{k1['d_hat']:.4g} V for K1) and x2_hat ({k2['x2_hat']:.4g} against {k1['x2_hat']:.4g} m/s), while x3_hat "
+        f"is about as noisy with both ({k2['x3_hat']:.4g} and {k1['x3_hat']:.4g} m/s²: the true acceleration itself "
+        "carries the PID's noisy command here), and pays with the larger x1 error "
+        f"({k2['x1'][0]:.4f} against {k1['x1'][0]:.4f} mm; paper 0.4295 against 0.0917). The low-pass filter in "
+        "front of LESO removes noise at the price of lag: the mean x1 error is "
+        f"{f10['x1'][0]:.4f} mm at 10 Hz and {f25['x1'][0]:.4f} mm at 25 Hz, with x3_hat high-pass std "
+        f"{f10['x3_hat']:.4g} and {f25['x3_hat']:.4g} m/s². "
+        "Our chain-form LESO has much larger x2 and x3 errors than the paper's even without noise "
+        f"({lc['x2'][0]:.4f} m/s, {lc['x3'][0]:.3f} m/s² against 0.0003, 0.044): the chain treats a1·x2 "
+        "(a1 = -10875 1/s², i.e. 7 000 m/s³ at cruise speed) as part of the disturbance it must track with "
+        "poles at -100 rad/s, about the plant's own hydraulic natural frequency (104 rad/s). The model-based "
+        f"LESO (not in the paper) does far better: x1 {lm['x1'][0]:.4f} mm, x3 {lm['x3'][0]:.3f} m/s² without noise. "
+        "The absolute numbers also differ from Table 2 because the disturbance is our plant's, not Amesim's "
+        "(the rope snatch and landing impact at the chamber swaps, a moving mass of 200 kg below the rope "
+        "pick-up, chamber volumes that change with stroke) and because of the law: KesoAsmc.fmu has no input "
+        "for an externally applied u, and its known-state law still adds the observer's own d_hat, so to give "
+        "every observer the same y and u (as the paper does) the observers run side by side in instances whose "
+        "law is the PID (it uses y only; the master checks that all instances computed the same u at every "
+        "sample). The plant therefore moves under PID control (tracking error a few mm) rather than under the "
+        "paper's known-state SMC."
     )
 
 
@@ -111,7 +122,7 @@ def write(summary, figures, out):
 
     if "observers" in summary:
         parts += [
-            "## IV.B Comparison of observers (known state; cycles 3-4 of 4)",
+            "## IV.B Comparison of observers (all observers on the same y and u; cycles 3-4 of 4)",
             "",
             tables.table2(summary),
             "",

@@ -1,0 +1,201 @@
+"""The findings of Lao & Chen (2024), Section IV, checked on our plant by co-simulating the
+FMUs (KesoAsmc.fmu, EhaPlant.fmu, TrapezoidReference.fmu) with eha_experiments.
+
+Every run of Section IV is simulated once per session (two worker processes) and shared by the
+tests. Where our plant does not show what the paper reports, the test says so and is marked
+xfail(strict=True) with the measured numbers, so that it turns red the day the finding starts
+to hold (then drop the mark). Absolute bounds are measured values with a stated margin; see the
+docstring of each.
+"""
+import pytest
+
+from eha_experiments import readme, tables
+from eha_experiments.cosim import MissingFmu, run_all
+from eha_experiments.experiments import CYCLE, LAST_TWO, pressure_swaps, specs_for, summarize
+
+
+@pytest.fixture(scope="session")
+def results():
+    try:
+        return run_all(specs_for("all"), jobs=2, progress=lambda line: None)
+    except MissingFmu as exc:
+        pytest.fail(str(exc))
+
+
+@pytest.fixture(scope="session")
+def summary(results):
+    return summarize(results)
+
+
+@pytest.fixture(scope="session")
+def obs(summary):
+    return summary["observers"]
+
+
+@pytest.fixture(scope="session")
+def sw(summary):
+    return summary["switching"]
+
+
+@pytest.fixture(scope="session")
+def cl(summary):
+    return summary["closed-loop"]
+
+
+# ----------------------------------------------------------------------------------------
+# Preconditions: the runs are what the experiments claim they are
+# ----------------------------------------------------------------------------------------
+
+
+def test_the_chambers_swap_twice_per_cycle_in_the_known_state_runs(results):
+    """IV.C's disturbance: p_L changes sign twice in each of the four 5 s cycles."""
+    swaps = pressure_swaps(results["C.ASMC"])
+    per_cycle = [sum(1 for t in swaps if c * CYCLE <= t < (c + 1) * CYCLE) for c in range(4)]
+    assert per_cycle == [2, 2, 2, 2], swaps
+
+
+def test_noise_is_on_exactly_in_the_noisy_runs(results):
+    """y = x in the noise-free runs; with noise std(y - x) is about sqrt(1e-7) = 0.32 mm."""
+    import numpy as np
+
+    assert np.array_equal(results["B.clean.K1"]["y"], results["B.clean.K1"]["x"])
+    noise = results["B.noisy.K1"]["y"] - results["B.noisy.K1"]["x"]
+    assert 0.9 * 1e-7**0.5 < np.std(noise) < 1.2 * 1e-7**0.5
+
+
+# ----------------------------------------------------------------------------------------
+# IV.B observers (Table 2, Figs. 4-7)
+# ----------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("estimate", ["x2_hat", "x3_hat", "d_hat"])
+def test_leso_passes_far_more_measurement_noise_than_keso_k1(obs, estimate):
+    """Fig. 6 vs Fig. 7: high-gain LESO (w0 = 100) amplifies the measurement noise that KESO
+    (K1) filters. 'Far more': at least 5 times the high-pass std (20 ms moving average removed)."""
+    leso, keso = obs["B.noisy.LESO"][estimate], obs["B.noisy.K1"][estimate]
+    assert leso > 5 * keso, (leso, keso)
+
+
+def test_leso_velocity_and_acceleration_errors_grow_with_noise_more_than_keso_k1s(obs):
+    """Table 2: with noise LESO's mean x2 and x3 errors exceed KESO (K1)'s."""
+    for state in ("x2", "x3"):
+        assert obs["B.noisy.LESO"][state][0] > obs["B.noisy.K1"][state][0], state
+
+
+def test_without_noise_leso_observes_position_more_accurately_than_keso(obs):
+    """Table 2, first two rows: LESO's high gain gives the smaller x1 error without noise."""
+    assert obs["B.clean.LESO"]["x1"][0] < obs["B.clean.K1"]["x1"][0]
+
+
+def test_keso_k2_is_smoother_than_k1_but_has_the_larger_position_error(obs):
+    """IV.B.2 on Fig. 7: the small gain K2 (R = 1e-7) filters white noise better (smaller
+    high-pass std of d_hat, Fig. 7(d), and of x2_hat) but has the larger x1 observation error.
+    (x3_hat is as noisy with both on our runs: the true acceleration carries the PID's noisy
+    command, see the report.)"""
+    k1, k2 = obs["B.noisy.K1"], obs["B.noisy.K2"]
+    assert k2["d_hat"] < k1["d_hat"] and k2["x2_hat"] < k1["x2_hat"], (k2, k1)
+    assert k2["x1"][0] > k1["x1"][0]
+
+
+def test_all_observers_of_a_comparison_saw_the_same_input_u(results):
+    """The paper feeds one y and one u to every observer; the master checks it sample for
+    sample (it raises otherwise), and the shared plant signals are the same arrays."""
+    import numpy as np
+
+    noisy = [k for k in results if k.startswith("B.noisy.")]
+    assert len(noisy) >= 5
+    for k in noisy:
+        assert np.array_equal(results[k]["u"], results["B.noisy.K1"]["u"])
+        assert np.array_equal(results[k]["y"], results["B.noisy.K1"]["y"])
+
+
+def test_a_lower_prefilter_cutoff_filters_more_noise_but_lags_more(obs):
+    """Fig. 7: LPF 10 Hz + LESO is less noisy than 25 Hz but has the larger x1 error (lag)."""
+    f10, f25 = obs["B.noisy.LPF10"], obs["B.noisy.LPF25"]
+    assert f10["x3_hat"] < f25["x3_hat"]
+    assert f10["x1"][0] > f25["x1"][0]
+
+
+# ----------------------------------------------------------------------------------------
+# IV.C switching gain (Figs. 8, 9)
+# ----------------------------------------------------------------------------------------
+
+
+def test_the_adaptive_gain_rises_above_500_at_every_chamber_swap(sw):
+    """Fig. 9: k_s goes past the fixed 500 within 0.3 s after each pressure transition."""
+    asmc = sw["C.ASMC"]
+    assert len(asmc["swaps"]) == 4  # two per cycle, cycles 3-4
+    assert all(k > 500 for k in asmc["ks_at_swaps"]), asmc["ks_at_swaps"]
+
+
+def test_the_adaptive_gain_falls_back_between_the_transitions(results):
+    """Fig. 9: k_s is not stuck at its peak: in the top dwell, 1 s away from any swap, it is
+    below half of its peak."""
+    import numpy as np
+
+    r = results["C.ASMC"]
+    t = r["t"]
+    quiet = (t >= 2 * CYCLE + 2.6) & (t < 2 * CYCLE + 2.9)  # top dwell of cycle 3 (2.5-3.0 s)
+    peak = r["k_s"][(t >= LAST_TWO[0]) & (t < LAST_TWO[1])].max()
+    assert np.max(r["k_s"][quiet]) < 0.5 * peak
+
+
+def test_max_tracking_error_adaptive_le_fixed_500_le_fixed_200(sw):
+    """Fig. 8: max |e| with the adaptive gain <= with k_s = 500 <= with k_s = 200."""
+    e200, e500, ea = (sw[k]["max_e"] for k in ("C.SMC200", "C.SMC500", "C.ASMC"))
+    assert ea <= e500 <= e200, (ea, e500, e200)
+
+
+# ----------------------------------------------------------------------------------------
+# IV.D closed loop with KESO (Table 3, Figs. 10-14)
+# ----------------------------------------------------------------------------------------
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="not on our plant with the current defaults: KESO-SMC(500) is slightly better than "
+    "KESO-ASMC (measured MAE 0.489 against 0.497 mm, IAE 4.89 against 4.97 mm s); PID is far behind. "
+    "Drop this mark when the order holds (strict: an unexpected pass fails).",
+)
+def test_table3_order_in_mae_and_iae_keso_asmc_then_keso_smc_then_pid(cl):
+    a, s, p = cl["D.ASMC"], cl["D.SMC"], cl["D.PID"]
+    assert a["MAE"] < s["MAE"] < p["MAE"], (a["MAE"], s["MAE"], p["MAE"])
+    assert a["IAE"] < s["IAE"] < p["IAE"], (a["IAE"], s["IAE"], p["IAE"])
+
+
+def test_pid_mae_is_at_least_three_times_keso_asmcs(cl):
+    """Table 3: 4.66 / 0.83 = 5.6 in the paper; the issue asks for at least 3."""
+    assert cl["D.PID"]["MAE"] >= 3 * cl["D.ASMC"]["MAE"], (cl["D.PID"]["MAE"], cl["D.ASMC"]["MAE"])
+
+
+def test_pid_command_is_noisier_than_keso_asmcs(cl):
+    """Fig. 14: PID's derivative term passes the measurement noise into u; KESO filters it.
+    Measured as the std of the per-sample change of u over the first two cycles."""
+    assert cl["D.PID"]["u_noise"] > 2 * cl["D.ASMC"]["u_noise"], (cl["D.PID"]["u_noise"], cl["D.ASMC"]["u_noise"])
+
+
+def test_with_keso_in_the_loop_the_tracking_error_mirrors_the_observation_error(cl):
+    """Fig. 10: the law puts x1_hat on the reference, so e = x1 - x_ref ~ -(x1_hat - x1)."""
+    assert cl["D1"]["corr_e_x1err"] < -0.5, cl["D1"]["corr_e_x1err"]
+
+
+def test_keso_asmc_meets_the_issues_targets_over_the_first_two_cycles(cl):
+    """Issue 4's target for KESO-ASMC, noisy measurement, from start over two cycles:
+    MAE <= 0.5 mm and IAE <= 5 mm s (the paper: 0.83 mm, 8.27 mm s)."""
+    assert cl["D.ASMC"]["MAE"] <= 0.5 and cl["D.ASMC"]["IAE"] <= 5.0, cl["D.ASMC"]
+
+
+# ----------------------------------------------------------------------------------------
+# The README's tables are what the code measures
+# ----------------------------------------------------------------------------------------
+
+
+def test_the_readme_section_of_measured_tables_is_up_to_date(summary):
+    """Regenerate with `cd fmu-tests && python -m eha_experiments readme`."""
+    assert readme.current() == readme.section(summary), "README's measured tables are stale"
+
+
+def test_the_tables_put_the_papers_numbers_beside_ours(summary):
+    text = tables.all_tables(summary)
+    for paper_value in ("0.0917", "0.4295", "1.1980", "0.89", "749", "8.27", "46.64"):
+        assert paper_value in text, paper_value
