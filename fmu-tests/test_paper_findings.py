@@ -199,3 +199,32 @@ def test_the_tables_put_the_papers_numbers_beside_ours(summary):
     text = tables.all_tables(summary)
     for paper_value in ("0.0917", "0.4295", "1.1980", "0.89", "749", "8.27", "46.64"):
         assert paper_value in text, paper_value
+
+
+# ----------------------------------------------------------------------------------------
+# Absolute bounds on our plant (regression guards)
+# ----------------------------------------------------------------------------------------
+# Measured with the controller defaults of commit 9161a85 by `python -m eha_experiments all`
+# (deterministic: fixed noise seed, bitwise-repeatable FMUs); each bound is the measured value
+# plus about 20-30 % so that a legitimate retune passes and a real degradation does not.
+
+
+def test_keso_asmc_start_transient_stays_below_5_5_mm(cl):
+    """IV.D, first two cycles: MAAE measured 4.46 mm (the paper's 35 mm comes from its own
+    start-up; ours starts at rest with the rope slack)."""
+    assert cl["D.ASMC"]["MAAE"] <= 5.5, cl["D.ASMC"]
+
+
+def test_keso_asmc_steady_cycles_error_stays_below_5_5_mm(cl):
+    """IV.D.1, cycles 3-4: max |e| measured 4.45 mm (at the rope pick-up and landing)."""
+    assert cl["D1"]["max_e"] <= 5.5, cl["D1"]
+
+
+def test_known_state_asmc_error_at_the_chamber_swaps_stays_below_7_mm(sw):
+    """IV.C, cycles 3-4: max |e| measured 5.83 mm (paper 0.04 mm on its gentler Amesim swap)."""
+    assert sw["C.ASMC"]["max_e"] <= 7.0, sw["C.ASMC"]
+
+
+def test_keso_k1_position_observation_error_stays_below_a_quarter_millimetre(obs):
+    """IV.B, mean |x1_hat - x1| measured 0.152 mm without and 0.190 mm with noise."""
+    assert obs["B.clean.K1"]["x1"][0] <= 0.2 and obs["B.noisy.K1"]["x1"][0] <= 0.25
