@@ -93,14 +93,25 @@ def closed_loop_text(summary):
         f"KESO-SMC (k_s = 500) {smc['MAE']:.3f} mm and {smc['IAE']:.2f} mm s, PID {pid['MAE']:.3f} mm and "
         f"{pid['IAE']:.2f} mm s (paper {PAPER_TABLE3['D.ASMC']['MAE']}, {PAPER_TABLE3['D.SMC']['MAE']}, "
         f"{PAPER_TABLE3['D.PID']['MAE']} mm). The paper's order KESO-ASMC < KESO-SMC < PID "
-        f"{'holds' if mae_order else 'does NOT hold'} in MAE and {'holds' if iae_order else 'does NOT hold'} in IAE; "
+        f"{'holds' if mae_order else 'does NOT hold'} in MAE and {'holds' if iae_order else 'does NOT hold'} in IAE"
+        + ("" if a["MAE"] < smc["MAE"] else
+           f" (KESO-SMC is ahead of KESO-ASMC by {a['MAE'] - smc['MAE']:.3f} mm in MAE; both are far ahead of PID)")
+        + "; "
         f"PID's MAE is {ratio:.1f} times KESO-ASMC's (paper 5.6). PID's command changes by {pid['u_noise']:.4f} V "
         f"per sample (std) against {a['u_noise']:.4f} V for KESO-ASMC: the derivative term passes the measurement "
         f"noise, the KESO filters it (Fig. 14). In cycles 3-4 the KESO-ASMC tracking error and the x1 observation "
         f"error are mirror images (correlation {d1['corr_e_x1err']:.2f}, Fig. 10): the law puts x1_hat, not x1, on "
-        f"the reference, so the tracking error is mostly the observation error, as the paper explains. Our "
-        f"MAAE comes from the start-up transient like the paper's, but the transient itself differs: our plant "
-        f"starts at rest with the load on its pad and the rope slack."
+        f"the reference, so the tracking error is mostly the observation error, as the paper explains. "
+        + (
+            f"Our MAAE ({a['MAAE']:.2f} mm) is no start-up effect, unlike the paper's 35 mm: cycles 3-4 reach "
+            f"{d1['max_e']:.2f} mm too, at the rope pick-up and landing; our plant starts at rest with the load on "
+            "its pad and the rope slack, so the start is gentle."
+            if d1["max_e"] >= 0.8 * a["MAAE"]
+            else f"Our MAAE ({a['MAAE']:.2f} mm) comes from the start-up transient, as the paper's does "
+            f"(cycles 3-4: {d1['max_e']:.2f} mm)."
+        )
+        + " The paper's IV.D.1 errors (1.03 mm, 0.77 mm) are smaller than ours because its chamber swaps "
+        "are gentler than our rope snatch and landing impact (compare IV.C)."
     )
 
 
