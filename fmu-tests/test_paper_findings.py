@@ -179,6 +179,18 @@ def test_with_keso_in_the_loop_the_tracking_error_mirrors_the_observation_error(
     assert cl["D1"]["corr_e_x1err"] < -0.5, cl["D1"]["corr_e_x1err"]
 
 
+def test_the_law_holds_the_estimated_not_the_true_sliding_variable_near_zero(results):
+    """Fig. 11: s_hat stays close to zero while the true s fluctuates (a boundary layer set by
+    the observation error, Remark 2): std(s_hat) below a quarter of std(s) over cycles 3-4."""
+    import numpy as np
+
+    from eha_experiments.experiments import true_sliding_variable, window
+
+    r = results["D.ASMC"]
+    m = window(r, LAST_TWO)
+    assert np.std(r["s_hat"][m]) < 0.25 * np.std(true_sliding_variable(r)[m])
+
+
 def test_keso_asmc_meets_the_issues_targets_over_the_first_two_cycles(cl):
     """Issue 4's target for KESO-ASMC, noisy measurement, from start over two cycles:
     MAE <= 0.5 mm and IAE <= 5 mm s (the paper: 0.83 mm, 8.27 mm s)."""
