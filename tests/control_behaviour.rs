@@ -522,3 +522,33 @@ fn boundary_layer_removes_the_chattering_of_sgn_without_losing_accuracy() {
         "MAE: sgn {sign_mae}, layer {layer_mae}"
     );
 }
+
+#[test]
+fn observe_only_gives_the_estimates_of_a_controller_that_applied_the_same_commands() {
+    // Section IV.B compares observers fed the same y and u while another law drives the plant:
+    // an observe-only controller given the driving controller's applied commands must hold
+    // exactly the driving controller's estimates.
+    let cfg = config(ControllerKind::AdaptiveSmc);
+    let mut driving = Controller::new(&cfg).unwrap();
+    let mut observing = Controller::new(&cfg).unwrap();
+    let mut eha = NominalEha::new(nominal(), 0.0);
+    let mut applied = 0.0;
+    for k in 0..3000 {
+        let m = Measurement {
+            y: eha.state[0],
+            reference: trapezoidal_reference(k as f64 * TS),
+            known_state: None,
+        };
+        observing.observe(m.y, applied);
+        applied = driving.step(&m);
+        let (a, b) = (driving.diagnostics(), observing.diagnostics());
+        assert_eq!(a.position_estimate.to_bits(), b.position_estimate.to_bits());
+        assert_eq!(
+            a.disturbance_estimate.to_bits(),
+            b.disturbance_estimate.to_bits()
+        );
+        eha.advance(TS, 10, applied, 0.2);
+    }
+    observing.observe(f64::NAN, applied);
+    assert!(observing.diagnostics().fault);
+}

@@ -446,6 +446,40 @@ impl Controller {
         command
     }
 
+    /// Observe only, for comparing observers on the same signals while another law drives the
+    /// plant (Section IV.B): advance the estimates to t_k with y_k and `applied`, the command
+    /// that was applied over [t_{k-1}, t_k); no law runs, and `applied` is reported as the
+    /// command. A non-finite or out-of-range y or `applied` raises the fault flag and leaves the
+    /// estimates as they were.
+    pub fn observe(&mut self, measurement: f64, applied: f64) {
+        if !self.usable(measurement) || !applied.is_finite() {
+            self.diagnostics.fault = true;
+            return;
+        }
+        if self.needs_seed {
+            self.seed(measurement);
+            self.needs_seed = false;
+        }
+        let filtered = match &mut self.prefilter {
+            Some(prefilter) => prefilter.step(measurement),
+            None => measurement,
+        };
+        self.observer.update(applied, filtered);
+        self.previous_command = applied;
+        self.last_good_measurement = measurement;
+        let [x1, x2, x3] = self.observer.states();
+        self.diagnostics = Diagnostics {
+            command: applied,
+            position_estimate: x1,
+            velocity_estimate: x2,
+            acceleration_estimate: x3,
+            disturbance_estimate: self.observer.disturbance(),
+            switching_gain: self.current_gain(),
+            desired_switching_gain: self.current_gain(),
+            ..Diagnostics::default()
+        };
+    }
+
     /// Fault path: hold the last command, keep the estimates finite by feeding the observer
     /// the last good measurement (or the new one when only the reference was bad).
     fn hold(&mut self, measurement: Option<f64>) -> f64 {

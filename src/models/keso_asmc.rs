@@ -25,6 +25,12 @@
 //! with the true states, to separate the observer's error from the control law's); the
 //! observer still runs on y, so its estimates stay readable as outputs. A non-finite or
 //! out-of-range known state is a faulty signal like a bad y (u held, `fault`).
+//!
+//! # Observer comparisons
+//! With the fixed parameter `observeOnly` = true no law runs: at each sample the observer
+//! advances with y and the input `u_applied`, the command the driving controller applied over
+//! the last sample interval, and `u` repeats `u_applied` (Section IV.B: several observers fed
+//! the same y and u while one controller drives the plant).
 #![forbid(unsafe_code)]
 
 use crate::control::{
@@ -289,9 +295,14 @@ impl Model for KesoAsmcModel {
         let Some(c) = self.controller.as_deref_mut() else {
             return Err(Failure::error("the controller is not initialized"));
         };
+        let observe_only = values[OBSERVEONLY];
         let mut ran = false;
         while self.clock.take_due(end).is_some() {
-            c.step(&measurement);
+            if observe_only {
+                c.observe(values[Y], values[U_APPLIED]);
+            } else {
+                c.step(&measurement);
+            }
             ran = true;
         }
         if ran {
@@ -442,6 +453,43 @@ mod tests {
             let mut u = [0.0];
             i.get_float64(&[vr::U], &mut u).unwrap();
             assert_eq!(u[0].to_bits(), u_fmu.to_bits(), "sample {k}");
+        }
+    }
+
+    #[test]
+    fn observe_only_instances_fed_the_driving_command_hold_the_driving_estimates() {
+        let start = |observe: bool| {
+            let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+            i.set_boolean(&[vr::OBSERVEONLY], &[observe]).unwrap();
+            i.enter_initialization_mode(None, 0.0, None).unwrap();
+            i.exit_initialization_mode().unwrap();
+            i
+        };
+        let (mut driving, mut observing) = (start(false), start(true));
+        let mut applied = 0.0;
+        for k in 0..300 {
+            let t = k as f64 * 1e-3;
+            let (xr, y) = (0.01 * (t * 5.0).sin(), 0.009 * (t * 5.0).sin());
+            driving.set_float64(&[vr::X_REF, vr::Y], &[xr, y]).unwrap();
+            // The observer needs the command of the previous interval, as the driver used it.
+            observing
+                .set_float64(&[vr::Y, vr::U_APPLIED], &[y, applied])
+                .unwrap();
+            driving.do_step(t, 1e-3).unwrap();
+            observing.do_step(t, 1e-3).unwrap();
+            let (mut a, mut b) = ([0.0; 5], [0.0; 5]);
+            let outputs = [vr::U, vr::X1_HAT, vr::X2_HAT, vr::X3_HAT, vr::D_HAT];
+            driving.get_float64(&outputs, &mut a).unwrap();
+            observing.get_float64(&outputs, &mut b).unwrap();
+            assert_eq!(
+                b[0].to_bits(),
+                applied.to_bits(),
+                "u repeats u_applied, sample {k}"
+            );
+            for j in 1..5 {
+                assert_eq!(a[j].to_bits(), b[j].to_bits(), "estimate {j} at sample {k}");
+            }
+            applied = a[0];
         }
     }
 
