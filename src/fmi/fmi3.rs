@@ -11,64 +11,47 @@
 //!   warnings through the importer's logger (if any), passing back its `instanceEnvironment`
 //!   and a non-NULL category.
 //!
-//! This module and the export macro hold all of the crate's unsafe code.
+//! The plumbing (handle, panic barrier, pointer checks, FMU-state boxes) is
+//! [`super::ffi`], shared with the FMI 2.0 front end.
 #![deny(unsafe_op_in_unsafe_fn)]
 
-use std::ffi::{c_char, CStr, CString};
+use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
 pub use fmi_sys::fmi3 as sys;
 use sys::*;
 
-use super::instance::{Core, Instance};
+use super::ffi::{self, c_message, panic_text, put, slice, slice_mut, string, Handle, Sink};
+use super::instance::Instance;
 use super::log::{self, LogSettings};
 use super::model::Model;
-use super::status::{Failure, Outcome, Severity, Success};
-
-/// Marks a live instance (checked before every use; cleared when freed).
-const INSTANCE_TAG: u64 = 0x4B45_534F_464D_4933; // "KESOFMI3"
-/// Marks a live FMU state.
-const STATE_TAG: u64 = 0x4B45_534F_5354_4154; // "KESOSTAT"
+use super::status::{Failure, Outcome, Success};
 
 /// The FMI 3.0 status of an outcome.
 pub fn status_of(o: &Outcome) -> fmi3Status {
-    match o {
-        Ok(Success::Ok) => fmi3Status_fmi3OK,
-        Ok(Success::Warning(_)) => fmi3Status_fmi3Warning,
-        Err(f) => match f.severity {
-            Severity::Discard => fmi3Status_fmi3Discard,
-            Severity::Error => fmi3Status_fmi3Error,
-            Severity::Fatal => fmi3Status_fmi3Fatal,
-        },
-    }
+    ffi::status_of::<Logger>(o)
 }
 
 /// The importer's logger.
-struct Logger {
+pub struct Logger {
     callback: fmi3LogMessageCallback,
     environment: fmi3InstanceEnvironment,
-    settings: LogSettings,
 }
 
-impl Logger {
-    fn log(&self, status: fmi3Status, category: usize, message: &str) {
-        if !self.settings.wants(category) {
-            return;
-        }
-        raw_log(
-            self.callback,
-            self.environment,
-            status,
-            log::CATEGORIES[category].c_name,
-            message,
-        );
+impl Sink for Logger {
+    type Status = fmi3Status;
+    const OK: fmi3Status = fmi3Status_fmi3OK;
+    const WARNING: fmi3Status = fmi3Status_fmi3Warning;
+    const DISCARD: fmi3Status = fmi3Status_fmi3Discard;
+    const ERROR: fmi3Status = fmi3Status_fmi3Error;
+    const FATAL: fmi3Status = fmi3Status_fmi3Fatal;
+    const TAG: u64 = 0x4B45_534F_464D_4933; // "KESOFMI3"
+    const FREE_INSTANCE: &'static str = "fmi3FreeInstance";
+
+    fn send(&self, status: fmi3Status, category: &'static CStr, message: &str) {
+        raw_log(self.callback, self.environment, status, category, message);
     }
-}
-
-/// A C string of `message` (interior NULs replaced).
-fn c_message(message: &str) -> CString {
-    CString::new(message.replace('\0', " ")).unwrap_or_default()
 }
 
 fn raw_log(
@@ -86,55 +69,11 @@ fn raw_log(
     }
 }
 
-/// What an `fmi3Instance` points to.
-pub struct Fmi3Instance<M: Model> {
-    tag: u64,
-    poisoned: bool,
-    logger: Logger,
-    inner: Instance<M>,
-}
+/// What an `fmi3Instance` points to: the shared handle with the FMI 3.0 logger.
+pub type Fmi3Instance<M> = Handle<M, Logger>;
 
-impl<M: Model> Fmi3Instance<M> {
-    fn report(&self, call: &str, outcome: Outcome) -> fmi3Status {
-        let status = status_of(&outcome);
-        match &outcome {
-            Ok(Success::Ok) => {}
-            Ok(Success::Warning(m)) => self.logger.log(status, log::WARNING, &prefixed(call, m)),
-            Err(f) => self.logger.log(
-                status,
-                log::failure_category(f.severity),
-                &prefixed(call, &f.message),
-            ),
-        }
-        status
-    }
-
-    fn event(&self, message: impl FnOnce() -> String) {
-        if self.logger.settings.wants(log::EVENTS) {
-            self.logger.log(fmi3Status_fmi3OK, log::EVENTS, &message());
-        }
-    }
-}
-
-fn prefixed(call: &str, message: &str) -> String {
-    if message.contains(call) {
-        message.to_owned()
-    } else {
-        format!("{call}: {message}")
-    }
-}
-
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> &str {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        s
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s
-    } else {
-        "(no message)"
-    }
-}
-
-/// Run `body` on the instance behind `ptr` with every check and the panic barrier.
+/// Run `body` on the instance behind `ptr` with every check and the panic barrier
+/// ([`ffi::with_instance`]).
 ///
 /// # Safety
 /// `ptr` is NULL or a pointer returned by [`instantiate_co_simulation`] for the same `M` and
@@ -145,101 +84,8 @@ unsafe fn with_instance<M: Model>(
     call: &'static str,
     body: impl FnOnce(&mut Fmi3Instance<M>) -> Outcome,
 ) -> fmi3Status {
-    if ptr.is_null() {
-        return fmi3Status_fmi3Error;
-    }
-    // SAFETY: by this function's contract a non-NULL `ptr` came from `Box::into_raw` of an
-    // `Fmi3Instance<M>` that is still alive and not used elsewhere right now.
-    let inst = unsafe { &mut *ptr.cast::<Fmi3Instance<M>>() };
-    if inst.tag != INSTANCE_TAG {
-        return fmi3Status_fmi3Error;
-    }
-    if inst.poisoned {
-        inst.logger.log(
-            fmi3Status_fmi3Error,
-            log::ERROR,
-            &format!("{call}: the instance had a fatal error; only fmi3FreeInstance is allowed"),
-        );
-        return fmi3Status_fmi3Error;
-    }
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
-        Ok(outcome) => inst.report(call, outcome),
-        Err(payload) => {
-            inst.poisoned = true;
-            inst.logger.log(
-                fmi3Status_fmi3Fatal,
-                log::FATAL,
-                &format!("{call}: internal error (panic: {})", panic_text(&*payload)),
-            );
-            fmi3Status_fmi3Fatal
-        }
-    }
-}
-
-/// A slice from a C array (`n == 0` allows NULL).
-///
-/// # Safety
-/// A non-NULL `p` points to `n` initialized `T` valid for `'a` and not mutated meanwhile.
-unsafe fn slice<'a, T>(p: *const T, n: usize, name: &str) -> Result<&'a [T], Failure> {
-    if n == 0 {
-        return Ok(&[]);
-    }
-    if p.is_null() {
-        return Err(Failure::error(format!(
-            "{name} is NULL but its count is {n}"
-        )));
-    }
-    if !p.is_aligned() {
-        return Err(Failure::error(format!("{name} is not aligned")));
-    }
-    // SAFETY: non-NULL, aligned, and by contract `n` valid elements.
-    Ok(unsafe { std::slice::from_raw_parts(p, n) })
-}
-
-/// A mutable slice from a C array (`n == 0` allows NULL).
-///
-/// # Safety
-/// A non-NULL `p` points to `n` writable `T` valid for `'a` and not aliased meanwhile.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, name: &str) -> Result<&'a mut [T], Failure> {
-    if n == 0 {
-        return Ok(&mut []);
-    }
-    if p.is_null() {
-        return Err(Failure::error(format!(
-            "{name} is NULL but its count is {n}"
-        )));
-    }
-    if !p.is_aligned() {
-        return Err(Failure::error(format!("{name} is not aligned")));
-    }
-    // SAFETY: non-NULL, aligned, and by contract `n` writable, unaliased elements.
-    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
-}
-
-/// A Rust string from a C string (NULL gives None; invalid UTF-8 is replaced).
-///
-/// # Safety
-/// A non-NULL `p` points to a NUL-terminated string valid during the call.
-unsafe fn string(p: fmi3String) -> Option<String> {
-    if p.is_null() {
-        None
-    } else {
-        // SAFETY: non-NULL and NUL-terminated by contract.
-        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
-    }
-}
-
-/// Write through an out-pointer, refusing NULL.
-///
-/// # Safety
-/// A non-NULL `p` is valid for a write of `T`.
-unsafe fn put<T>(p: *mut T, value: T, name: &str) -> Result<(), Failure> {
-    if p.is_null() || !p.is_aligned() {
-        return Err(Failure::error(format!("{name} is NULL")));
-    }
-    // SAFETY: non-NULL, aligned and writable by contract.
-    unsafe { p.write(value) };
-    Ok(())
+    // SAFETY: forwarded contract.
+    unsafe { ffi::with_instance::<M, Logger>(ptr, call, body) }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -260,19 +106,13 @@ pub unsafe fn set_debug_logging<M: Model>(
 ) -> fmi3Status {
     // SAFETY: forwarded contract.
     unsafe {
-        with_instance::<M>(instance, "fmi3SetDebugLogging", |inst| {
-            let cats = slice(categories, n_categories, "categories")?;
-            let mut names = Vec::with_capacity(cats.len());
-            for &c in cats {
-                names.push(string(c).ok_or_else(|| Failure::error("a category is NULL"))?);
-            }
-            let names: Vec<&str> = names.iter().map(String::as_str).collect();
-            inst.logger
-                .settings
-                .set(logging_on, &names)
-                .map_err(Failure::error)?;
-            Ok(Success::Ok)
-        })
+        ffi::set_debug_logging::<M, Logger>(
+            instance,
+            "fmi3SetDebugLogging",
+            logging_on,
+            n_categories,
+            categories,
+        )
     }
 }
 
@@ -394,18 +234,18 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
             ));
         }
         let inner = Instance::<M>::new(&name, resources, event_mode_used)?;
-        let boxed = Box::new(Fmi3Instance {
-            tag: INSTANCE_TAG,
-            poisoned: false,
-            logger: Logger {
+        let handle = Handle::into_raw(
+            Logger {
                 callback: log_message,
                 environment,
-                settings: LogSettings::new(logging_on),
             },
+            LogSettings::new(logging_on),
             inner,
-        });
-        boxed.event(|| format!("fmi3InstantiateCoSimulation: instance `{name}` created"));
-        Ok(Box::into_raw(boxed).cast())
+        );
+        // SAFETY: just created by `Handle::into_raw` for this `M`.
+        let h = unsafe { &*handle.cast::<Fmi3Instance<M>>() };
+        h.event(|| format!("fmi3InstantiateCoSimulation: instance `{name}` created"));
+        Ok(handle)
     }));
     match result {
         Ok(Ok(p)) => p,
@@ -420,21 +260,8 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
 /// # Safety
 /// FMI 3.0 contract of fmi3FreeInstance (NULL does nothing).
 pub unsafe fn free_instance<M: Model>(instance: fmi3Instance) {
-    if instance.is_null() {
-        return;
-    }
-    let p = instance.cast::<Fmi3Instance<M>>();
-    // SAFETY: non-NULL instances come from `Box::into_raw` and are freed once (FMI contract).
-    let tag_ok = unsafe { (*p).tag } == INSTANCE_TAG;
-    if !tag_ok {
-        return;
-    }
-    // SAFETY: as above; the tag is cleared so a double free is caught as long as the memory
-    // has not been reused.
-    unsafe { (*p).tag = 0 };
-    // SAFETY: as above; ownership returns to Rust exactly once.
-    let boxed = unsafe { Box::from_raw(p) };
-    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+    // SAFETY: forwarded contract.
+    unsafe { ffi::free_instance::<M, Logger>(instance) }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -800,28 +627,6 @@ pub unsafe fn set_clock<M: Model>(
 // FMU state
 // ---------------------------------------------------------------------------------------------
 
-/// What an `fmi3FMUState` points to.
-struct StateBox<M: Model> {
-    tag: u64,
-    core: Core<M>,
-}
-
-/// # Safety
-/// A non-NULL `p` was returned by this module for the same `M` and not freed.
-unsafe fn state_ref<'a, M: Model>(p: fmi3FMUState) -> Result<&'a mut StateBox<M>, Failure> {
-    if p.is_null() {
-        return Err(Failure::error("FMUState is NULL"));
-    }
-    // SAFETY: by contract a live StateBox<M> allocated by this module.
-    let s = unsafe { &mut *p.cast::<StateBox<M>>() };
-    if s.tag != STATE_TAG {
-        return Err(Failure::error(
-            "FMUState is not a live FMU state of this FMU",
-        ));
-    }
-    Ok(s)
-}
-
 /// # Safety
 /// FMI 3.0 contract of fmi3GetFMUState.
 pub unsafe fn get_fmu_state<M: Model>(
@@ -831,21 +636,7 @@ pub unsafe fn get_fmu_state<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(instance, "fmi3GetFMUState", |i| {
-            if fmu_state.is_null() {
-                return Err(Failure::error("FMUState is NULL"));
-            }
-            let existing = *fmu_state;
-            if existing.is_null() {
-                let b = Box::new(StateBox {
-                    tag: STATE_TAG,
-                    core: i.inner.snapshot()?,
-                });
-                *fmu_state = Box::into_raw(b).cast();
-            } else {
-                let s = state_ref::<M>(existing)?;
-                i.inner.snapshot_into(&mut s.core)?;
-            }
-            Ok(Success::Ok)
+            ffi::get_state(&mut i.inner, fmu_state)
         })
     }
 }
@@ -859,9 +650,7 @@ pub unsafe fn set_fmu_state<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(instance, "fmi3SetFMUState", |i| {
-            let s = state_ref::<M>(fmu_state)?;
-            i.inner.restore(&s.core);
-            Ok(Success::Ok)
+            ffi::set_state(&mut i.inner, fmu_state)
         })
     }
 }
@@ -875,18 +664,7 @@ pub unsafe fn free_fmu_state<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(instance, "fmi3FreeFMUState", |_| {
-            if fmu_state.is_null() {
-                return Err(Failure::error("FMUState is NULL"));
-            }
-            let p = *fmu_state;
-            if p.is_null() {
-                return Ok(Success::Ok);
-            }
-            let s = state_ref::<M>(p)?;
-            s.tag = 0;
-            drop(Box::from_raw(p.cast::<StateBox<M>>()));
-            *fmu_state = ptr::null_mut();
-            Ok(Success::Ok)
+            ffi::free_state::<M>(fmu_state)
         })
     }
 }
@@ -901,10 +679,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(instance, "fmi3SerializedFMUStateSize", |_| {
-            let s = state_ref::<M>(fmu_state)?;
-            let n = Instance::<M>::serialize(&s.core).len();
-            put(size, n, "size")?;
-            Ok(Success::Ok)
+            ffi::state_size::<M>(fmu_state, size)
         })
     }
 }
@@ -920,17 +695,12 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(instance, "fmi3SerializeFMUState", |_| {
-            let s = state_ref::<M>(fmu_state)?;
-            let bytes = Instance::<M>::serialize(&s.core);
-            if size != bytes.len() {
-                return Err(Failure::error(format!(
-                    "size is {size}, fmi3SerializedFMUStateSize said {}",
-                    bytes.len()
-                )));
-            }
-            let out = slice_mut(serialized_state, size, "serializedState")?;
-            out.copy_from_slice(&bytes);
-            Ok(Success::Ok)
+            ffi::serialize_state::<M>(
+                fmu_state,
+                serialized_state,
+                size,
+                "fmi3SerializedFMUStateSize",
+            )
         })
     }
 }
@@ -946,22 +716,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(instance, "fmi3DeserializeFMUState", |_| {
-            if fmu_state.is_null() {
-                return Err(Failure::error("FMUState is NULL"));
-            }
-            let bytes = slice(serialized_state, size, "serializedState")?;
-            let core = Instance::<M>::deserialize(bytes)?;
-            let existing = *fmu_state;
-            if existing.is_null() {
-                *fmu_state = Box::into_raw(Box::new(StateBox {
-                    tag: STATE_TAG,
-                    core,
-                }))
-                .cast();
-            } else {
-                state_ref::<M>(existing)?.core = core;
-            }
-            Ok(Success::Ok)
+            ffi::deserialize_state::<M>(serialized_state, size, fmu_state)
         })
     }
 }
@@ -978,14 +733,7 @@ pub unsafe fn unsupported<M: Model>(
     why: &'static str,
 ) -> fmi3Status {
     // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(instance, call, |_| {
-            Err(Failure::error(format!(
-                "{call} is not supported by {}: {why}",
-                M::info().model_name
-            )))
-        })
-    }
+    unsafe { ffi::unsupported::<M, Logger>(instance, call, why) }
 }
 
 /// Why Model Exchange functions fail.

@@ -1,6 +1,7 @@
 //! The instance logic shared by every FMU of the project and by every FMI front end: the
 //! state machine, the checks on every get and set, time keeping and FMU states. No FMI
-//! version's C types appear here; [`super::fmi3`] maps C calls onto these methods and the
+//! version's C types appear here; the front ends ([`super::fmi3`], and `super::fmi2` with the
+//! `fmi2` feature) map C calls onto these methods and the
 //! [`Outcome`]s back onto status codes.
 //!
 //! # State machine (co-simulation)
@@ -64,6 +65,121 @@ impl Mode {
     }
 }
 
+/// Which FMI version's front end drives an instance. The logic is the same; only the names
+/// of calls, types and modes in messages differ (an FMI 2.0 importer reads `fmi2DoStep`,
+/// `Real` and `stepComplete`, never `fmi3DoStep`, `Float64` and `Step Mode`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Api {
+    Fmi2,
+    Fmi3,
+}
+
+/// The calls the instance logic names in its messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Call {
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    EnterEventMode,
+    EnterStepMode,
+    DoStep,
+    Terminate,
+    GetFloat64,
+    GetInt64,
+    GetBoolean,
+    SetFloat64,
+    SetInt64,
+    SetBoolean,
+}
+
+impl Api {
+    fn call(self, c: Call) -> &'static str {
+        match (self, c) {
+            (Self::Fmi2, Call::SetupExperiment) => "fmi2SetupExperiment",
+            (Self::Fmi2, Call::EnterInitializationMode) => "fmi2EnterInitializationMode",
+            (Self::Fmi2, Call::ExitInitializationMode) => "fmi2ExitInitializationMode",
+            (Self::Fmi2, Call::EnterEventMode) => "fmi2EnterEventMode",
+            (Self::Fmi2, Call::EnterStepMode) => "fmi2EnterStepMode",
+            (Self::Fmi2, Call::DoStep) => "fmi2DoStep",
+            (Self::Fmi2, Call::Terminate) => "fmi2Terminate",
+            (Self::Fmi2, Call::GetFloat64) => "fmi2GetReal",
+            (Self::Fmi2, Call::GetInt64) => "fmi2GetInteger",
+            (Self::Fmi2, Call::GetBoolean) => "fmi2GetBoolean",
+            (Self::Fmi2, Call::SetFloat64) => "fmi2SetReal",
+            (Self::Fmi2, Call::SetInt64) => "fmi2SetInteger",
+            (Self::Fmi2, Call::SetBoolean) => "fmi2SetBoolean",
+            (Self::Fmi3, Call::SetupExperiment) => "fmi2SetupExperiment (FMI 2.0 only)",
+            (Self::Fmi3, Call::EnterInitializationMode) => "fmi3EnterInitializationMode",
+            (Self::Fmi3, Call::ExitInitializationMode) => "fmi3ExitInitializationMode",
+            (Self::Fmi3, Call::EnterEventMode) => "fmi3EnterEventMode",
+            (Self::Fmi3, Call::EnterStepMode) => "fmi3EnterStepMode",
+            (Self::Fmi3, Call::DoStep) => "fmi3DoStep",
+            (Self::Fmi3, Call::Terminate) => "fmi3Terminate",
+            (Self::Fmi3, Call::GetFloat64) => "fmi3GetFloat64",
+            (Self::Fmi3, Call::GetInt64) => "fmi3GetInt64",
+            (Self::Fmi3, Call::GetBoolean) => "fmi3GetBoolean",
+            (Self::Fmi3, Call::SetFloat64) => "fmi3SetFloat64",
+            (Self::Fmi3, Call::SetInt64) => "fmi3SetInt64",
+            (Self::Fmi3, Call::SetBoolean) => "fmi3SetBoolean",
+        }
+    }
+
+    /// The name of a variable type in this FMI version (FMI 2.0: Real, Integer, ...).
+    pub fn type_name(self, t: VarType) -> &'static str {
+        match self {
+            Self::Fmi2 => super::xml2::type_name(t),
+            Self::Fmi3 => t.fmi3_name(),
+        }
+    }
+
+    /// The name of a mode in this FMI version's state machine (FMI 2.0: its state names).
+    pub fn mode_name(self, m: Mode) -> &'static str {
+        match (self, m) {
+            (Self::Fmi3, m) => m.name(),
+            (Self::Fmi2, Mode::Instantiated) => "instantiated",
+            (Self::Fmi2, Mode::InitializationMode) => "initializationMode",
+            (Self::Fmi2, Mode::StepMode) => "stepComplete",
+            (Self::Fmi2, Mode::EventMode) => "Event Mode",
+            (Self::Fmi2, Mode::Terminated) => "terminated",
+        }
+    }
+}
+
+/// What fmi2SetupExperiment set up for fmi2EnterInitializationMode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Experiment {
+    tolerance: Option<f64>,
+    start_time: f64,
+    stop_time: Option<f64>,
+}
+
+fn check_experiment(
+    tolerance: Option<f64>,
+    start_time: f64,
+    stop_time: Option<f64>,
+) -> Result<(), Failure> {
+    if !start_time.is_finite() {
+        return Err(Failure::error(format!(
+            "startTime must be finite (got {start_time})"
+        )));
+    }
+    if let Some(stop) = stop_time {
+        if stop.is_nan() || stop < start_time {
+            return Err(Failure::error(format!(
+                "stopTime ({stop}) must not be before startTime ({start_time})"
+            )));
+        }
+    }
+    if let Some(tol) = tolerance {
+        if tol.is_nan() || tol <= 0.0 {
+            return Err(Failure::error(format!(
+                "tolerance must be > 0 when defined (got {tol})"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Relative tolerance used to compare communication points (the importer's
 /// `currentCommunicationPoint` against the instance's time).
 pub const TIME_TOLERANCE: f64 = 1e-9;
@@ -106,13 +222,15 @@ pub struct Instance<M: Model> {
     name: String,
     resource_dir: Option<String>,
     event_mode_used: bool,
+    api: Api,
+    /// FMI 2.0: set by fmi2SetupExperiment, used by fmi2EnterInitializationMode.
+    experiment: Option<Experiment>,
     core: Core<M>,
 }
 
-fn illegal(call: &str, mode: Mode) -> Failure {
+fn illegal(call: &str, mode: &str) -> Failure {
     Failure::error(format!(
-        "illegal call sequence: {call} is not allowed in {}",
-        mode.name()
+        "illegal call sequence: {call} is not allowed in {mode}"
     ))
 }
 
@@ -121,8 +239,19 @@ fn store_name(v: &Variable) -> &'static str {
 }
 
 impl<M: Model> Instance<M> {
-    /// A new instance in mode Instantiated with every variable at its start value.
+    /// A new instance (for the FMI 3.0 front end) in mode Instantiated with every variable at
+    /// its start value.
     pub fn new(
+        name: &str,
+        resource_dir: Option<String>,
+        event_mode_used: bool,
+    ) -> Result<Self, Failure> {
+        Self::with_api(Api::Fmi3, name, resource_dir, event_mode_used)
+    }
+
+    /// A new instance for the front end of `api`.
+    pub fn with_api(
+        api: Api,
         name: &str,
         resource_dir: Option<String>,
         event_mode_used: bool,
@@ -140,6 +269,8 @@ impl<M: Model> Instance<M> {
             name: name.to_owned(),
             resource_dir,
             event_mode_used,
+            api,
+            experiment: None,
             core: Core::start(),
         })
     }
@@ -149,6 +280,9 @@ impl<M: Model> Instance<M> {
     }
     pub fn name(&self) -> &str {
         &self.name
+    }
+    pub fn api(&self) -> Api {
+        self.api
     }
     pub fn resource_dir(&self) -> Option<&str> {
         self.resource_dir.as_deref()
@@ -166,11 +300,48 @@ impl<M: Model> Instance<M> {
         &self.core.model
     }
 
-    fn expect(&self, call: &str, allowed: &[Mode]) -> Result<(), Failure> {
+    fn expect(&self, call: Call, allowed: &[Mode]) -> Result<(), Failure> {
         if allowed.contains(&self.core.mode) {
             Ok(())
         } else {
-            Err(illegal(call, self.core.mode))
+            Err(illegal(
+                self.api.call(call),
+                self.api.mode_name(self.core.mode),
+            ))
+        }
+    }
+
+    /// fmi2SetupExperiment (FMI 2.0, in Instantiated only): the experiment
+    /// [`Self::enter_initialization_mode_as_set_up`] starts, checked now.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Outcome {
+        self.expect(Call::SetupExperiment, &[Mode::Instantiated])?;
+        check_experiment(tolerance, start_time, stop_time)?;
+        self.experiment = Some(Experiment {
+            tolerance,
+            start_time,
+            stop_time,
+        });
+        OK
+    }
+
+    /// fmi2EnterInitializationMode: enter with the experiment of [`Self::setup_experiment`].
+    /// Without one (an importer that skipped fmi2SetupExperiment) the model's default start
+    /// time (or 0) is used and the call returns a warning saying so.
+    pub fn enter_initialization_mode_as_set_up(&mut self) -> Outcome {
+        match self.experiment {
+            Some(e) => self.enter_initialization_mode(e.tolerance, e.start_time, e.stop_time),
+            None => {
+                let t0 = M::info().default_start_time.unwrap_or(0.0);
+                self.enter_initialization_mode(None, t0, None)?;
+                Ok(Success::Warning(
+                    format!("fmi2SetupExperiment was not called: starting at t = {t0}").into(),
+                ))
+            }
         }
     }
 
@@ -180,26 +351,8 @@ impl<M: Model> Instance<M> {
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Outcome {
-        self.expect("fmi3EnterInitializationMode", &[Mode::Instantiated])?;
-        if !start_time.is_finite() {
-            return Err(Failure::error(format!(
-                "startTime must be finite (got {start_time})"
-            )));
-        }
-        if let Some(stop) = stop_time {
-            if stop.is_nan() || stop < start_time {
-                return Err(Failure::error(format!(
-                    "stopTime ({stop}) must not be before startTime ({start_time})"
-                )));
-            }
-        }
-        if let Some(tol) = tolerance {
-            if tol.is_nan() || tol <= 0.0 {
-                return Err(Failure::error(format!(
-                    "tolerance must be > 0 when defined (got {tol})"
-                )));
-            }
-        }
+        self.expect(Call::EnterInitializationMode, &[Mode::Instantiated])?;
+        check_experiment(tolerance, start_time, stop_time)?;
         let c = &mut self.core;
         c.time = start_time;
         c.start_time = start_time;
@@ -210,7 +363,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn exit_initialization_mode(&mut self) -> Outcome {
-        self.expect("fmi3ExitInitializationMode", &[Mode::InitializationMode])?;
+        self.expect(Call::ExitInitializationMode, &[Mode::InitializationMode])?;
         let c = &mut self.core;
         let s = c
             .model
@@ -230,13 +383,13 @@ impl<M: Model> Instance<M> {
                 "illegal call sequence: fmi3EnterEventMode needs an instance created with eventModeUsed = true",
             ));
         }
-        self.expect("fmi3EnterEventMode", &[Mode::StepMode])?;
+        self.expect(Call::EnterEventMode, &[Mode::StepMode])?;
         self.core.mode = Mode::EventMode;
         OK
     }
 
     pub fn enter_step_mode(&mut self) -> Outcome {
-        self.expect("fmi3EnterStepMode", &[Mode::EventMode])?;
+        self.expect(Call::EnterStepMode, &[Mode::EventMode])?;
         self.core.mode = Mode::StepMode;
         OK
     }
@@ -244,7 +397,7 @@ impl<M: Model> Instance<M> {
     /// One communication step from `t` (which must match the instance's time within
     /// [`TIME_TOLERANCE`], relative) to `t + h`. On success the instance's time is `t + h`.
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
-        self.expect("fmi3DoStep", &[Mode::StepMode])?;
+        self.expect(Call::DoStep, &[Mode::StepMode])?;
         if !(h > 0.0 && h.is_finite()) {
             return Err(Failure::error(format!(
                 "communicationStepSize must be > 0 and finite (got {h})"
@@ -268,7 +421,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn terminate(&mut self) -> Outcome {
-        self.expect("fmi3Terminate", &[Mode::StepMode, Mode::EventMode])?;
+        self.expect(Call::Terminate, &[Mode::StepMode, Mode::EventMode])?;
         self.core.mode = Mode::Terminated;
         OK
     }
@@ -276,6 +429,7 @@ impl<M: Model> Instance<M> {
     /// Back to Instantiated with every variable at its start value.
     pub fn reset(&mut self) -> Outcome {
         self.core = Core::start();
+        self.experiment = None;
         OK
     }
 
@@ -293,7 +447,7 @@ impl<M: Model> Instance<M> {
             return Err(Failure::error(format!(
                 "{call}: variable `{}` (value reference {vr}) is of type {}",
                 var.name,
-                var.ty.fmi3_name()
+                self.api.type_name(var.ty)
             )));
         }
         Ok(var)
@@ -308,7 +462,7 @@ impl<M: Model> Instance<M> {
                 Some(v) => Failure::error(format!(
                     "{call}: variable `{}` (value reference {vr}) is of type {}, not {type_name}",
                     v.name,
-                    v.ty.fmi3_name()
+                    self.api.type_name(v.ty)
                 )),
             },
         }
@@ -363,7 +517,8 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
-        self.get_with(vrs, out, VarType::Float64, "fmi3GetFloat64", |v, var, t| {
+        let call = self.api.call(Call::GetFloat64);
+        self.get_with(vrs, out, VarType::Float64, call, |v, var, t| {
             if var.causality == Causality::Independent {
                 t
             } else {
@@ -373,13 +528,15 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_int64(&mut self, vrs: &[u32], out: &mut [i64]) -> Outcome {
-        self.get_with(vrs, out, VarType::Int64, "fmi3GetInt64", |v, var, _| {
+        let call = self.api.call(Call::GetInt64);
+        self.get_with(vrs, out, VarType::Int64, call, |v, var, _| {
             v.int64[var.slot]
         })
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Outcome {
-        self.get_with(vrs, out, VarType::Boolean, "fmi3GetBoolean", |v, var, _| {
+        let call = self.api.call(Call::GetBoolean);
+        self.get_with(vrs, out, VarType::Boolean, call, |v, var, _| {
             v.boolean[var.slot]
         })
     }
@@ -395,8 +552,9 @@ impl<M: Model> Instance<M> {
                 Variability::Fixed => {
                     if running {
                         return Err(Failure::error(format!(
-                            "illegal call sequence: {call}: `{}` is a fixed parameter and can only be set before fmi3ExitInitializationMode",
-                            var.name
+                            "illegal call sequence: {call}: `{}` is a fixed parameter and can only be set before {}",
+                            var.name,
+                            self.api.call(Call::ExitInitializationMode)
                         )));
                     }
                     before_run
@@ -418,7 +576,7 @@ impl<M: Model> Instance<M> {
             Err(Failure::error(format!(
                 "illegal call sequence: {call}: `{}` cannot be set in {}",
                 var.name,
-                mode.name()
+                self.api.mode_name(mode)
             )))
         }
     }
@@ -437,17 +595,17 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
-        const CALL: &str = "fmi3SetFloat64";
-        Self::check_counts(vrs.len(), values.len(), CALL)?;
+        let call = self.api.call(Call::SetFloat64);
+        Self::check_counts(vrs.len(), values.len(), call)?;
         let mut param = false;
         for (&vr, &x) in vrs.iter().zip(values) {
-            let var = self.lookup(vr, VarType::Float64, CALL)?;
-            self.check_settable(var, CALL)?;
+            let var = self.lookup(vr, VarType::Float64, call)?;
+            self.check_settable(var, call)?;
             if var.causality == Causality::Parameter {
                 param = true;
                 if !x.is_finite() {
                     return Err(Failure::error(format!(
-                        "{CALL}: parameter `{}` must be finite (got {x})",
+                        "{call}: parameter `{}` must be finite (got {x})",
                         var.name
                     )));
                 }
@@ -456,7 +614,7 @@ impl<M: Model> Instance<M> {
             if let Some(min) = var.min {
                 if x < min {
                     return Err(Failure::error(format!(
-                        "{CALL}: `{}` = {x} is below its minimum {min}",
+                        "{call}: `{}` = {x} is below its minimum {min}",
                         var.name
                     )));
                 }
@@ -464,7 +622,7 @@ impl<M: Model> Instance<M> {
             if let Some(max) = var.max {
                 if x > max {
                     return Err(Failure::error(format!(
-                        "{CALL}: `{}` = {x} is above its maximum {max}",
+                        "{call}: `{}` = {x} is above its maximum {max}",
                         var.name
                     )));
                 }
@@ -480,12 +638,12 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_int64(&mut self, vrs: &[u32], values: &[i64]) -> Outcome {
-        const CALL: &str = "fmi3SetInt64";
-        Self::check_counts(vrs.len(), values.len(), CALL)?;
+        let call = self.api.call(Call::SetInt64);
+        Self::check_counts(vrs.len(), values.len(), call)?;
         let mut param = false;
         for (&vr, &x) in vrs.iter().zip(values) {
-            let var = self.lookup(vr, VarType::Int64, CALL)?;
-            self.check_settable(var, CALL)?;
+            let var = self.lookup(vr, VarType::Int64, call)?;
+            self.check_settable(var, call)?;
             param |= var.causality == Causality::Parameter;
             if let Some(t) = var.declared_type.and_then(|t| M::info().enumeration(t)) {
                 if !t.items.iter().any(|i| i.value == x) {
@@ -495,7 +653,7 @@ impl<M: Model> Instance<M> {
                         .map(|i| format!("{} = {}", i.value, i.name))
                         .collect();
                     return Err(Failure::error(format!(
-                        "{CALL}: {x} is not an item of enumeration {} for `{}` ({})",
+                        "{call}: {x} is not an item of enumeration {} for `{}` ({})",
                         t.name,
                         var.name,
                         items.join(", ")
@@ -505,7 +663,7 @@ impl<M: Model> Instance<M> {
             let xf = x as f64;
             if var.min.is_some_and(|m| xf < m) || var.max.is_some_and(|m| xf > m) {
                 return Err(Failure::error(format!(
-                    "{CALL}: `{}` = {x} is out of its range",
+                    "{call}: `{}` = {x} is out of its range",
                     var.name
                 )));
             }
@@ -520,12 +678,12 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Outcome {
-        const CALL: &str = "fmi3SetBoolean";
-        Self::check_counts(vrs.len(), values.len(), CALL)?;
+        let call = self.api.call(Call::SetBoolean);
+        Self::check_counts(vrs.len(), values.len(), call)?;
         let mut param = false;
         for &vr in vrs {
-            let var = self.lookup(vr, VarType::Boolean, CALL)?;
-            self.check_settable(var, CALL)?;
+            let var = self.lookup(vr, VarType::Boolean, call)?;
+            self.check_settable(var, call)?;
             param |= var.causality == Causality::Parameter;
         }
         for (&vr, &x) in vrs.iter().zip(values) {

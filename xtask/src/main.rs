@@ -4,6 +4,8 @@
 //!   `dist/<Name>.fmu` for each (`KesoAsmc`, `EhaPlant`, `TrapezoidReference`:
 //!   modelDescription.xml, binaries/x86_64-linux/<Name>.so, documentation/, licenses/),
 //!   checking that each library exports exactly the fmi3 functions it should and nothing else.
+//!   FMI 2.0 FMUs go to `dist/<Name>-fmi2.fmu` (binaries/linux64/<Name>.so, the 44 fmi2
+//!   functions).
 //! - `cargo run -p xtask -- readme [--check]`: write (or check) the README's variable table of
 //!   every FMU, generated from its model description.
 //! - `cargo run -p xtask -- model-description [Name]`: print one modelDescription.xml.
@@ -15,7 +17,7 @@ use std::process::{Command, ExitCode};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use keso_asmc::fmi::model::ModelInfo;
-use keso_asmc::fmi::xml;
+use keso_asmc::fmi::{xml, xml2};
 use keso_asmc::models::eha_plant::MODEL_INFO as EHA_PLANT;
 use keso_asmc::models::keso_asmc::MODEL_INFO as KESO_ASMC;
 use keso_asmc::models::trapezoid_reference::MODEL_INFO as TRAPEZOID_REFERENCE;
@@ -27,7 +29,22 @@ struct Fmu {
     lib_file: &'static str,
     doc: &'static str,
     license: &'static str,
+    version: Version,
 }
+
+/// The FMI version an FMU crate exports.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Version {
+    /// `dist/<Name>.fmu`, binaries/x86_64-linux/, the 75 functions of fmi3Functions.h.
+    Fmi3,
+    /// `dist/<Name>-fmi2.fmu`, binaries/linux64/, the 44 functions of fmi2Functions.h.
+    Fmi2,
+}
+
+/// The one symbol besides the fmi2 functions an FMI 2.0 binary exports: fmi-sys's `fmi2`
+/// feature (whose bindgen types the exports are checked against) defines it, for the logger
+/// of Rust FMI 2.0 importers; nothing in the FMU calls it.
+const FMI_SYS_FMI2_SYMBOL: &str = "callback_log";
 
 const FMUS: &[Fmu] = &[
     Fmu {
@@ -36,6 +53,7 @@ const FMUS: &[Fmu] = &[
         lib_file: "libkeso_asmc_fmu.so",
         doc: "fmus/keso-asmc/documentation/index.html",
         license: "fmus/keso-asmc/LICENSE.txt",
+        version: Version::Fmi3,
     },
     Fmu {
         info: &EHA_PLANT,
@@ -43,6 +61,7 @@ const FMUS: &[Fmu] = &[
         lib_file: "libeha_plant_fmu.so",
         doc: "fmus/eha-plant/documentation/index.html",
         license: "fmus/eha-plant/LICENSE.txt",
+        version: Version::Fmi3,
     },
     Fmu {
         info: &TRAPEZOID_REFERENCE,
@@ -50,6 +69,31 @@ const FMUS: &[Fmu] = &[
         lib_file: "libtrapezoid_reference_fmu.so",
         doc: "fmus/trapezoid-reference/documentation/index.html",
         license: "fmus/trapezoid-reference/LICENSE.txt",
+        version: Version::Fmi3,
+    },
+    Fmu {
+        info: &KESO_ASMC,
+        package: "keso-asmc-fmi2-fmu",
+        lib_file: "libkeso_asmc_fmi2_fmu.so",
+        doc: "fmus/keso-asmc/documentation/index.html",
+        license: "fmus/keso-asmc/LICENSE.txt",
+        version: Version::Fmi2,
+    },
+    Fmu {
+        info: &EHA_PLANT,
+        package: "eha-plant-fmi2-fmu",
+        lib_file: "libeha_plant_fmi2_fmu.so",
+        doc: "fmus/eha-plant/documentation/index.html",
+        license: "fmus/eha-plant/LICENSE.txt",
+        version: Version::Fmi2,
+    },
+    Fmu {
+        info: &TRAPEZOID_REFERENCE,
+        package: "trapezoid-reference-fmi2-fmu",
+        lib_file: "libtrapezoid_reference_fmi2_fmu.so",
+        doc: "fmus/trapezoid-reference/documentation/index.html",
+        license: "fmus/trapezoid-reference/LICENSE.txt",
+        version: Version::Fmi2,
     },
 ];
 
@@ -105,18 +149,37 @@ fn package(fmu: &Fmu) -> Result<PathBuf, String> {
         .unwrap_or_else(|_| root.join("target"));
     let lib = target.join("release").join(fmu.lib_file);
     let syms = exported_symbols(&lib)?;
-    let extra: Vec<&String> = syms.iter().filter(|s| !s.starts_with("fmi3")).collect();
-    if !extra.is_empty() || syms.len() != 75 {
+    let (prefix, count, allowed) = match fmu.version {
+        Version::Fmi3 => ("fmi3", 75, None),
+        Version::Fmi2 => ("fmi2", 44, Some(FMI_SYS_FMI2_SYMBOL)),
+    };
+    let extra: Vec<&String> = syms
+        .iter()
+        .filter(|s| !s.starts_with(prefix) && Some(s.as_str()) != allowed)
+        .collect();
+    let n = syms.iter().filter(|s| s.starts_with(prefix)).count();
+    if !extra.is_empty() || n != count {
         return Err(format!(
-            "{} must export exactly the 75 fmi3 functions, exports {} symbols (non-fmi3: {extra:?})",
+            "{} must export exactly the {count} {prefix} functions, exports {n} (others: {extra:?})",
             lib.display(),
-            syms.len()
         ));
     }
     let id = fmu.info.model_identifier;
     let dist = root.join("dist");
     fs::create_dir_all(&dist).map_err(|e| e.to_string())?;
-    let path = dist.join(format!("{id}.fmu"));
+    let (file_name, md, platform) = match fmu.version {
+        Version::Fmi3 => (
+            format!("{id}.fmu"),
+            xml::model_description(fmu.info, &generation_time()),
+            "x86_64-linux",
+        ),
+        Version::Fmi2 => (
+            format!("{id}-fmi2.fmu"),
+            xml2::model_description(fmu.info, &generation_time())?,
+            "linux64",
+        ),
+    };
+    let path = dist.join(file_name);
     let file = fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut z = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default()
@@ -125,10 +188,9 @@ fn package(fmu: &Fmu) -> Result<PathBuf, String> {
         z.start_file(name, opts).map_err(|e| e.to_string())?;
         z.write_all(bytes).map_err(|e| e.to_string())
     };
-    let md = xml::model_description(fmu.info, &generation_time());
     add("modelDescription.xml", md.as_bytes())?;
     let so = fs::read(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
-    add(&format!("binaries/x86_64-linux/{id}.so"), &so)?;
+    add(&format!("binaries/{platform}/{id}.so"), &so)?;
     let doc = fs::read(root.join(fmu.doc)).map_err(|e| format!("{}: {e}", fmu.doc))?;
     add("documentation/index.html", &doc)?;
     let license = fs::read(root.join(fmu.license)).map_err(|e| format!("{}: {e}", fmu.license))?;
@@ -141,7 +203,8 @@ fn package(fmu: &Fmu) -> Result<PathBuf, String> {
 /// [`keso_asmc::fmi::xml::readme_table_markers`]).
 fn readme_with_tables(readme: &str) -> Result<String, String> {
     let mut text = readme.to_owned();
-    for fmu in FMUS {
+    // One table per model: the FMI 2.0 FMUs share their model's table.
+    for fmu in FMUS.iter().filter(|f| f.version == Version::Fmi3) {
         let (start_marker, end_marker) = xml::readme_table_markers(fmu.info);
         let start = text
             .find(&start_marker)

@@ -1,0 +1,413 @@
+"""The FMI 2.0 FMUs (dist/<Name>-fmi2.fmu) seen from fmpy: conformance, the same interface as
+the FMI 3.0 FMUs, and the same samples as them, bitwise, in the closed loop of the three FMUs
+and in simulate_fmu; FMU states (also across the two FMI versions), the FMI 2.0 state machine,
+the logger and the resource location."""
+import ctypes
+import math
+import os
+import pathlib
+import shutil
+import subprocess
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    fmi2CoSimulation,
+    fmi2LastSuccessfulTime,
+)
+from fmpy.fmi3 import FMU3Slave
+from fmpy.validation import validate_fmu
+from lxml import etree
+
+import fmpy
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+DIST = pathlib.Path(os.environ.get("KESO_ASMC_DIST", ROOT / "dist"))  # where the .fmu files are
+MODELS = ["KesoAsmc", "EhaPlant", "TrapezoidReference"]
+TS = 1e-3
+
+
+class Both:
+    """The FMI 2.0 and FMI 3.0 FMU of one model, extracted once."""
+
+    def __init__(self, name, tmp):
+        self.name = name
+        self.path2 = DIST / f"{name}-fmi2.fmu"
+        self.path3 = DIST / f"{name}.fmu"
+        for p in (self.path2, self.path3):
+            if not p.exists():
+                pytest.fail(f"{p} missing: build it with `cargo run -p xtask -- fmu`")
+        self.dir2 = extract(str(self.path2), unzipdir=str(tmp / f"{name}-2"))
+        self.dir3 = extract(str(self.path3), unzipdir=str(tmp / f"{name}-3"))
+        self.md2 = read_model_description(str(self.path2))
+        self.md3 = read_model_description(str(self.path3))
+        self.vr = {v.name: v.valueReference for v in self.md2.modelVariables}
+
+
+@pytest.fixture(scope="module")
+def both(tmp_path_factory):
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            cache[name] = Both(name, tmp_path_factory.mktemp(name))
+        return cache[name]
+
+    return get
+
+
+@pytest.fixture
+def slave(both):
+    """slave(name, version=2, ...) -> an instantiated FMU2Slave / FMU3Slave, freed afterwards."""
+    made = []
+
+    def make(name, version=2, instance="i", callbacks=None, loggingOn=False):
+        b = both(name)
+        if version == 2:
+            f = FMU2Slave(guid=b.md2.guid, unzipDirectory=b.dir2, modelIdentifier=name, instanceName=instance)
+            f.instantiate(callbacks=callbacks, loggingOn=loggingOn)
+        else:
+            f = FMU3Slave(guid=b.md3.guid, unzipDirectory=b.dir3, modelIdentifier=name, instanceName=instance)
+            f.instantiate()
+        made.append(f)
+        return f
+
+    yield make
+    for f in made:
+        f.freeInstance()
+
+
+def start(f, t0=0.0):
+    if isinstance(f, FMU2Slave):
+        f.setupExperiment(startTime=t0)
+        f.enterInitializationMode()
+    else:
+        f.enterInitializationMode(startTime=t0)
+    f.exitInitializationMode()
+
+
+def get_real(f, vrs):
+    return f.getReal(vrs) if isinstance(f, FMU2Slave) else f.getFloat64(vrs)
+
+
+def set_real(f, vrs, values):
+    return f.setReal(vrs, values) if isinstance(f, FMU2Slave) else f.setFloat64(vrs, values)
+
+
+class Logged:
+    """fmi2CallbackFunctions whose logger records (environment, instance, status, category, message)."""
+
+    def __init__(self, environment=1234):
+        self.lines = []
+
+        def log(env, instance, status, category, message):
+            self.lines.append((env, instance.decode(), status, category.decode(), message.decode()))
+
+        self._cb = fmi2CallbackLoggerTYPE(log)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._cb
+        self.callbacks.componentEnvironment = ctypes.c_void_p(environment)
+
+    def messages(self):
+        return [m for (_, _, _, _, m) in self.lines]
+
+
+# ----------------------------------------------------------------------------------------
+# Conformance
+# ----------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_fmpy_validation_reports_no_problem(both, name):
+    assert validate_fmu(str(both(name).path2)) == []
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_model_description_validates_against_the_fmi2_schema_shipped_with_fmpy(both, name):
+    xsd = pathlib.Path(fmpy.__file__).parent / "schema" / "fmi2" / "fmi2ModelDescription.xsd"
+    schema = etree.XMLSchema(etree.parse(str(xsd)))
+    with zipfile.ZipFile(both(name).path2) as z:
+        doc = etree.fromstring(z.read("modelDescription.xml"))
+    assert schema.validate(doc), schema.error_log
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_the_archive_has_binaries_linux64_and_the_binary_exports_the_44_fmi2_functions(both, name):
+    b = both(name)
+    names = set(zipfile.ZipFile(b.path2).namelist())
+    assert {"modelDescription.xml", f"binaries/linux64/{name}.so", "documentation/index.html", "licenses/LICENSE.txt"} <= names
+    if shutil.which("nm") is None:
+        pytest.skip("nm not installed")
+    so = pathlib.Path(b.dir2) / "binaries" / "linux64" / f"{name}.so"
+    out = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True, check=True)
+    syms = sorted(line.split()[-1] for line in out.stdout.splitlines() if line.strip())
+    fmi2 = [s for s in syms if s.startswith("fmi2")]
+    assert len(fmi2) == 44, fmi2
+    # fmi-sys's FMI 2.0 feature adds its importer-side logger sink; nothing else.
+    assert sorted(set(syms) - set(fmi2)) == ["callback_log"]
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_the_same_variables_units_and_defaults_as_the_fmi3_fmu(both, name):
+    b = both(name)
+    assert b.md2.fmiVersion == "2.0" and b.md3.fmiVersion == "3.0"
+    assert b.md2.guid != b.md3.guid
+    to2 = {"Float64": "Real", "Int64": "String", "Enumeration": "Enumeration", "Boolean": "Boolean"}
+    v2 = {v.name: v for v in b.md2.modelVariables}
+    v3 = {v.name: v for v in b.md3.modelVariables}
+    assert list(v2) == list(v3)
+    for n, a in v3.items():
+        c = v2[n]
+        assert (c.valueReference, c.causality, c.variability, c.description) == (
+            a.valueReference, a.causality, a.variability, a.description), n
+        assert c.type == to2[a.type], n
+        assert c.unit == a.unit or (a.type != "Float64" and c.unit is None), n
+        assert str(c.start) == str(a.start), n
+    assert b.md2.coSimulation.canGetAndSetFMUstate and b.md2.coSimulation.canSerializeFMUstate
+
+
+# ----------------------------------------------------------------------------------------
+# Same results as the FMI 3.0 FMUs
+# ----------------------------------------------------------------------------------------
+
+
+def closed_loop(slave, both, version, n=5000):
+    """The README's coupling order (as in test_plant_fmus.py), defaults everywhere; returns
+    every sample of x_ref, y, u, x1_hat, d_hat, k_s, x, p_L."""
+    ref, ctrl, plant = (slave(m, version, m.lower()) for m in ("TrapezoidReference", "KesoAsmc", "EhaPlant"))
+    rv, cv, pv = (both(m).vr for m in ("TrapezoidReference", "KesoAsmc", "EhaPlant"))
+    for f in (ref, ctrl, plant):
+        start(f)
+    rows = []
+    for k in range(n):
+        t = k * TS
+        (x_ref,) = get_real(ref, [rv["x_ref"]])
+        y, x, pl = get_real(plant, [pv["y"], pv["x"], pv["p_L"]])
+        set_real(ctrl, [cv["x_ref"], cv["y"]], [x_ref, y])
+        ctrl.doStep(t, TS)
+        u, x1, d, ks = get_real(ctrl, [cv["u"], cv["x1_hat"], cv["d_hat"], cv["k_s"]])
+        set_real(plant, [pv["u"]], [u])
+        plant.doStep(t, TS)
+        ref.doStep(t, TS)
+        rows.append((x_ref, y, u, x1, d, ks, x, pl))
+    return np.array(rows)
+
+
+def test_the_closed_loop_of_the_fmi2_fmus_gives_bitwise_the_samples_of_the_fmi3_fmus(slave, both):
+    """Both front ends drive the same instance logic and model code: not a tolerance, the
+    same bits (5 s, one full cycle of the reference, 5000 samples of 8 signals)."""
+    r2 = closed_loop(slave, both, 2)
+    r3 = closed_loop(slave, both, 3)
+    assert np.array_equal(r2, r3)
+    # and it is a real closed loop: the plant follows the 1 m reference
+    assert np.max(np.abs(r2[:, 6] - r2[:, 0])) < 7.5e-3
+    assert np.ptp(r2[:, 0]) > 0.9
+
+
+def test_simulate_fmu_gives_bitwise_the_samples_of_the_fmi3_fmu(both):
+    table = np.array([(0.0, 0.0, 0.0), (0.1, 0.0, 0.0), (0.1, 0.01, 0.0), (0.5, 0.01, 0.004)],
+                     dtype=[("time", float), ("x_ref", float), ("y", float)])
+    kw = dict(stop_time=0.5, output_interval=1e-3, input=table,
+              start_values={"controllerKind": 2, "lambda": 50.0, "R": 1e-8},
+              output=["u", "x1_hat", "x2_hat", "d_hat", "k_s", "saturated"])
+    r2 = simulate_fmu(str(both("KesoAsmc").path2), **kw)
+    r3 = simulate_fmu(str(both("KesoAsmc").path3), **kw)
+    assert len(r2) == 501
+    for n in kw["output"]:
+        assert np.array_equal(r2[n], r3[n]), n
+    assert np.any(r2["u"] != 0.0)
+
+
+def test_simulate_fmu_runs_the_fmi2_plant_with_an_input_table(both):
+    table = np.array([(0.0, 0.0), (0.2, 2.0), (0.5, 2.0)], dtype=[("time", float), ("u", float)])
+    r = simulate_fmu(str(both("EhaPlant").path2), stop_time=0.5, output_interval=1e-3, input=table,
+                     output=["x", "v", "p_L"])
+    assert len(r) == 501 and np.all(np.isfinite(r["x"]))
+    assert r["x"][-1] != r["x"][0]  # the pump moved the piston
+
+
+# ----------------------------------------------------------------------------------------
+# FMU states, also across the FMI versions
+# ----------------------------------------------------------------------------------------
+
+
+def drive(f, vr, k0, n):
+    out = []
+    for k in range(k0, k0 + n):
+        t = k * TS
+        set_real(f, [vr["x_ref"], vr["y"]], [0.01 * math.sin(7 * t), 0.009 * math.sin(7 * t - 0.2)])
+        f.doStep(t, TS)
+        out.append(tuple(get_real(f, [vr[n] for n in ("u", "x1_hat", "x2_hat", "x3_hat", "d_hat", "k_s")])))
+    return out
+
+
+def test_get_set_and_serialized_fmu_states_continue_identically(slave, both):
+    vr = both("KesoAsmc").vr
+    f = slave("KesoAsmc", 2, "a")
+    start(f)
+    drive(f, vr, 0, 100)
+    s = f.getFMUstate()
+    blob = f.serializeFMUstate(s)
+    ahead = drive(f, vr, 100, 200)
+    f.setFMUstate(s)
+    assert drive(f, vr, 100, 200) == ahead
+    f.freeFMUstate(s)
+    g = slave("KesoAsmc", 2, "b")
+    t = g.deSerializeFMUstate(blob)
+    g.setFMUstate(t)
+    assert drive(g, vr, 100, 200) == ahead
+    g.freeFMUstate(t)
+    assert bytes(blob[:8]) == b"RSFMUST\0"
+
+
+def test_a_state_serialized_by_the_fmi3_fmu_continues_in_the_fmi2_fmu_and_back(slave, both):
+    """The same portable format: a state is the model's, not the FMI version's."""
+    vr = both("KesoAsmc").vr
+    f3 = slave("KesoAsmc", 3, "three")
+    start(f3)
+    drive(f3, vr, 0, 150)
+    s3 = f3.getFMUState()
+    blob3 = bytes(f3.serializeFMUState(s3))
+    f3.freeFMUState(s3)
+    ahead = drive(f3, vr, 150, 100)
+    f2 = slave("KesoAsmc", 2, "two")
+    s2 = f2.deSerializeFMUstate(blob3)
+    f2.setFMUstate(s2)
+    assert drive(f2, vr, 150, 100) == ahead
+    # and back: the FMI 2.0 FMU's bytes restore the FMI 3.0 FMU
+    blob2 = bytes(f2.serializeFMUstate(s2))
+    f2.freeFMUstate(s2)
+    assert blob2 == blob3
+    t3 = f3.deserializeFMUState(blob2)
+    f3.setFMUState(t3)
+    assert drive(f3, vr, 150, 100) == ahead
+    f3.freeFMUState(t3)
+
+
+def test_corrupted_serialized_states_are_refused(slave):
+    f = slave("KesoAsmc")
+    start(f)
+    s = f.getFMUstate()
+    blob = bytearray(f.serializeFMUstate(s))
+    f.freeFMUstate(s)
+    blob[len(blob) // 2] ^= 1
+    with pytest.raises(FMICallException):
+        f.deSerializeFMUstate(bytes(blob))
+
+
+def test_reset_gives_an_identical_rerun(slave, both):
+    vr = both("KesoAsmc").vr
+    f = slave("KesoAsmc")
+    start(f)
+    first = drive(f, vr, 0, 200)
+    f.reset()
+    start(f)
+    assert drive(f, vr, 0, 200) == first
+
+
+# ----------------------------------------------------------------------------------------
+# State machine, logger, types, resource location
+# ----------------------------------------------------------------------------------------
+
+
+def test_illegal_call_sequences_get_errors_in_fmi2_terms_and_the_logger_gets_its_environment(slave, both):
+    vr = both("KesoAsmc").vr
+    log = Logged(environment=4711)
+    f = slave("KesoAsmc", callbacks=log.callbacks, instance="ctl")
+    with pytest.raises(FMICallException):
+        f.doStep(0.0, TS)
+    with pytest.raises(FMICallException):
+        f.exitInitializationMode()
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()
+    with pytest.raises(FMICallException):
+        f.setupExperiment(startTime=0.0)  # only in instantiated
+    f.exitInitializationMode()
+    with pytest.raises(FMICallException):
+        f.setReal([vr["Ts"]], [2e-3])  # fixed parameter after initialization
+    with pytest.raises(FMICallException):
+        f.doStep(0.5, TS)  # not the FMU's time
+    text = "\n".join(log.messages())
+    assert "illegal call sequence: fmi2DoStep is not allowed in instantiated" in text
+    assert "fmi2ExitInitializationMode is not allowed in instantiated" in text
+    assert "fmi2SetupExperiment is not allowed in initializationMode" in text
+    assert "`Ts` is a fixed parameter and can only be set before fmi2ExitInitializationMode" in text
+    assert "fmi3" not in text and "Float64" not in text
+    assert all(env == 4711 and inst == "ctl" and cat for (env, inst, _, cat, _) in log.lines)
+    assert {cat for (_, _, _, cat, _) in log.lines} == {"logStatusError"}
+
+
+def test_wrong_types_and_bad_values_are_refused_naming_the_variable(slave, both):
+    vr = both("KesoAsmc").vr
+    log = Logged()
+    f = slave("KesoAsmc", callbacks=log.callbacks)
+    with pytest.raises(FMICallException):
+        f.getInteger([vr["u"]])
+    with pytest.raises(FMICallException):
+        f.setInteger([vr["controllerKind"]], [7])
+    with pytest.raises(FMICallException):
+        f.setReal([vr["Ts"]], [-1.0])
+    text = "\n".join(log.messages())
+    assert "variable `u` (value reference 10) is of type Real" in text
+    assert "7 is not an item of enumeration ControllerKind" in text
+    assert "`Ts` = -1 is below its minimum 0" in text
+    f.setInteger([vr["controllerKind"]], [3])
+    f.setBoolean([vr["useKnownState"]], [True])
+    assert f.getInteger([vr["controllerKind"]]) == [3]
+    assert f.getBoolean([vr["useKnownState"]]) == [True]
+
+
+def test_the_64_bit_noise_seed_is_an_fmi2_string_with_the_fmi3_default(slave, both):
+    b = both("EhaPlant")
+    seed = next(v for v in b.md3.modelVariables if v.name == "noiseSeed")
+    p = slave("EhaPlant")
+    assert p.getString([b.vr["noiseSeed"]]) == [str(seed.start).encode()]
+    p.setString([b.vr["noiseSeed"]], ["-9000000000000000000"])
+    assert p.getString([b.vr["noiseSeed"]]) == [b"-9000000000000000000"]
+    with pytest.raises(FMICallException):
+        p.setString([b.vr["noiseSeed"]], ["12abc"])
+    with pytest.raises(FMICallException):
+        p.getInteger([b.vr["noiseSeed"]])
+
+
+def test_last_successful_time_is_reported_and_nothing_is_ever_pending(slave, both):
+    f = slave("KesoAsmc")
+    start(f, t0=0.25)
+    f.doStep(0.25, TS)
+    f.doStep(0.25 + TS, 2 * TS)
+    assert f.getRealStatus(fmi2LastSuccessfulTime) == pytest.approx(0.25 + 3 * TS, abs=1e-15)
+
+
+def raw_instantiate(lib, guid, location, log):
+    lib.fmi2Instantiate.restype = ctypes.c_void_p
+    lib.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p,
+                                    ctypes.c_void_p, ctypes.c_int, ctypes.c_int]
+    lib.fmi2FreeInstance.argtypes = [ctypes.c_void_p]
+    c = lib.fmi2Instantiate(b"raw", fmi2CoSimulation, guid.encode(), location, ctypes.addressof(log.callbacks), 0, 0)
+    if c:
+        lib.fmi2FreeInstance(c)
+    return bool(c)
+
+
+def test_the_resource_location_is_a_file_uri_with_one_or_three_slashes_or_absent(both, tmp_path):
+    b = both("KesoAsmc")
+    lib = ctypes.CDLL(str(pathlib.Path(b.dir2) / "binaries" / "linux64" / "KesoAsmc.so"))
+    res = tmp_path / "my resources" / "ü"
+    res.mkdir(parents=True)
+    uri = res.as_uri()  # file:///.../my%20resources/%C3%BC
+    assert "%20" in uri
+    log = Logged()
+    for ok in (uri.encode(), uri.replace("file:///", "file:/").encode(), None, b""):
+        assert raw_instantiate(lib, b.md2.guid, ok, log), ok
+    for bad in (b"http://example.org/resources", b"file://elsewhere/res", b"file:///a%zz"):
+        assert not raw_instantiate(lib, b.md2.guid, bad, log), bad
+    assert not raw_instantiate(lib, "{not-the-guid}", uri.encode(), log)
+    text = "\n".join(log.messages())
+    assert "scheme `http`" in text and "remote host `elsewhere`" in text and "percent-encoding" in text
+    assert "fmuGUID `{not-the-guid}` does not match" in text

@@ -1,0 +1,468 @@
+//! The C-ABI plumbing shared by the FMI 2.0 ([`super::fmi2`]) and FMI 3.0 ([`super::fmi3`])
+//! front ends, written once: the instance handle behind an `fmi2Component` / `fmi3Instance`,
+//! the panic barrier, pointer checks, logging through the importer's callback, FMU-state
+//! boxes and their (version-independent) serialization. A front end supplies only a [`Sink`]:
+//! its status codes and how its logger callback is called.
+//!
+//! Every function taking a raw pointer documents what it needs; the front ends call them
+//! under the FMI contract of the function being implemented.
+#![deny(unsafe_op_in_unsafe_fn)]
+
+use std::ffi::{c_char, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr;
+
+use super::instance::{Core, Instance};
+use super::log::{self, LogSettings};
+use super::model::Model;
+use super::status::{Failure, Outcome, Severity, Success};
+
+/// What one FMI version's front end supplies to the shared plumbing.
+pub trait Sink: Sized + 'static {
+    /// The version's status type (`fmi2Status`, `fmi3Status`).
+    type Status: Copy;
+    const OK: Self::Status;
+    const WARNING: Self::Status;
+    const DISCARD: Self::Status;
+    const ERROR: Self::Status;
+    const FATAL: Self::Status;
+    /// Marks a live instance of this front end (checked before every use).
+    const TAG: u64;
+    /// The version's free-instance function, named in messages after a fatal error.
+    const FREE_INSTANCE: &'static str;
+
+    /// Hand one message to the importer's logger (if it gave one).
+    fn send(&self, status: Self::Status, category: &'static CStr, message: &str);
+}
+
+/// The status code of an outcome.
+pub fn status_of<S: Sink>(o: &Outcome) -> S::Status {
+    match o {
+        Ok(Success::Ok) => S::OK,
+        Ok(Success::Warning(_)) => S::WARNING,
+        Err(f) => match f.severity {
+            Severity::Discard => S::DISCARD,
+            Severity::Error => S::ERROR,
+            Severity::Fatal => S::FATAL,
+        },
+    }
+}
+
+/// What an `fmi2Component` / `fmi3Instance` points to.
+pub struct Handle<M: Model, S: Sink> {
+    tag: u64,
+    poisoned: bool,
+    pub sink: S,
+    pub settings: LogSettings,
+    pub inner: Instance<M>,
+    /// Strings handed to the importer (FMI 2.0 fmi2GetString), valid until the next get.
+    pub strings: Vec<CString>,
+}
+
+impl<M: Model, S: Sink> Handle<M, S> {
+    /// A heap-allocated handle, returned to the importer as an opaque pointer.
+    pub fn into_raw(sink: S, settings: LogSettings, inner: Instance<M>) -> *mut c_void {
+        Box::into_raw(Box::new(Self {
+            tag: S::TAG,
+            poisoned: false,
+            sink,
+            settings,
+            inner,
+            strings: Vec::new(),
+        }))
+        .cast()
+    }
+
+    /// Log `message` under category `index` (see [`log::CATEGORIES`]) if the settings want it.
+    pub fn log(&self, status: S::Status, index: usize, message: &str) {
+        if self.settings.wants(index) {
+            self.sink
+                .send(status, log::CATEGORIES[index].c_name, message);
+        }
+    }
+
+    /// A `logEvents` line, built only when it will be sent.
+    pub fn event(&self, message: impl FnOnce() -> String) {
+        if self.settings.wants(log::EVENTS) {
+            self.log(S::OK, log::EVENTS, &message());
+        }
+    }
+
+    fn report(&self, call: &str, outcome: Outcome) -> S::Status {
+        let status = status_of::<S>(&outcome);
+        match &outcome {
+            Ok(Success::Ok) => {}
+            Ok(Success::Warning(m)) => self.log(status, log::WARNING, &prefixed(call, m)),
+            Err(f) => self.log(
+                status,
+                log::failure_category(f.severity),
+                &prefixed(call, &f.message),
+            ),
+        }
+        status
+    }
+}
+
+/// `message`, prefixed with the call's name unless it already names it.
+pub fn prefixed(call: &str, message: &str) -> String {
+    if message.contains(call) {
+        message.to_owned()
+    } else {
+        format!("{call}: {message}")
+    }
+}
+
+/// The text of a caught panic.
+pub fn panic_text(payload: &(dyn std::any::Any + Send)) -> &str {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        s
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s
+    } else {
+        "(no message)"
+    }
+}
+
+/// A C string of `message` (interior NULs replaced).
+pub fn c_message(message: &str) -> CString {
+    CString::new(message.replace('\0', " ")).unwrap_or_default()
+}
+
+/// Run `body` on the handle behind `ptr` with every check and the panic barrier: NULL or a
+/// foreign pointer gives `S::ERROR`; a panic gives `S::FATAL` with a log line and poisons the
+/// instance, which then refuses every call but the free-instance function.
+///
+/// # Safety
+/// `ptr` is NULL or a pointer returned by [`Handle::into_raw`] for the same `M` and `S` and
+/// not yet freed, used by one thread at a time (the FMI contract).
+#[inline]
+pub unsafe fn with_instance<M: Model, S: Sink>(
+    ptr: *mut c_void,
+    call: &'static str,
+    body: impl FnOnce(&mut Handle<M, S>) -> Outcome,
+) -> S::Status {
+    if ptr.is_null() {
+        return S::ERROR;
+    }
+    // SAFETY: by this function's contract a non-NULL `ptr` came from `Box::into_raw` of a
+    // `Handle<M, S>` that is still alive and not used elsewhere right now.
+    let inst = unsafe { &mut *ptr.cast::<Handle<M, S>>() };
+    if inst.tag != S::TAG {
+        return S::ERROR;
+    }
+    if inst.poisoned {
+        inst.log(
+            S::ERROR,
+            log::ERROR,
+            &format!(
+                "{call}: the instance had a fatal error; only {} is allowed",
+                S::FREE_INSTANCE
+            ),
+        );
+        return S::ERROR;
+    }
+    match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
+        Ok(outcome) => inst.report(call, outcome),
+        Err(payload) => {
+            inst.poisoned = true;
+            inst.log(
+                S::FATAL,
+                log::FATAL,
+                &format!("{call}: internal error (panic: {})", panic_text(&*payload)),
+            );
+            S::FATAL
+        }
+    }
+}
+
+/// Free the handle behind `ptr` (NULL or a foreign pointer does nothing).
+///
+/// # Safety
+/// As [`with_instance`]; `ptr` is not used again afterwards.
+pub unsafe fn free_instance<M: Model, S: Sink>(ptr: *mut c_void) {
+    if ptr.is_null() {
+        return;
+    }
+    let p = ptr.cast::<Handle<M, S>>();
+    // SAFETY: non-NULL handles come from `Box::into_raw` and are freed once (FMI contract).
+    let tag_ok = unsafe { (*p).tag } == S::TAG;
+    if !tag_ok {
+        return;
+    }
+    // SAFETY: as above; the tag is cleared so a double free is caught as long as the memory
+    // has not been reused.
+    unsafe { (*p).tag = 0 };
+    // SAFETY: as above; ownership returns to Rust exactly once.
+    let boxed = unsafe { Box::from_raw(p) };
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+}
+
+/// A slice from a C array (`n == 0` allows NULL).
+///
+/// # Safety
+/// A non-NULL `p` points to `n` initialized `T` valid for `'a` and not mutated meanwhile.
+pub unsafe fn slice<'a, T>(p: *const T, n: usize, name: &str) -> Result<&'a [T], Failure> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if p.is_null() {
+        return Err(Failure::error(format!(
+            "{name} is NULL but its count is {n}"
+        )));
+    }
+    if !p.is_aligned() {
+        return Err(Failure::error(format!("{name} is not aligned")));
+    }
+    // SAFETY: non-NULL, aligned, and by contract `n` valid elements.
+    Ok(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+/// A mutable slice from a C array (`n == 0` allows NULL).
+///
+/// # Safety
+/// A non-NULL `p` points to `n` writable `T` valid for `'a` and not aliased meanwhile.
+pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, name: &str) -> Result<&'a mut [T], Failure> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if p.is_null() {
+        return Err(Failure::error(format!(
+            "{name} is NULL but its count is {n}"
+        )));
+    }
+    if !p.is_aligned() {
+        return Err(Failure::error(format!("{name} is not aligned")));
+    }
+    // SAFETY: non-NULL, aligned, and by contract `n` writable, unaliased elements.
+    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+/// A Rust string from a C string (NULL gives None; invalid UTF-8 is replaced).
+///
+/// # Safety
+/// A non-NULL `p` points to a NUL-terminated string valid during the call.
+pub unsafe fn string(p: *const c_char) -> Option<String> {
+    if p.is_null() {
+        None
+    } else {
+        // SAFETY: non-NULL and NUL-terminated by contract.
+        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+    }
+}
+
+/// Write through an out-pointer, refusing NULL.
+///
+/// # Safety
+/// A non-NULL `p` is valid for a write of `T`.
+pub unsafe fn put<T>(p: *mut T, value: T, name: &str) -> Result<(), Failure> {
+    if p.is_null() || !p.is_aligned() {
+        return Err(Failure::error(format!("{name} is NULL")));
+    }
+    // SAFETY: non-NULL, aligned and writable by contract.
+    unsafe { p.write(value) };
+    Ok(())
+}
+
+/// fmi(2|3)SetDebugLogging.
+///
+/// # Safety
+/// `instance` as in [`with_instance`]; `categories` is NULL or holds `n` C strings.
+pub unsafe fn set_debug_logging<M: Model, S: Sink>(
+    instance: *mut c_void,
+    call: &'static str,
+    logging_on: bool,
+    n: usize,
+    categories: *const *const c_char,
+) -> S::Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M, S>(instance, call, |h| {
+            let cats = slice(categories, n, "categories")?;
+            let mut names = Vec::with_capacity(cats.len());
+            for &c in cats {
+                names.push(string(c).ok_or_else(|| Failure::error("a category is NULL"))?);
+            }
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            h.settings.set(logging_on, &names).map_err(Failure::error)?;
+            Ok(Success::Ok)
+        })
+    }
+}
+
+/// A function this FMU does not provide: an error naming why.
+///
+/// # Safety
+/// `instance` as in [`with_instance`].
+pub unsafe fn unsupported<M: Model, S: Sink>(
+    instance: *mut c_void,
+    call: &'static str,
+    why: &'static str,
+) -> S::Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_instance::<M, S>(instance, call, |_| {
+            Err(Failure::error(format!(
+                "{call} is not supported by {}: {why}",
+                M::info().model_name
+            )))
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// FMU states (the same boxes and the same portable bytes for every FMI version)
+// ---------------------------------------------------------------------------------------------
+
+/// Marks a live FMU state.
+const STATE_TAG: u64 = 0x4B45_534F_5354_4154; // "KESOSTAT"
+
+/// What an `fmi2FMUstate` / `fmi3FMUState` points to.
+struct StateBox<M: Model> {
+    tag: u64,
+    core: Core<M>,
+}
+
+/// # Safety
+/// A non-NULL `p` was returned by this module for the same `M` and not freed.
+unsafe fn state_ref<'a, M: Model>(p: *mut c_void) -> Result<&'a mut StateBox<M>, Failure> {
+    if p.is_null() {
+        return Err(Failure::error("FMUState is NULL"));
+    }
+    // SAFETY: by contract a live StateBox<M> allocated by this module.
+    let s = unsafe { &mut *p.cast::<StateBox<M>>() };
+    if s.tag != STATE_TAG {
+        return Err(Failure::error(
+            "FMUState is not a live FMU state of this FMU",
+        ));
+    }
+    Ok(s)
+}
+
+/// Get-FMU-state: a new state in `*out` if it is NULL, else overwrite the state it holds.
+///
+/// # Safety
+/// `out` is NULL or valid for reads and writes; `*out` is NULL or a live state of this model.
+pub unsafe fn get_state<M: Model>(inst: &mut Instance<M>, out: *mut *mut c_void) -> Outcome {
+    if out.is_null() {
+        return Err(Failure::error("FMUState is NULL"));
+    }
+    // SAFETY: non-NULL and valid by contract.
+    let existing = unsafe { *out };
+    if existing.is_null() {
+        let b = Box::new(StateBox {
+            tag: STATE_TAG,
+            core: inst.snapshot()?,
+        });
+        // SAFETY: as above.
+        unsafe { *out = Box::into_raw(b).cast() };
+    } else {
+        // SAFETY: by contract a live state of this model.
+        let s = unsafe { state_ref::<M>(existing) }?;
+        inst.snapshot_into(&mut s.core)?;
+    }
+    Ok(Success::Ok)
+}
+
+/// Set-FMU-state.
+///
+/// # Safety
+/// `state` is NULL or a live state of this model.
+pub unsafe fn set_state<M: Model>(inst: &mut Instance<M>, state: *mut c_void) -> Outcome {
+    // SAFETY: forwarded contract.
+    let s = unsafe { state_ref::<M>(state) }?;
+    inst.restore(&s.core);
+    Ok(Success::Ok)
+}
+
+/// Free-FMU-state (`*state` NULL does nothing); sets `*state` to NULL.
+///
+/// # Safety
+/// `state` is NULL or valid for reads and writes; `*state` is NULL or a live state of `M`.
+pub unsafe fn free_state<M: Model>(state: *mut *mut c_void) -> Outcome {
+    if state.is_null() {
+        return Err(Failure::error("FMUState is NULL"));
+    }
+    // SAFETY: non-NULL and valid by contract.
+    let p = unsafe { *state };
+    if p.is_null() {
+        return Ok(Success::Ok);
+    }
+    // SAFETY: by contract a live state of this model.
+    let s = unsafe { state_ref::<M>(p) }?;
+    s.tag = 0;
+    // SAFETY: allocated by `Box::into_raw` in this module, freed once (its tag is cleared).
+    drop(unsafe { Box::from_raw(p.cast::<StateBox<M>>()) });
+    // SAFETY: as above.
+    unsafe { *state = ptr::null_mut() };
+    Ok(Success::Ok)
+}
+
+/// Serialized-FMU-state-size.
+///
+/// # Safety
+/// `state` is NULL or a live state of `M`; `size` is NULL or writable.
+pub unsafe fn state_size<M: Model>(state: *mut c_void, size: *mut usize) -> Outcome {
+    // SAFETY: forwarded contract.
+    let s = unsafe { state_ref::<M>(state) }?;
+    let n = Instance::<M>::serialize(&s.core).len();
+    // SAFETY: forwarded contract.
+    unsafe { put(size, n, "size") }?;
+    Ok(Success::Ok)
+}
+
+/// Serialize-FMU-state into `size` bytes at `out` (the size the size function gave).
+///
+/// # Safety
+/// `state` is NULL or a live state of `M`; `out` is NULL or holds `size` writable bytes.
+pub unsafe fn serialize_state<M: Model>(
+    state: *mut c_void,
+    out: *mut u8,
+    size: usize,
+    size_call: &str,
+) -> Outcome {
+    // SAFETY: forwarded contract.
+    let s = unsafe { state_ref::<M>(state) }?;
+    let bytes = Instance::<M>::serialize(&s.core);
+    if size != bytes.len() {
+        return Err(Failure::error(format!(
+            "size is {size}, {size_call} said {}",
+            bytes.len()
+        )));
+    }
+    // SAFETY: forwarded contract.
+    let out = unsafe { slice_mut(out, size, "serializedState") }?;
+    out.copy_from_slice(&bytes);
+    Ok(Success::Ok)
+}
+
+/// Deserialize-FMU-state: a checked decode of `size` bytes into `*state` (a new state if it
+/// is NULL, else the state it holds is overwritten).
+///
+/// # Safety
+/// `bytes` is NULL or holds `size` readable bytes; `state` as in [`get_state`].
+pub unsafe fn deserialize_state<M: Model>(
+    bytes: *const u8,
+    size: usize,
+    state: *mut *mut c_void,
+) -> Outcome {
+    if state.is_null() {
+        return Err(Failure::error("FMUState is NULL"));
+    }
+    // SAFETY: forwarded contract.
+    let bytes = unsafe { slice(bytes, size, "serializedState") }?;
+    let core = Instance::<M>::deserialize(bytes)?;
+    // SAFETY: non-NULL and valid by contract.
+    let existing = unsafe { *state };
+    if existing.is_null() {
+        let b = Box::new(StateBox {
+            tag: STATE_TAG,
+            core,
+        });
+        // SAFETY: as above.
+        unsafe { *state = Box::into_raw(b).cast() };
+    } else {
+        // SAFETY: by contract a live state of this model.
+        unsafe { state_ref::<M>(existing) }?.core = core;
+    }
+    Ok(Success::Ok)
+}
