@@ -6,6 +6,9 @@
 //!   checking that each library exports exactly the fmi3 functions it should and nothing else.
 //!   FMI 2.0 FMUs go to `dist/<Name>-fmi2.fmu` (binaries/linux64/<Name>.so, the 44 fmi2
 //!   functions).
+//!   Every archive also carries the cross-built Windows and aarch64 Linux binaries
+//!   (binaries/x86_64-windows, aarch64-linux; FMI 2.0: win64), see `cross.rs`;
+//!   `fmu --native-only` or `NATIVE_ONLY=1` builds the native binary only.
 //! - `cargo run -p xtask -- readme [--check]`: write (or check) the README's variable table of
 //!   every FMU, generated from its model description.
 //! - `cargo run -p xtask -- model-description [Name]`: print one modelDescription.xml.
@@ -15,6 +18,8 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use std::time::{SystemTime, UNIX_EPOCH};
+
+mod cross;
 
 use keso_asmc::fmi::model::ModelInfo;
 use keso_asmc::fmi::{xml, xml2};
@@ -180,6 +185,8 @@ fn package(fmu: &Fmu) -> Result<PathBuf, String> {
         ),
     };
     let path = dist.join(file_name);
+    // x86_64-windows / win64 and aarch64-linux (FMI 3.0 only), unless NATIVE_ONLY: cross.rs.
+    let cross_binaries = cross::cross_binaries(platform, fmu.package, fmu.lib_file, id)?;
     let file = fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut z = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default()
@@ -191,6 +198,9 @@ fn package(fmu: &Fmu) -> Result<PathBuf, String> {
     add("modelDescription.xml", md.as_bytes())?;
     let so = fs::read(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
     add(&format!("binaries/{platform}/{id}.so"), &so)?;
+    for (name, bytes) in &cross_binaries {
+        add(name, bytes)?;
+    }
     let doc = fs::read(root.join(fmu.doc)).map_err(|e| format!("{}: {e}", fmu.doc))?;
     add("documentation/index.html", &doc)?;
     let license = fs::read(root.join(fmu.license)).map_err(|e| format!("{}: {e}", fmu.license))?;
@@ -221,9 +231,11 @@ fn readme_with_tables(readme: &str) -> Result<String, String> {
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
-        Some("fmu") => FMUS
-            .iter()
-            .try_for_each(|f| package(f).map(|p| println!("wrote {}", p.display()))),
+        Some("fmu") => {
+            cross::set_native_only(args.iter().any(|a| a == "--native-only"));
+            FMUS.iter()
+                .try_for_each(|f| package(f).map(|p| println!("wrote {}", p.display())))
+        }
         Some("model-description") => {
             let name = args.get(1).map_or("KesoAsmc", String::as_str);
             match FMUS.iter().find(|f| f.info.model_name == name) {
@@ -253,7 +265,7 @@ fn main() -> ExitCode {
                 })
         }
         _ => Err(
-            "usage: cargo run -p xtask -- fmu | readme [--check] | model-description [Name]".into(),
+            "usage: cargo run -p xtask -- fmu [--native-only] | readme [--check] | model-description [Name]".into(),
         ),
     };
     match result {
