@@ -2,6 +2,8 @@
 # Every test of the project: the Rust tests of the whole workspace (unit, integration,
 # benchmarks run once as tests), then the FMU tests with fmpy when they exist.
 # Needs: cargo, libclang (bindgen of the FMI headers), python3 with venv.
+# The FMUs carry Windows and aarch64 binaries too (cross builds, smoke tests under wine and
+# qemu; packages in .ci/run). NATIVE_ONLY=1 skips both, for quick local runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
