@@ -96,6 +96,11 @@ const WINDOWS_SYSTEM_DLLS: &[&str] = &[
     "ws2_32.dll",
 ];
 
+/// `dll` (lower case) is a Windows system library: [`WINDOWS_SYSTEM_DLLS`] or an API set.
+fn is_windows_system_dll(dll: &str) -> bool {
+    WINDOWS_SYSTEM_DLLS.contains(&dll) || dll.starts_with("api-ms-win-")
+}
+
 static NATIVE_ONLY_FLAG: AtomicBool = AtomicBool::new(false);
 
 /// `--native-only` was given on the command line.
@@ -325,10 +330,7 @@ pub fn check_binary(
             .collect();
         dlls.sort();
         dlls.dedup();
-        let foreign: Vec<&String> = dlls
-            .iter()
-            .filter(|d| !WINDOWS_SYSTEM_DLLS.contains(&d.as_str()) && !d.starts_with("api-ms-win-"))
-            .collect();
+        let foreign: Vec<&String> = dlls.iter().filter(|d| !is_windows_system_dll(d)).collect();
         if !foreign.is_empty() {
             return Err(format!(
                 "{} imports non-system DLLs {foreign:?} (a mingw runtime such as libgcc_s or \
@@ -410,4 +412,73 @@ pub fn cross_binaries(
         ));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mingw_runtime_dlls_are_not_system_dlls() {
+        for dll in [
+            "libgcc_s_seh-1.dll",
+            "libwinpthread-1.dll",
+            "libstdc++-6.dll",
+        ] {
+            assert!(!is_windows_system_dll(dll), "{dll}");
+        }
+        for dll in [
+            "kernel32.dll",
+            "msvcrt.dll",
+            "ntdll.dll",
+            "api-ms-win-core-synch-l1-2-0.dll",
+        ] {
+            assert!(is_windows_system_dll(dll), "{dll}");
+        }
+    }
+
+    #[test]
+    fn folders_per_fmi_version_leave_aarch64_out_of_fmi2() {
+        let folders = |v| -> Vec<_> { PLATFORMS.iter().filter_map(|p| p.folder(v)).collect() };
+        assert_eq!(
+            folders(FmiVersion::V3),
+            ["x86_64-linux", "x86_64-windows", "aarch64-linux"]
+        );
+        assert_eq!(folders(FmiVersion::V2), ["linux64", "win64"]);
+        assert_eq!(version_of_native_folder("linux64"), Ok(FmiVersion::V2));
+        assert_eq!(version_of_native_folder("x86_64-linux"), Ok(FmiVersion::V3));
+        assert!(version_of_native_folder("win64").is_err());
+        assert_eq!(PLATFORMS[1].binary_name("KesoAsmc"), "KesoAsmc.dll");
+        assert_eq!(
+            PLATFORMS[1].cargo_file("keso_asmc_fmu"),
+            "keso_asmc_fmu.dll"
+        );
+        assert_eq!(
+            PLATFORMS[2].cargo_file("keso_asmc_fmu"),
+            "libkeso_asmc_fmu.so"
+        );
+    }
+
+    #[test]
+    fn check_binary_rejects_the_wrong_machine_and_extra_exports() {
+        // The test executable itself: an x86_64 Linux ELF without fmi3 exports.
+        let exe = std::env::current_exe().unwrap();
+        let err = check_binary(&exe, &PLATFORMS[2], "fmi3", 75, &[]).unwrap_err();
+        assert!(err.contains("expected Elf Aarch64"), "{err}");
+        let err = check_binary(&exe, &PLATFORMS[1], "fmi3", 75, &[]).unwrap_err();
+        assert!(err.contains("expected Pe"), "{err}");
+        let err = check_binary(&exe, &PLATFORMS[0], "fmi3", 75, &[]).unwrap_err();
+        assert!(
+            err.contains("must export exactly the 75 fmi3 functions"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn the_clang_resource_include_dir_is_found() {
+        assert!(clang_resource_include()
+            .unwrap()
+            .join("stdbool.h")
+            .is_file());
+    }
 }
