@@ -71,7 +71,11 @@ def test_noise_is_on_exactly_in_the_noisy_runs(results):
 @pytest.mark.parametrize("estimate", ["x2_hat", "x3_hat", "d_hat"])
 def test_leso_passes_far_more_measurement_noise_than_keso_k1(obs, estimate):
     """Fig. 6 vs Fig. 7: high-gain LESO (w0 = 100) amplifies the measurement noise that KESO
-    (K1) filters. 'Far more': at least 5 times the high-pass std (20 ms moving average removed)."""
+    (K1) filters. 'Far more': at least 5 times the high-pass std (20 ms moving average removed).
+    Measured with the known-state ASMC driving the plant: 18x (x2_hat), 5.3x (x3_hat), 109x
+    (d_hat). x3_hat's margin is the thin one: KESO's x3_hat carries the true acceleration's own
+    high-frequency content (the driving law's command, present without noise too), see
+    test_keso_k2_is_smoother_than_k1_but_has_the_larger_position_error."""
     leso, keso = obs["B.noisy.LESO"][estimate], obs["B.noisy.K1"][estimate]
     assert leso > 5 * keso, (leso, keso)
 
@@ -90,23 +94,47 @@ def test_without_noise_leso_observes_position_more_accurately_than_keso(obs):
 def test_keso_k2_is_smoother_than_k1_but_has_the_larger_position_error(obs):
     """IV.B.2 on Fig. 7: the small gain K2 (R = 1e-7) filters white noise better (smaller
     high-pass std of d_hat, Fig. 7(d), and of x2_hat) but has the larger x1 observation error.
-    (x3_hat is as noisy with both on our runs: the true acceleration carries the PID's noisy
-    command, see the report.)"""
+    Measured (noisy, known-state ASMC driving): d_hat 0.00066 against 0.0058 V, x2_hat 0.00102
+    against 0.00110 m/s, x1 mean 0.72 against 0.28 mm. x3_hat is not asserted: its high-pass std
+    is the same for both to three digits (0.256 m/s²) and hardly above K1's without noise
+    (0.254): it follows the plant's true acceleration, whose high-pass std is 0.69 m/s² with and
+    without noise since the known-state law's command itself has that content (high-pass std
+    0.36 V), and both KESOs pass it through the model's b·u alike; the paper's Table 2 x3 errors of K1 and K2 are equal too (0.0527, 0.0520)."""
     k1, k2 = obs["B.noisy.K1"], obs["B.noisy.K2"]
     assert k2["d_hat"] < k1["d_hat"] and k2["x2_hat"] < k1["x2_hat"], (k2, k1)
     assert k2["x1"][0] > k1["x1"][0]
 
 
 def test_all_observers_of_a_comparison_saw_the_same_input_u(results):
-    """The paper feeds one y and one u to every observer; the master checks it sample for
-    sample (it raises otherwise), and the shared plant signals are the same arrays."""
+    """The paper feeds one y and one u to every observer: each observe-only instance got
+    u_applied = the driver's u of the previous sample (0 at the first, where the plant's u
+    starts), and its own u output repeats that value bitwise (the master also raises otherwise)."""
     import numpy as np
 
-    noisy = [k for k in results if k.startswith("B.noisy.")]
-    assert len(noisy) >= 5
-    for k in noisy:
-        assert np.array_equal(results[k]["u"], results["B.noisy.K1"]["u"])
-        assert np.array_equal(results[k]["y"], results["B.noisy.K1"]["y"])
+    for comparison in ("B.clean.", "B.noisy."):
+        keys = [k for k in results if k.startswith(comparison)]
+        assert len(keys) >= 3
+        first = results[keys[0]]
+        assert first["u_applied"][0] == 0.0
+        assert np.array_equal(first["u_applied"][1:], first["u"][:-1])
+        for k in keys:
+            assert np.array_equal(results[k]["u_repeated"], first["u_applied"]), k
+            assert np.array_equal(results[k]["u"], first["u"]) and np.array_equal(results[k]["y"], first["y"]), k
+
+
+def test_the_observer_comparison_plant_moves_under_the_known_state_asmc(results):
+    """IV.B: "the sliding mode controller assumes knowledge of system states, using observers
+    solely for state observation". The noise-free comparison's plant motion is bitwise that of
+    IV.C's known-state ASMC run (same law, K1 for d_hat), and the watching K1 instance holds
+    bitwise the driver's own K1 estimates, so feeding u_applied one sample late is right."""
+    import numpy as np
+
+    clean = results["B.clean.K1"]
+    assert np.array_equal(clean["x"], results["C.ASMC"]["x"]) and np.array_equal(clean["u"], results["C.ASMC"]["u"])
+    for run in ("B.clean.K1", "B.noisy.K1"):
+        r = results[run]
+        for name in ("x1_hat", "x2_hat", "x3_hat", "d_hat"):
+            assert np.array_equal(r[name], r[f"driver_{name}"]), (run, name)
 
 
 def test_a_lower_prefilter_cutoff_filters_more_noise_but_lags_more(obs):
@@ -217,6 +245,7 @@ def test_the_tables_put_the_papers_numbers_beside_ours(summary):
 # Absolute bounds on our plant (regression guards)
 # ----------------------------------------------------------------------------------------
 # Measured with the controller defaults of commit 9161a85 by `python -m eha_experiments all`
+# (the IV.B bound re-measured with the observe-only comparison driven by the known-state ASMC)
 # (deterministic: fixed noise seed, bitwise-repeatable FMUs); each bound is the measured value
 # plus about 20-30 % so that a legitimate retune passes and a real degradation does not.
 
@@ -237,6 +266,8 @@ def test_known_state_asmc_error_at_the_chamber_swaps_stays_below_7_mm(sw):
     assert sw["C.ASMC"]["max_e"] <= 7.0, sw["C.ASMC"]
 
 
-def test_keso_k1_position_observation_error_stays_below_a_quarter_millimetre(obs):
-    """IV.B, mean |x1_hat - x1| measured 0.152 mm without and 0.190 mm with noise."""
-    assert obs["B.clean.K1"]["x1"][0] <= 0.2 and obs["B.noisy.K1"]["x1"][0] <= 0.25
+def test_keso_k1_position_observation_error_stays_below_0_3_and_0_35_mm(obs):
+    """IV.B, mean |x1_hat - x1| measured 0.250 mm without and 0.281 mm with noise, with the
+    known-state ASMC driving the plant (re-measured when the comparison stopped running under
+    the PID law, which gave 0.152 and 0.190 mm: the plant's motion differs, not the observer)."""
+    assert obs["B.clean.K1"]["x1"][0] <= 0.3 and obs["B.noisy.K1"]["x1"][0] <= 0.35

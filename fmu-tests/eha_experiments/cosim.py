@@ -7,11 +7,16 @@ At each communication point t_k = k h:
 2. set the controller inputs: the reference with its supplied derivatives, y, and for a
    known-state run the plant's true x, v, a as x1_true, x2_true, x3_true;
 3. doStep the controller (t_k, h) and read u and its diagnostics (the sample at t_k);
-4. set the plant's u, doStep the plant (t_k, h);
+   in an observer comparison (IV.B, `RunSpec.observers`) this controller is the DRIVING
+   instance, and then every observe-only instance (observeOnly = true) gets y(t_k) and
+   u_applied = the driver's u of the previous step (the command the plant received over
+   [t_{k-1}, t_k); 0 at k = 0, where the plant's u starts), is stepped (t_k, h) and read;
+4. set the plant's u (the driver's u of step 3), doStep the plant (t_k, h);
 5. doStep the reference (t_k, h).
 
-Each run instantiates every FMU once. Every signal is recorded at t_k; the tracking error is
-e = x - x_ref with the plant's TRUE position (the controller's own `e` output is y - x_ref).
+Each run instantiates every FMU once (an observer comparison: one controller instance per
+observer plus the driver). Every signal is recorded at t_k; the tracking error is e = x - x_ref
+with the plant's TRUE position (the controller's own `e` output is y - x_ref).
 """
 from __future__ import annotations
 
@@ -28,6 +33,7 @@ REFERENCE_OUTPUTS = ["x_ref", "dx_ref", "ddx_ref", "dddx_ref"]
 PLANT_OUTPUTS = ["y", "x", "v", "a", "p_L", "p_A", "p_B", "F_rope"]
 CONTROLLER_OUTPUTS = ["u", "x1_hat", "x2_hat", "x3_hat", "d_hat", "s_hat", "k_s", "k_s0"]
 KNOWN_STATE_INPUTS = ["x1_true", "x2_true", "x3_true"]
+OBSERVE_ONLY_INPUTS = ["y", "u_applied"]
 
 
 @dataclass(frozen=True)
@@ -41,9 +47,11 @@ class RunSpec:
     known_state: bool = False  # the law uses the plant's true x, v, a
     noise: bool = False  # plant measurement noise (Section IV.B.2)
     plant: dict = field(default_factory=dict)  # further EhaPlant parameters
-    # Observer comparison (IV.B): one controller instance per (key, parameters), all fed the
-    # same y and reference; the first one's u drives the plant. Their u must agree sample for
-    # sample (checked), i.e. every observer sees the same input u, as in the paper.
+    # Observer comparison (IV.B): (key, observer parameters) pairs. The spec's own controller
+    # parameters (and known_state) define the DRIVING instance, whose u goes to the plant; each
+    # observer runs in its own observe-only instance (observeOnly = true, no law) fed the same y
+    # and u_applied = the driver's previous u, so every observer sees the same y and u, as in the
+    # paper. Each observer's output u must repeat its u_applied (checked sample for sample).
     observers: tuple = ()
 
 
@@ -72,23 +80,34 @@ class Archives:
     def check(self, spec: RunSpec):
         if spec.known_state:
             self.controller.require(KNOWN_STATE_INPUTS + ["useKnownState"], f"the known-state run `{spec.label}`")
+        if spec.observers:
+            self.controller.require(OBSERVE_ONLY_INPUTS + ["observeOnly"], f"the observer comparison `{spec.label}`")
 
 
 def simulate(spec: RunSpec, archives: Archives) -> dict:
     """Runs one spec; returns {key: recorded signals as numpy arrays ("t" = t_k)}: one entry,
-    or one per observer of spec.observers (sharing the plant and reference signals)."""
+    or one per observer of spec.observers, sharing the plant and reference signals, the driver's
+    u as `u`, the driver's own outputs as `driver_<name>` and the observers' input `u_applied`
+    (each observer's own u output, which repeats it, is `u_repeated`)."""
     archives.check(spec)
-    members = list(spec.observers) or [(spec.key, {})]
-    ctrls = [Instance(archives.controller, f"controller-{i}") for i in range(len(members))]
+    members = list(spec.observers)
+    driver = Instance(archives.controller, "controller")
+    watchers = [Instance(archives.controller, f"observer-{i}") for i in range(len(members))]
     plant = Instance(archives.plant, "plant")
     ref = Instance(archives.reference, "reference")
     try:
-        for ctrl, (_key, obs) in zip(ctrls, members):
-            ctrl.set_parameters({**_controller_parameters(spec), **obs})
+        law = _controller_parameters(spec)
+        driver.set_parameters(law)
+        for watcher, (_key, obs) in zip(watchers, members):
+            # The law's parameters too (Ts, the model), then observe-only and the observer's own.
+            watcher.set_parameters({**law, "observeOnly": True, **obs})
         plant.set_parameters({"noiseEnabled": spec.noise, **spec.plant})
-        for inst in (*ctrls, plant, ref):
+        for inst in (driver, *watchers, plant, ref):
             inst.start(0.0)
-        h = ctrls[0].get(["Ts"])[0]
+        h = driver.get(["Ts"])[0]
+        for watcher, (key, _obs) in zip(watchers, members):
+            if watcher.get(["Ts"])[0] != h:
+                raise RuntimeError(f"{spec.label}: observer {key} samples at a different Ts than the driver")
         n = int(round(spec.stop_time / h))
 
         plant_names = [x for x in PLANT_OUTPUTS if x in plant.vars]
@@ -97,14 +116,20 @@ def simulate(spec: RunSpec, archives: Archives) -> dict:
         inputs = ["x_ref", "dx_ref", "ddx_ref", "dddx_ref", "y"]
         if spec.known_state:
             inputs += KNOWN_STATE_INPUTS
-        loop = [(c.float_writer(inputs), c.stepper(), c.float_reader(CONTROLLER_OUTPUTS)) for c in ctrls]
+        write_driver, step_driver, read_driver = (driver.float_writer(inputs), driver.stepper(),
+                                                  driver.float_reader(CONTROLLER_OUTPUTS))
+        loop = [(w.float_writer(OBSERVE_ONLY_INPUTS), w.stepper(), w.float_reader(CONTROLLER_OUTPUTS))
+                for w in watchers]
         write_u = plant.float_writer(["u"])
         step_plant, step_ref = plant.stepper(), ref.stepper()
         i_y, i_x, i_v, i_a = (plant_names.index(x) for x in ("y", "x", "v", "a"))
 
         rec_ref = np.empty((n, len(REFERENCE_OUTPUTS)))
         rec_plant = np.empty((n, len(plant_names)))
-        rec_ctrl = np.empty((len(ctrls), n, len(CONTROLLER_OUTPUTS)))
+        rec_driver = np.empty((n, len(CONTROLLER_OUTPUTS)))
+        rec_obs = np.empty((len(watchers), n, len(CONTROLLER_OUTPUTS)))
+        u_applied = np.empty(n)  # what each observer was given at t_k
+        u_prev = 0.0  # the plant's u over [t_{k-1}, t_k); it starts at 0
         for k in range(n):
             t = k * h
             r = read_ref()
@@ -114,32 +139,48 @@ def simulate(spec: RunSpec, archives: Archives) -> dict:
             values = [r[0], r[1], r[2], r[3], p[i_y]]
             if spec.known_state:
                 values += [p[i_x], p[i_v], p[i_a]]
+            write_driver(values)
+            step_driver(t, h)
+            rec_driver[k] = read_driver()
+            u_applied[k] = u_prev
+            obs_in = (p[i_y], u_prev)
             for j, (write, step, read) in enumerate(loop):
-                write(values)
+                write(obs_in)
                 step(t, h)
-                rec_ctrl[j, k] = read()
-            write_u((rec_ctrl[0, k, 0],))
+                rec_obs[j, k] = read()
+            u_prev = rec_driver[k, 0]
+            write_u((u_prev,))
             step_plant(t, h)
             step_ref(t, h)
 
-        if len(ctrls) > 1 and not np.array_equal(rec_ctrl[:, :, 0], np.broadcast_to(rec_ctrl[0, :, 0], rec_ctrl.shape[:2])):
-            raise RuntimeError(f"{spec.label}: the observers' instances computed different u, so they did not "
-                               "all see the applied input; use a law that does not depend on the observer")
-        shared = {"t": np.arange(n) * h, "Ts": h, "lambda": ctrls[0].get(["lambda"])[0]}
+        for j, (key, _obs) in enumerate(members):
+            if not np.array_equal(rec_obs[j, :, 0], u_applied):
+                raise RuntimeError(f"{spec.label}: observer {key}'s u does not repeat the u_applied it was "
+                                   "given, so it is not observing the driven plant's input")
+        shared = {"t": np.arange(n) * h, "Ts": h, "lambda": driver.get(["lambda"])[0]}
         for i, name in enumerate(REFERENCE_OUTPUTS):
             shared[name] = rec_ref[:, i]
         for i, name in enumerate(plant_names):
             shared[name] = rec_plant[:, i]
         shared["e"] = shared["x"] - shared["x_ref"]  # true tracking error
+        if not members:
+            for i, name in enumerate(CONTROLLER_OUTPUTS):
+                shared[name] = rec_driver[:, i]
+            return {spec.key: shared}
+        for i, name in enumerate(CONTROLLER_OUTPUTS):
+            shared[f"driver_{name}"] = rec_driver[:, i]
+        shared["u_applied"] = u_applied
         out = {}
         for j, (key, _obs) in enumerate(members):
             res = dict(shared)
             for i, name in enumerate(CONTROLLER_OUTPUTS):
-                res[name] = rec_ctrl[j, :, i]
+                res[name] = rec_obs[j, :, i]
+            res["u_repeated"] = res["u"]  # the observer's own u output (= u_applied, checked)
+            res["u"] = rec_driver[:, 0]  # the command the plant received (the driver's)
             out[key] = res
         return out
     finally:
-        for inst in (ref, plant, *ctrls):
+        for inst in (ref, plant, *watchers, driver):
             inst.free()
 
 

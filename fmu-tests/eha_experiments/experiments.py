@@ -63,27 +63,22 @@ CLOSED_LOOP_RUNS = [
 
 
 def observer_specs():
-    # IV.B: every observer must see the same y and the same applied u (the paper: "Both LESO and
-    # KESO receive the same displacement signal and control input"). KesoAsmc.fmu has no input
-    # for an externally applied u, and in known-state mode its law still adds the observer's own
-    # d_hat, so each observer would drive (and see) a different u. The law here is therefore the
-    # PID, which uses y only: all observer instances compute the identical u (checked sample for
-    # sample by the master), the first one's drives the plant, and each observer only observes.
-    law = {"controllerKind": "PID"}
+    # IV.B: "the sliding mode controller assumes knowledge of system states, using observers
+    # solely for state observation rather than closed-loop control", and "Both LESO and KESO
+    # receive the same displacement signal and control input". So one DRIVING controller runs
+    # the known-state ASMC (useKnownState) and moves the plant; the law still needs a d_hat, and
+    # it takes it from the KESO (K1) observer, as IV.C does (the known-state run of the
+    # switching-gain comparison, whose plant motion this therefore is). Every observer under
+    # test watches in its own observe-only instance (observeOnly = true), fed the same y and
+    # u_applied = the driver's previous command (see cosim.simulate).
+    law = {**K1, "controllerKind": "ASMC"}
     specs = []
     for noisy in (False, True):
         members = tuple((key, dict(obs)) for key, _label, obs, n in OBSERVER_RUNS if n == noisy)
         specs.append(RunSpec(f"B.{'noisy' if noisy else 'clean'}",
                              f"IV.B {len(members)} observers{', noisy' if noisy else ''}",
-                             4 * CYCLE, law, False, noisy, observers=members))
+                             4 * CYCLE, law, True, noisy, observers=members))
     return specs
-
-
-def known_state_observer_specs():
-    # The brief's literal variant: the known-state law with the observer under test supplying
-    # d_hat to the law (each observer in its own loop). Kept for the report's remark on LESO.
-    return [RunSpec(f"Bk.{key[2:]}", f"IV.B known-state law, {label}{' noisy' if noisy else ''}", 4 * CYCLE,
-                    dict(obs), True, noisy) for key, label, obs, noisy in OBSERVER_RUNS if key.endswith(("K1", "LESO"))]
 
 
 def switching_specs():

@@ -33,16 +33,28 @@ def observers_text(summary):
     ratio_x2 = le["x2_hat"] / k1["x2_hat"]
     ratio_x3 = le["x3_hat"] / k1["x3_hat"]
     ratio_d = le["d_hat"] / k1["d_hat"]
+    x3_same = abs(k2["x3_hat"] - k1["x3_hat"]) < 0.02 * k1["x3_hat"]
     return (
+        "As in the paper, the plant moves under the known-state sliding-mode law (ASMC with the plant's true x, "
+        "v, a; its d_hat from KESO K1, as in IV.C: the noise-free comparison is IV.C's ASMC run), and every "
+        "observer only observes: each runs in its own observe-only KesoAsmc instance (observeOnly = true) fed the "
+        "same y and, as u_applied, the command the plant received over the last sample (the master checks that "
+        "each repeats it as its u). "
         "Without noise LESO (w0 = 100) observes x1 with a mean error of "
         f"{lc['x1'][0]:.4f} mm against KESO (K1)'s {k1c['x1'][0]:.4f} mm (paper: 0.0007 and 0.0659 mm). "
         "With the paper's noise (white, variance 1e-7 m², plus the 2 Hz and 20 Hz harmonics) LESO passes "
-        f"{ratio_x2:.0f} times more high-frequency content into x2_hat, {ratio_x3:.0f} times more into x3_hat and "
+        f"{ratio_x2:.0f} times more high-frequency content into x2_hat, {ratio_x3:.1f} times more into x3_hat and "
         f"{ratio_d:.0f} times more into d_hat than KESO (K1); its x3 error is {le['x3'][0]:.3f} m/s² on average "
         f"(paper 1.198). K2 (R = 1e-7) is the smoother KESO in d_hat (high-pass std {k2['d_hat']:.4g} against "
-        f"{k1['d_hat']:.4g} V for K1) and x2_hat ({k2['x2_hat']:.4g} against {k1['x2_hat']:.4g} m/s), while x3_hat "
-        f"is about as noisy with both ({k2['x3_hat']:.4g} and {k1['x3_hat']:.4g} m/s²: the true acceleration itself "
-        "carries the PID's noisy command here), and pays with the larger x1 error "
+        f"{k1['d_hat']:.4g} V for K1) and x2_hat ({k2['x2_hat']:.4g} against {k1['x2_hat']:.4g} m/s), "
+        + (
+            f"while x3_hat is about as smooth with both ({k2['x3_hat']:.4g} and {k1['x3_hat']:.4g} m/s²; K1 without "
+            f"noise {k1c['x3_hat']:.4g}): its high-frequency content is the plant's own acceleration, driven by the "
+            "known-state law's command, not measurement noise; "
+            if x3_same
+            else f"and x3_hat ({k2['x3_hat']:.4g} against {k1['x3_hat']:.4g} m/s²); "
+        )
+        + "K2 pays with the larger x1 error "
         f"({k2['x1'][0]:.4f} against {k1['x1'][0]:.4f} mm; paper 0.4295 against 0.0917). The low-pass filter in "
         "front of LESO removes noise at the price of lag: the mean x1 error is "
         f"{f10['x1'][0]:.4f} mm at 10 Hz and {f25['x1'][0]:.4f} mm at 25 Hz, with x3_hat high-pass std "
@@ -54,12 +66,8 @@ def observers_text(summary):
         f"LESO (not in the paper) does far better: x1 {lm['x1'][0]:.4f} mm, x3 {lm['x3'][0]:.3f} m/s² without noise. "
         "The absolute numbers also differ from Table 2 because the disturbance is our plant's, not Amesim's "
         "(the rope snatch and landing impact at the chamber swaps, a moving mass of 200 kg below the rope "
-        "pick-up, chamber volumes that change with stroke) and because of the law: KesoAsmc.fmu has no input "
-        "for an externally applied u, and its known-state law still adds the observer's own d_hat, so to give "
-        "every observer the same y and u (as the paper does) the observers run side by side in instances whose "
-        "law is the PID (it uses y only; the master checks that all instances computed the same u at every "
-        "sample). The plant therefore moves under PID control (tracking error a few mm) rather than under the "
-        "paper's known-state SMC."
+        "pick-up, chamber volumes that change with stroke), and so does the known-state law's motion: its "
+        "tracking error reaches several mm at our chamber swaps (IV.C), against the paper's 0.04 mm."
     )
 
 
@@ -133,7 +141,8 @@ def write(summary, figures, out):
 
     if "observers" in summary:
         parts += [
-            "## IV.B Comparison of observers (all observers on the same y and u; cycles 3-4 of 4)",
+            "## IV.B Comparison of observers (known-state ASMC drives the plant; every observer observe-only on the "
+            "same y and u; cycles 3-4 of 4)",
             "",
             tables.table2(summary),
             "",
