@@ -9,7 +9,9 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 experiment=${1:-all}
 
-cargo run --quiet --release -p xtask -- fmu
+# The experiments load the native binaries only, so the main job skips the Windows and aarch64
+# cross builds (minutes on a fresh machine) unless NATIVE_ONLY=0 asks for every platform.
+NATIVE_ONLY=${NATIVE_ONLY:-1} cargo run --quiet --release -p xtask -- fmu
 
 venv=${VENV:-.venv}
 case "$venv" in /*) ;; *) venv="$root/$venv" ;; esac

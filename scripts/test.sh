@@ -13,8 +13,9 @@ if compgen -G "fmu-tests/test_*.py" >/dev/null; then
   venv=${VENV:-.venv}
   if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
-    "$venv/bin/pip" install --quiet --disable-pip-version-check -r fmu-tests/requirements.txt
   fi
+  # Pinned versions; a no-op when an existing venv already has them.
+  "$venv/bin/pip" install --quiet --disable-pip-version-check -r fmu-tests/requirements.txt
   cargo run --quiet --release -p xtask -- fmu
   "$venv/bin/python" -m pytest fmu-tests -q
 fi
