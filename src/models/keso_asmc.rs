@@ -41,7 +41,7 @@ use crate::control::{
 use crate::fmi::clock::SampleClock;
 use crate::fmi::model::{Model, ModelInfo, Values};
 use crate::fmi::state::{StateReader, StateWriter};
-use crate::fmi::status::{Failure, Outcome, OK};
+use crate::fmi::status::{Failure, Outcome, Success, OK};
 
 include!(concat!(env!("OUT_DIR"), "/KesoAsmc.rs"));
 
@@ -96,6 +96,45 @@ fn config_failure(e: &crate::control::ConfigError) -> Failure {
 
 fn enum_error(name: &str, value: i64) -> Failure {
     Failure::error(format!("`{name}` = {value} is not a known item"))
+}
+
+/// The warning of a fault episode's first sample: which inputs are bad and what happens.
+fn fault_message(values: &Values) -> String {
+    let limit = values[SIGNALLIMIT];
+    let mut bad: Vec<String> = Vec::new();
+    let mut inputs = vec![("y", values[Y]), ("x_ref", values[X_REF])];
+    if values[OBSERVEONLY] {
+        inputs.push(("u_applied", values[U_APPLIED]));
+    }
+    if values[REFERENCESOURCE] == 2 {
+        inputs.extend([
+            ("dx_ref", values[DX_REF]),
+            ("ddx_ref", values[DDX_REF]),
+            ("dddx_ref", values[DDDX_REF]),
+        ]);
+    }
+    if values[USEKNOWNSTATE] {
+        inputs.extend([
+            ("x1_true", values[X1_TRUE]),
+            ("x2_true", values[X2_TRUE]),
+            ("x3_true", values[X3_TRUE]),
+        ]);
+    }
+    for (name, x) in inputs {
+        if !(x.is_finite() && x.abs() <= limit) {
+            bad.push(format!("`{name}` = {x}"));
+        }
+    }
+    format!(
+        "faulty input signal ({}; non-finite or beyond signalLimit = {limit}): u held at {}, \
+         `fault` raised; not reported again until the signals are good",
+        if bad.is_empty() {
+            "an input".to_string()
+        } else {
+            bad.join(", ")
+        },
+        values[U]
+    )
 }
 
 /// The controller configuration the parameters in `values` describe.
@@ -297,16 +336,23 @@ impl Model for KesoAsmcModel {
         };
         let observe_only = values[OBSERVEONLY];
         let mut ran = false;
+        let mut fault_began = false;
         while self.clock.take_due(end).is_some() {
+            let before = c.diagnostics().fault;
             if observe_only {
                 c.observe(values[Y], values[U_APPLIED]);
             } else {
                 c.step(&measurement);
             }
+            fault_began |= !before && c.diagnostics().fault;
             ran = true;
         }
         if ran {
             write_outputs(values, &c.diagnostics());
+        }
+        if fault_began {
+            // Once per fault episode (the flag's rising edge), not at every bad sample.
+            return Ok(Success::Warning(fault_message(values).into()));
         }
         OK
     }
