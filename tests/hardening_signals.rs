@@ -210,3 +210,30 @@ fn a_huge_finite_plant_command_keeps_every_output_finite() {
         }
     }
 }
+
+#[test]
+fn a_huge_step_is_discarded_with_the_instance_unchanged_not_run() {
+    use keso_asmc::fmi::status::Severity;
+    for h in [1e300, f64::MAX, 1e12] {
+        let mut c = start::<KesoAsmcModel>();
+        c.do_step(0.0, TS).unwrap();
+        let before = c.values().clone();
+        let e = c.do_step(TS, h).unwrap_err();
+        assert_eq!(e.severity, Severity::Discard, "{}", e.message);
+        assert!(e.message.contains("split the step"), "{}", e.message);
+        assert_eq!((c.time(), c.values()), (TS, &before));
+        c.do_step(TS, TS).unwrap();
+
+        let mut p = start::<EhaPlantModel>();
+        let before = p.values().clone();
+        let e = p.do_step(0.0, h).unwrap_err();
+        assert_eq!(e.severity, Severity::Discard, "{}", e.message);
+        assert_eq!((p.time(), p.values()), (0.0, &before));
+        p.do_step(0.0, TS).unwrap();
+
+        // The reference is analytic: any finite step is one evaluation.
+        let mut r = start::<TrapezoidReferenceModel>();
+        let _ = r.do_step(0.0, h);
+        outputs_not_nan(&r, 0.0);
+    }
+}

@@ -166,6 +166,10 @@ pub fn parameters_from(values: &Values) -> PlantParameters {
     }
 }
 
+/// Most RK4 substeps one doStep runs (about a second of computing): a longer step is
+/// discarded unchanged, so that no step size can make a call hang.
+pub const MAX_SUBSTEPS_PER_STEP: f64 = 1e6;
+
 /// Checks the inputs before they touch the plant, naming the FMU variable.
 fn inputs(values: &Values) -> Result<(f64, f64), Failure> {
     for (value, name) in [(values[U], "u"), (values[F_EXT], "F_ext")] {
@@ -285,6 +289,14 @@ impl Model for EhaPlantModel {
             self.apply_parameters(values)?;
         }
         let (u, f_ext) = inputs(values)?;
+        // Bounded work per call (no hang on a huge step): refuse before touching anything.
+        let substeps = (h / values[MAXSTEP]).ceil();
+        if substeps > MAX_SUBSTEPS_PER_STEP {
+            return Err(Failure::discard(format!(
+                "communicationStepSize = {h} needs {substeps:e} substeps of maxStep; at most \
+                 {MAX_SUBSTEPS_PER_STEP:e} per step (split the step)"
+            )));
+        }
         let plant = self
             .plant
             .as_deref_mut()

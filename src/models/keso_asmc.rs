@@ -98,6 +98,10 @@ fn enum_error(name: &str, value: i64) -> Failure {
     Failure::error(format!("`{name}` = {value} is not a known item"))
 }
 
+/// Most controller samples one doStep runs (about 0.4 s of computing): a longer step is
+/// discarded unchanged, so that no step size can make a call hang.
+pub const MAX_SAMPLES_PER_STEP: f64 = 1e7;
+
 /// The warning of a fault episode's first sample: which inputs are bad and what happens.
 fn fault_message(values: &Values) -> String {
     let limit = values[SIGNALLIMIT];
@@ -334,6 +338,14 @@ impl Model for KesoAsmcModel {
         let Some(c) = self.controller.as_deref_mut() else {
             return Err(Failure::error("the controller is not initialized"));
         };
+        // Bounded work per call (no hang on a huge step): refuse before touching anything.
+        let due = ((end - self.clock.next_time()) / self.clock.period()).ceil();
+        if due > MAX_SAMPLES_PER_STEP {
+            return Err(Failure::discard(format!(
+                "communicationStepSize = {h} covers {due:e} samples of Ts; at most \
+                 {MAX_SAMPLES_PER_STEP:e} per step (split the step)"
+            )));
+        }
         let observe_only = values[OBSERVEONLY];
         let mut ran = false;
         let mut fault_began = false;
