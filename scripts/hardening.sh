@@ -16,7 +16,8 @@ need() { command -v "$1" >/dev/null || { echo "hardening.sh: $1 is missing ($2)"
 need valgrind "apt-get install valgrind"
 cargo fuzz --version >/dev/null 2>&1 || { echo "hardening.sh: cargo-fuzz is missing (cargo install cargo-fuzz --locked)" >&2; exit 1; }
 
-cargo build --quiet --release -p keso-asmc-fmu -p eha-plant-fmu -p trapezoid-reference-fmu --example fmu_harness
+cargo build --quiet --release -p keso-asmc-fmu -p eha-plant-fmu -p trapezoid-reference-fmu
+cargo build --quiet --release -p keso_asmc --example fmu_harness
 h=target/release/examples/fmu_harness
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT

@@ -19,3 +19,9 @@ if compgen -G "fmu-tests/test_*.py" >/dev/null; then
   cargo run --quiet --release -p xtask -- fmu
   "$venv/bin/python" -m pytest fmu-tests -q
 fi
+
+# Bad input, memory, threads, soak, fuzz smoke (README "Bad input"); needs valgrind and
+# cargo-fuzz. HARDENING=0 skips it for quick local runs.
+if [ "${HARDENING:-1}" != 0 ]; then
+  ./scripts/hardening.sh
+fi
