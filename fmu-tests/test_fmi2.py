@@ -160,7 +160,10 @@ def test_the_same_variables_units_and_defaults_as_the_fmi3_fmu(both, name):
     assert b.md2.guid != b.md3.guid
     to2 = {"Float64": "Real", "Int64": "String", "Enumeration": "Enumeration", "Boolean": "Boolean"}
     v2 = {v.name: v for v in b.md2.modelVariables}
-    v3 = {v.name: v for v in b.md3.modelVariables}
+    v3 = {v.name: v for v in b.md3.modelVariables if v.causality != "independent"}
+    # FMI 2.0 makes the independent variable optional; ours is left out (libcosim refuses a
+    # Real without start, and the independent variable may have none).
+    assert [v.name for v in b.md3.modelVariables if v.causality == "independent"] == ["time"]
     assert list(v2) == list(v3)
     for n, a in v3.items():
         c = v2[n]

@@ -14,6 +14,10 @@
 //!
 //! ModelStructure lists outputs and initial unknowns by their 1-based index in
 //! `ModelVariables` (FMI 2.0) where FMI 3.0 uses value references.
+//!
+//! The independent variable (`time`) is left out: FMI 2.0 makes it optional, it has no
+//! getter or setter in co-simulation anyway, and importers such as libcosim refuse a Real
+//! without a `start` (which the independent variable may not have).
 #![forbid(unsafe_code)]
 
 use std::fmt::Write as _;
@@ -101,17 +105,26 @@ fn type_element(out: &mut String, v: &Variable) -> Result<(), String> {
     Ok(())
 }
 
+/// The variables of the FMI 2.0 `ModelVariables`, in table order: all but the independent one.
+pub fn listed(info: &ModelInfo) -> Vec<&Variable> {
+    info.variables
+        .iter()
+        .filter(|v| v.causality != Causality::Independent)
+        .collect()
+}
+
 /// The complete FMI 2.0 modelDescription.xml of a model, or why the table cannot be one.
 pub fn model_description(
     info: &ModelInfo,
     generation_date_and_time: &str,
 ) -> Result<String, String> {
+    let variables = listed(info);
     let index_of = |vr: u32| -> Result<usize, String> {
-        info.variables
+        variables
             .iter()
             .position(|v| v.vr == vr)
             .map(|i| i + 1)
-            .ok_or_else(|| format!("dependency on unknown value reference {vr}"))
+            .ok_or_else(|| format!("dependency on unlisted value reference {vr}"))
     };
     let index_list = |vrs: &[u32]| -> Result<String, String> {
         let mut idx = vrs
@@ -229,7 +242,7 @@ pub fn model_description(
         out.push_str("/>\n");
     }
     out.push_str("  <ModelVariables>\n");
-    for (i, v) in info.variables.iter().enumerate() {
+    for (i, v) in variables.iter().enumerate() {
         let _ = write!(
             out,
             "    <!-- index {} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{}\" \
@@ -241,8 +254,8 @@ pub fn model_description(
             v.causality.as_str(),
             v.variability.as_str()
         );
-        // FMI 2.0 allows no `initial` on inputs and the independent variable.
-        if !matches!(v.causality, Causality::Input | Causality::Independent) {
+        // FMI 2.0 allows no `initial` on inputs.
+        if v.causality != Causality::Input {
             if let Some(ini) = v.initial {
                 let _ = write!(out, " initial=\"{}\"", ini.as_str());
             }
@@ -252,9 +265,9 @@ pub fn model_description(
         out.push_str("    </ScalarVariable>\n");
     }
     out.push_str("  </ModelVariables>\n  <ModelStructure>\n");
-    let outputs: Vec<&Variable> = info
-        .variables
+    let outputs: Vec<&Variable> = variables
         .iter()
+        .copied()
         .filter(|v| v.causality == Causality::Output)
         .collect();
     if !outputs.is_empty() {
@@ -269,9 +282,9 @@ pub fn model_description(
         }
         out.push_str("    </Outputs>\n");
     }
-    let initial: Vec<&Variable> = info
-        .variables
+    let initial: Vec<&Variable> = variables
         .iter()
+        .copied()
         .filter(|v| v.is_initial_unknown())
         .collect();
     if !initial.is_empty() {
@@ -315,11 +328,18 @@ mod tests {
     fn every_variable_appears_once_with_its_fmi2_type_and_outputs_by_index() {
         let xml = model_description(&MODEL_INFO, "2024-01-01T00:00:00Z").unwrap();
         assert!(xml.contains("fmiVersion=\"2.0\""));
-        for (i, v) in MODEL_INFO.variables.iter().enumerate() {
+        let listed = listed(&MODEL_INFO);
+        assert_eq!(listed.len() + 1, MODEL_INFO.variables.len()); // all but `time`
+        for v in MODEL_INFO.variables.iter() {
             let needle = format!(
                 "<ScalarVariable name=\"{}\" valueReference=\"{}\"",
                 v.name, v.vr
             );
+            if v.causality == Causality::Independent {
+                assert!(!xml.contains(&needle), "{}", v.name);
+                continue;
+            }
+            let i = listed.iter().position(|w| w.vr == v.vr).unwrap();
             assert_eq!(xml.matches(&needle).count(), 1, "{}", v.name);
             let at = xml.find(&needle).unwrap();
             let body = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
