@@ -552,3 +552,54 @@ fn observe_only_gives_the_estimates_of_a_controller_that_applied_the_same_comman
     observing.observe(f64::NAN, applied);
     assert!(observing.diagnostics().fault);
 }
+
+#[test]
+fn absurd_but_valid_tunings_never_put_inf_or_nan_in_an_output() {
+    // lambda = 1e200 is finite and positive, but lambda^2 overflows to Inf; lambda = 1e150 keeps
+    // the law finite but overflows the adaptation's differentiator; huge rates and gains likewise. Whatever overflows inside, every
+    // diagnostic stays finite and u within its limits.
+    let mut configs = Vec::new();
+    for lambda in [1e100, 1e150, 1e153, 1e200] {
+        let mut c = config(ControllerKind::AdaptiveSmc);
+        c.surface_lambda = lambda;
+        configs.push(c);
+    }
+    let mut c = config(ControllerKind::AdaptiveSmc);
+    c.adaptation.differentiator_bandwidth = 1e150;
+    configs.push(c);
+    let mut c = config(ControllerKind::AdaptiveSmc);
+    c.adaptation.rate_proportional = 1e300;
+    c.adaptation.max_gain = 1e300;
+    configs.push(c);
+    let mut c = config(ControllerKind::FixedSmc);
+    c.fixed_switching_gain = 1e306;
+    configs.push(c);
+    for cfg in configs {
+        let mut controller = Controller::new(&cfg).unwrap();
+        let mut eha = NominalEha::new(nominal(), 0.0);
+        for k in 0..2000 {
+            let m = Measurement {
+                y: eha.state[0] + 1e-4 * (k as f64 * 0.37).sin(),
+                reference: trapezoidal_reference(k as f64 * TS),
+                known_state: None,
+            };
+            let u = controller.step(&m);
+            let d = controller.diagnostics();
+            for (name, v) in [
+                ("u", u),
+                ("x1_hat", d.position_estimate),
+                ("x2_hat", d.velocity_estimate),
+                ("x3_hat", d.acceleration_estimate),
+                ("d_hat", d.disturbance_estimate),
+                ("s_hat", d.sliding_variable),
+                ("k_s", d.switching_gain),
+                ("k_s0", d.desired_switching_gain),
+                ("e", d.tracking_error),
+            ] {
+                assert!(v.is_finite(), "k = {k}: {name} = {v}");
+            }
+            assert!(u.abs() <= cfg.limits.max_command);
+            eha.advance(TS, 10, u, 0.1);
+        }
+    }
+}

@@ -411,10 +411,24 @@ impl Controller {
         };
 
         let command = self.limit(unlimited);
-        if !command.is_finite() {
-            // Cannot happen with validated gains and bounded inputs; never let it out.
-            self.observer.seed(self.last_good_measurement);
-            return self.hold(None);
+        let [x1, x2, x3] = self.observer.states();
+        let internal_ok = [
+            command,
+            sliding,
+            disturbance,
+            x1,
+            x2,
+            x3,
+            self.adaptive.gain(),
+            self.adaptive.desired_gain(),
+        ]
+        .iter()
+        .all(|v| v.is_finite());
+        if !internal_ok {
+            // Only extreme (valid but absurd) tunings overflow to Inf or NaN; never let one out
+            // or keep it in a state: restart the estimates and adaptation from the last good
+            // measurement and hold the command.
+            return self.recover_from_overflow();
         }
         match self.config.controller {
             ControllerKind::Pid => self.pid.integrate(unlimited, command),
@@ -426,7 +440,6 @@ impl Controller {
         let saturated = (command - unlimited).abs() > 1e-12 * (1.0 + unlimited.abs());
         self.previous_command = command;
         self.last_good_measurement = input.y;
-        let [x1, x2, x3] = self.observer.states();
         self.diagnostics = Diagnostics {
             command,
             position_estimate: x1,
@@ -478,6 +491,20 @@ impl Controller {
             desired_switching_gain: self.current_gain(),
             ..Diagnostics::default()
         };
+    }
+
+    /// An internal value overflowed: re-seed everything dynamic from the last good measurement
+    /// (the reference differentiator at the next good sample), hold the command, raise the fault.
+    fn recover_from_overflow(&mut self) -> f64 {
+        self.seed(self.last_good_measurement);
+        self.needs_reference_seed = true;
+        self.adaptive.reset();
+        self.pid.reset();
+        let gain = self.current_gain();
+        self.diagnostics.sliding_variable = 0.0;
+        self.diagnostics.switching_gain = gain;
+        self.diagnostics.desired_switching_gain = gain;
+        self.hold(None)
     }
 
     /// Fault path: hold the last command, keep the estimates finite by feeding the observer
