@@ -9,6 +9,7 @@
 //!   Every archive also carries the cross-built Windows and aarch64 Linux binaries
 //!   (binaries/x86_64-windows, aarch64-linux; FMI 2.0: win64), see `cross.rs`;
 //!   `fmu --native-only` or `NATIVE_ONLY=1` builds the native binary only.
+//!   Then `dist/KesoAsmcLoop.ssp`: the closed loop of the FMI 2.0 FMUs as SSP (`ssp.rs`).
 //! - `cargo run -p xtask -- readme [--check]`: write (or check) the README's variable table of
 //!   every FMU, generated from its model description.
 //! - `cargo run -p xtask -- model-description [Name]`: print one modelDescription.xml.
@@ -20,6 +21,7 @@ use std::process::{Command, ExitCode};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 mod cross;
+mod ssp;
 
 use keso_asmc::fmi::model::ModelInfo;
 use keso_asmc::fmi::{xml, xml2};
@@ -235,6 +237,11 @@ fn main() -> ExitCode {
             cross::set_native_only(args.iter().any(|a| a == "--native-only"));
             FMUS.iter()
                 .try_for_each(|f| package(f).map(|p| println!("wrote {}", p.display())))
+                .and_then(|()| {
+                    let tables = [&KESO_ASMC, &EHA_PLANT, &TRAPEZOID_REFERENCE];
+                    ssp::write(&root().join("dist"), tables, &generation_time())
+                })
+                .map(|p| println!("wrote {}", p.display()))
         }
         Some("model-description") => {
             let name = args.get(1).map_or("KesoAsmc", String::as_str);

@@ -1,0 +1,283 @@
+"""Independent co-simulation engines run the closed loop of the three FMUs, and the SSP file of
+that loop (dist/KesoAsmcLoop.ssp) opens in them, compared sample by sample with fmpy masters.
+
+libcosim (libcosimpy) and ecos (ecospy) step all FMUs together and only then pass the outputs
+on (Jacobi): u computed at t_k reaches the plant at t_{k+1}, one sample later than in the
+README's sequential coupling. So they are compared with an fmpy master that steps the same way
+(`jacobi`, below), not with the sequential loop of test_fmi2.py. The engines are FMI 2.0 only
+(libcosim) or both (ecos); fmi-sim (crates.io) runs the FMI 3.0 controller from an input file.
+"""
+import copy
+import os
+import pathlib
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+from lxml import etree
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+DIST = pathlib.Path(os.environ.get("KESO_ASMC_DIST", ROOT / "dist"))
+SSP = DIST / "KesoAsmcLoop.ssp"
+N = 5000  # one 5 s cycle of the reference at Ts = 1 ms
+TS_NS = 1_000_000
+
+# SSD component name -> model; the coupling of the README (plus the reference derivatives
+# and the known-state inputs, unused with the default parameters), as (from, to).
+COMPONENTS = {"reference": "TrapezoidReference", "controller": "KesoAsmc", "plant": "EhaPlant"}
+CONNECTIONS = [
+    ("reference.x_ref", "controller.x_ref"),
+    ("reference.dx_ref", "controller.dx_ref"),
+    ("reference.ddx_ref", "controller.ddx_ref"),
+    ("reference.dddx_ref", "controller.dddx_ref"),
+    ("plant.y", "controller.y"),
+    ("plant.x", "controller.x1_true"),
+    ("plant.v", "controller.x2_true"),
+    ("plant.a", "controller.x3_true"),
+    ("controller.u", "plant.u"),
+]
+# The recorded signals, after each step.
+SIGNALS = ["reference.x_ref", "plant.y", "controller.u", "controller.x1_hat", "controller.d_hat",
+           "controller.k_s", "plant.x", "plant.p_L"]
+
+
+def fmu_file(model, version):
+    p = DIST / (f"{model}-fmi2.fmu" if version == 2 else f"{model}.fmu")
+    if not p.exists():
+        pytest.fail(f"{p} missing: build it with `cargo run -p xtask -- fmu`")
+    return p
+
+
+@pytest.fixture(scope="module")
+def vrs():
+    """vrs[version][component][variable] -> value reference."""
+    return {ver: {c: {v.name: v.valueReference for v in read_model_description(str(fmu_file(m, ver))).modelVariables}
+                  for c, m in COMPONENTS.items()} for ver in (2, 3)}
+
+
+def ns_time(k):
+    """libcosim's double time of step k: integer nanoseconds / 1e9 (std::chrono)."""
+    return (k * TS_NS) / 1e9
+
+
+def jacobi(tmp_path, version, t_of=ns_time, h_of=None, start_values=None, sequential=False):
+    """fmpy master stepping like libcosim/ecos: initialization exchanges the connections (once
+    per FMU, as libcosim iterates), then each step does every FMU's step from t_k, then passes
+    every connection's value. h_k defaults to t_{k+1} - t_k (libcosim's step in seconds).
+    sequential=True: the README's order instead (controller, plant, reference, each getting its
+    inputs just before its step). Returns the SIGNALS after each step, shape (N, len(SIGNALS))."""
+    h_of = h_of or (lambda k: t_of(k + 1) - t_of(k))
+    vr = {c: {v.name: v.valueReference for v in read_model_description(str(fmu_file(m, version))).modelVariables}
+          for c, m in COMPONENTS.items()}
+    fmus = {}
+    for c, m in COMPONENTS.items():
+        path = fmu_file(m, version)
+        md = read_model_description(str(path))
+        d = extract(str(path), unzipdir=str(tmp_path / f"{c}{version}"))
+        if version == 2:
+            f = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=m, instanceName=c)
+            f.instantiate()
+            f.setupExperiment(startTime=0.0)
+            for name, value in (start_values or {}).get(c, {}).items():
+                f.setReal([vr[c][name]], [value])
+            f.enterInitializationMode()
+        else:
+            f = FMU3Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=m, instanceName=c)
+            f.instantiate()
+            for name, value in (start_values or {}).get(c, {}).items():
+                f.setFloat64([vr[c][name]], [value])
+            f.enterInitializationMode(startTime=0.0)
+        fmus[c] = f
+    get = (lambda c, n: fmus[c].getReal([vr[c][n]])[0]) if version == 2 else (lambda c, n: fmus[c].getFloat64([vr[c][n]])[0])
+    put = (lambda c, n, x: fmus[c].setReal([vr[c][n]], [x])) if version == 2 else (lambda c, n, x: fmus[c].setFloat64([vr[c][n]], [x]))
+
+    def exchange():
+        values = [get(*src.split(".")) for src, _ in CONNECTIONS]
+        for (_, dst), x in zip(CONNECTIONS, values):
+            put(*dst.split("."), x)
+
+    for _ in fmus:
+        exchange()
+    for f in fmus.values():
+        f.exitInitializationMode()
+    def feed(c):
+        for src, dst in CONNECTIONS:
+            if dst.startswith(c + "."):
+                put(*dst.split("."), get(*src.split(".")))
+
+    rows = []
+    for k in range(N):
+        if sequential:
+            for c in ("controller", "plant", "reference"):
+                feed(c)
+                fmus[c].doStep(t_of(k), h_of(k))
+        else:
+            for f in fmus.values():
+                f.doStep(t_of(k), h_of(k))
+            exchange()
+        rows.append([get(*s.split(".")) for s in SIGNALS])
+    for f in fmus.values():
+        f.terminate()
+        f.freeInstance()
+    return np.array(rows)
+
+
+@pytest.fixture(scope="module")
+def jacobi2(tmp_path_factory):
+    return jacobi(tmp_path_factory.mktemp("jacobi2"), 2)
+
+
+# ----------------------------------------------------------------------------------------
+# libcosim
+# ----------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def cosim():
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    log_output_level(CosimLogLevel.WARNING)
+    import libcosimpy.CosimExecution
+    import libcosimpy.CosimObserver
+    import libcosimpy.CosimSlave
+
+    return libcosimpy
+
+
+def run_libcosim(cosim, execution, vr):
+    """Steps the execution N times, recording SIGNALS after each step with a last-value observer."""
+    index = {c: execution.slave_index_from_instance_name(c) for c in COMPONENTS}
+    observer = cosim.CosimObserver.CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    rows = []
+    for _ in range(N):
+        assert execution.step()
+        rows.append([observer.last_real_values(index[c], [vr[c][n]])[0]
+                     for c, n in (s.split(".") for s in SIGNALS)])
+    assert execution.status().current_time == N * TS_NS
+    return np.array(rows), observer, index
+
+
+def test_libcosim_runs_the_fmi2_closed_loop_bitwise_like_a_jacobi_fmpy_master(cosim, vrs, jacobi2):
+    """Bitwise, once the fmpy master uses libcosim's time arithmetic: t_k = k * 1e6 ns / 1e9
+    and h_k = t_{k+1} - t_k (which is not always 1e-3 exactly)."""
+    vr = vrs[2]
+    ex = cosim.CosimExecution.CosimExecution.from_step_size(step_size=TS_NS)
+    for c, m in COMPONENTS.items():
+        ex.add_local_slave(cosim.CosimSlave.CosimLocalSlave(fmu_path=str(fmu_file(m, 2)), instance_name=c))
+    idx = {c: ex.slave_index_from_instance_name(c) for c in COMPONENTS}
+    for src, dst in CONNECTIONS:
+        (a, av), (b, bv) = src.split("."), dst.split(".")
+        assert ex.connect_real_variables(idx[a], vr[a][av], idx[b], vr[b][bv]) == 0  # cosim_success
+    rows, _, _ = run_libcosim(cosim, ex, vr)
+    assert np.array_equal(rows, jacobi2)
+    # a real closed loop: the plant follows the 1 m reference
+    assert np.ptp(rows[:, 0]) > 0.9
+    assert np.max(np.abs(rows[:, 6] - rows[:, 0])) < 7.5e-3
+
+
+def test_the_jacobi_master_with_float_time_differs_from_libcosim_by_rounding_only(tmp_path, jacobi2):
+    """t_k = k * 1e-3 and h = 1e-3 (a float master) instead of libcosim's nanoseconds: the
+    plant's integration sees step sizes differing in the last bit, so the samples differ by
+    rounding, far below 1e-9 of each signal's range (measured: about 1e-12)."""
+    rows = jacobi(tmp_path, 2, t_of=lambda k: k * 1e-3, h_of=lambda k: 1e-3)
+    assert not np.array_equal(rows, jacobi2)
+    scale = np.max(np.abs(jacobi2), axis=0)
+    assert np.all(np.max(np.abs(rows - jacobi2), axis=0) <= 1e-9 * scale)
+
+
+def test_the_jacobi_coupling_is_not_the_readme_sequential_one_but_tracks_as_well(tmp_path, jacobi2):
+    """In the README's order the controller's u reaches the plant in the same step; Jacobi
+    passes it one step later: different samples, same tracking quality."""
+    seq = jacobi(tmp_path, 2, sequential=True)
+    assert seq[0, 2] == jacobi2[0, 2]  # the first command is computed from the same y(0)
+    assert not np.allclose(seq[:, 6], jacobi2[:, 6], rtol=0, atol=1e-9)
+    for rows in (seq, jacobi2):
+        assert np.max(np.abs(rows[:, 6] - rows[:, 0])) < 7.5e-3
+
+
+# ----------------------------------------------------------------------------------------
+# The SSP file: dist/KesoAsmcLoop.ssp (xtask/src/ssp.rs)
+# ----------------------------------------------------------------------------------------
+
+NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+      "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
+
+
+@pytest.fixture(scope="module")
+def ssd():
+    if not SSP.exists():
+        pytest.fail(f"{SSP} missing: build it with `cargo run -p xtask -- fmu`")
+    with zipfile.ZipFile(SSP) as z:
+        return etree.fromstring(z.read("SystemStructure.ssd"))
+
+
+def test_the_ssp_carries_the_ssd_and_the_three_fmi2_fmus_as_packaged(ssd):
+    with zipfile.ZipFile(SSP) as z:
+        assert sorted(z.namelist()) == ["SystemStructure.ssd"] + sorted(
+            f"resources/{m}-fmi2.fmu" for m in COMPONENTS.values())
+        for m in COMPONENTS.values():
+            assert z.read(f"resources/{m}-fmi2.fmu") == fmu_file(m, 2).read_bytes(), m
+    comps = ssd.findall("ssd:System/ssd:Elements/ssd:Component", NS)
+    assert {c.get("name"): c.get("source") for c in comps} == {
+        c: f"resources/{m}-fmi2.fmu" for c, m in COMPONENTS.items()}
+
+
+def test_the_ssd_has_the_readme_coupling_every_connector_and_every_parameter_default(ssd):
+    conns = [(f"{c.get('startElement')}.{c.get('startConnector')}", f"{c.get('endElement')}.{c.get('endConnector')}")
+             for c in ssd.findall("ssd:System/ssd:Connections/ssd:Connection", NS)]
+    assert conns == CONNECTIONS
+    type_of = {"Real": "Real", "Boolean": "Boolean", "String": "String", "Enumeration": "Integer"}
+    for comp in ssd.findall("ssd:System/ssd:Elements/ssd:Component", NS):
+        md = read_model_description(str(fmu_file(COMPONENTS[comp.get("name")], 2)))
+        io = {v.name: v for v in md.modelVariables if v.causality in ("input", "output")}
+        connectors = {c.get("name"): (c.get("kind"), etree.QName(c[0]).localname)
+                      for c in comp.findall("ssd:Connectors/ssd:Connector", NS)}
+        assert connectors == {n: (v.causality, type_of[v.type]) for n, v in io.items()}
+        params = {p.get("name"): (etree.QName(p[0]).localname, p[0].get("value"))
+                  for p in comp.findall(".//ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS)}
+        expected = {v.name: (type_of[v.type], str(v.start).lower() if v.type == "Boolean" else str(v.start))
+                    for v in md.modelVariables if v.causality == "parameter"}
+        assert params.keys() == expected.keys()
+        for n, (ty, text) in params.items():
+            assert ty == expected[n][0], n
+            if ty == "Real":
+                assert float(text) == float(expected[n][1]), n
+            else:
+                assert text == expected[n][1], n
+    (algo,) = ssd.findall("ssd:DefaultExperiment//osp:FixedStepAlgorithm", NS)
+    assert float(algo.get("baseStepSize")) == 1e-3
+    assert float(ssd.find("ssd:DefaultExperiment", NS).get("stopTime")) == 5.0
+
+
+def test_libcosim_opens_the_ssp_and_runs_it_bitwise_like_the_jacobi_fmpy_master(cosim, vrs, jacobi2):
+    """The whole setup from the one file: step size from the SSD, connections, parameters."""
+    ex = cosim.CosimExecution.CosimExecution.from_ssp_file(str(SSP))
+    assert ex.num_slaves() == 3
+    rows, observer, index = run_libcosim(cosim, ex, vrs[2])
+    assert np.array_equal(rows, jacobi2)
+
+
+def test_a_parameter_edited_in_the_ssp_reaches_the_fmu_in_libcosim(cosim, vrs, tmp_path, ssd, jacobi2):
+    """lambda (controller) set to 1.5 x its default in the SSD: libcosim's run equals the Jacobi
+    master given the same value, and differs from the default run."""
+    ssd = copy.deepcopy(ssd)
+    p = ssd.find(".//ssd:Component[@name='controller']//ssv:Parameter[@name='lambda']/ssv:Real", NS)
+    new = 1.5 * float(p.get("value"))
+    p.set("value", repr(new))
+    edited = tmp_path / "edited.ssp"
+    with zipfile.ZipFile(SSP) as src, zipfile.ZipFile(edited, "w") as dst:
+        for name in src.namelist():
+            data = etree.tostring(ssd, xml_declaration=True, encoding="UTF-8") if name == "SystemStructure.ssd" else src.read(name)
+            dst.writestr(name, data)
+    ex = cosim.CosimExecution.CosimExecution.from_ssp_file(str(edited))
+    rows, observer, index = run_libcosim(cosim, ex, vrs[2])
+    assert observer.last_real_values(index["controller"], [vrs[2]["controller"]["lambda"]]) == [new]
+    expected = jacobi(tmp_path, 2, start_values={"controller": {"lambda": new}})
+    assert np.array_equal(rows, expected)
+    assert not np.array_equal(rows, jacobi2)

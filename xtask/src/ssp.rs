@@ -1,0 +1,238 @@
+//! `dist/KesoAsmcLoop.ssp`: the closed loop of the three FMI 2.0 FMUs as an SSP 1.0 archive
+//! (System Structure and Parameterization), for tools that open a whole setup at once
+//! (libcosim, ecos, ...).
+//!
+//! `SystemStructure.ssd` is generated from the same variable tables as the model
+//! descriptions: one component per FMU (`resources/<Name>-fmi2.fmu`, carried in the archive),
+//! a connector per input and output, the README's coupling as connections, and a parameter
+//! set per component with every parameter's default value, so a user edits values in one
+//! place. The default experiment is 0 .. one reference period with the controller's sample
+//! time as the fixed communication step (libcosim reads it from its `osp:FixedStepAlgorithm`
+//! annotation).
+
+use std::fmt::Write as _;
+use std::fs;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use keso_asmc::fmi::model::{Causality, ModelInfo, Start, VarType, Variable};
+use keso_asmc::fmi::xml::{double, escape};
+use keso_asmc::fmi::xml2;
+
+/// Component names in the SSD and the model of each.
+pub const COMPONENTS: [(&str, &str); 3] = [
+    ("reference", "TrapezoidReference"),
+    ("controller", "KesoAsmc"),
+    ("plant", "EhaPlant"),
+];
+
+/// (start component, start connector, end component, end connector): the README's coupling,
+/// with the reference derivatives (used when `referenceSource` = Supplied) and the plant
+/// states for the known-state inputs (used when `useKnownState`).
+pub const CONNECTIONS: [(&str, &str, &str, &str); 9] = [
+    ("reference", "x_ref", "controller", "x_ref"),
+    ("reference", "dx_ref", "controller", "dx_ref"),
+    ("reference", "ddx_ref", "controller", "ddx_ref"),
+    ("reference", "dddx_ref", "controller", "dddx_ref"),
+    ("plant", "y", "controller", "y"),
+    ("plant", "x", "controller", "x1_true"),
+    ("plant", "v", "controller", "x2_true"),
+    ("plant", "a", "controller", "x3_true"),
+    ("controller", "u", "plant", "u"),
+];
+
+/// The FMI 2.0 type of a variable as an SSP connector or parameter type element name.
+fn ssp_type(v: &Variable) -> &'static str {
+    match v.ty {
+        VarType::Float64 => "Real",
+        VarType::Boolean => "Boolean",
+        // FMI 2.0 side: the 64-bit integers are Strings (see xml2).
+        VarType::Int64 => "String",
+        // SSP 1.0 Enumeration connectors and values are by item name; importers such as
+        // libcosim handle neither, but all set an FMI 2.0 enumeration as an Integer.
+        VarType::Enumeration => "Integer",
+    }
+}
+
+fn value(v: &Variable) -> Option<String> {
+    Some(match v.start? {
+        Start::Float64(x) => double(x),
+        Start::Int64(x) => x.to_string(),
+        Start::Boolean(b) => b.to_string(),
+    })
+}
+
+/// `SystemStructure.ssd` for the components `(name, table)`.
+pub fn system_structure(
+    components: &[(&str, &ModelInfo)],
+    step_size: f64,
+    stop_time: f64,
+    generation_date_and_time: &str,
+) -> Result<String, String> {
+    let mut out = String::new();
+    out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let _ = writeln!(
+        out,
+        "<ssd:SystemStructureDescription version=\"1.0\" name=\"KesoAsmcLoop\"\n  \
+         generationTool=\"keso_asmc xtask\" generationDateAndTime=\"{}\"\n  \
+         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\"\n  \
+         xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\"\n  \
+         xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\"\n  \
+         xmlns:osp=\"http://opensimulationplatform.com/SSP/OSPAnnotations\">",
+        escape(generation_date_and_time)
+    );
+    out.push_str(
+        "  <ssd:System name=\"KesoAsmcLoop\" description=\"KESO-ASMC controller, EHA plant and \
+         trapezoidal reference in closed loop (FMI 2.0 co-simulation FMUs)\">\n    <ssd:Elements>\n",
+    );
+    for (name, info) in components {
+        let _ = writeln!(
+            out,
+            "      <ssd:Component name=\"{}\" type=\"application/x-fmu-sharedlibrary\" \
+             source=\"resources/{}-fmi2.fmu\">\n        <ssd:Connectors>",
+            escape(name),
+            escape(info.model_identifier)
+        );
+        for v in xml2::listed(info)
+            .into_iter()
+            .filter(|v| matches!(v.causality, Causality::Input | Causality::Output))
+        {
+            let kind = if v.causality == Causality::Input {
+                "input"
+            } else {
+                "output"
+            };
+            let _ = writeln!(
+                out,
+                "          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:{}/></ssd:Connector>",
+                escape(v.name),
+                ssp_type(v)
+            );
+        }
+        out.push_str("        </ssd:Connectors>\n");
+        let params: Vec<&Variable> = xml2::listed(info)
+            .into_iter()
+            .filter(|v| v.causality == Causality::Parameter)
+            .collect();
+        if !params.is_empty() {
+            let _ = writeln!(
+                out,
+                "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            \
+                 <ssd:ParameterValues>\n              \
+                 <ssv:ParameterSet version=\"1.0\" name=\"{}Defaults\">\n                \
+                 <ssv:Parameters>",
+                escape(info.model_name)
+            );
+            for v in params {
+                let text =
+                    value(v).ok_or_else(|| format!("parameter `{}` has no start", v.name))?;
+                let _ = writeln!(
+                    out,
+                    "                  <ssv:Parameter name=\"{}\"><ssv:{} value=\"{}\"/></ssv:Parameter>",
+                    escape(v.name),
+                    ssp_type(v),
+                    escape(&text)
+                );
+            }
+            out.push_str(
+                "                </ssv:Parameters>\n              </ssv:ParameterSet>\n            \
+                 </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        \
+                 </ssd:ParameterBindings>\n",
+            );
+        }
+        out.push_str("      </ssd:Component>\n");
+    }
+    out.push_str("    </ssd:Elements>\n    <ssd:Connections>\n");
+    for (a, ac, b, bc) in CONNECTIONS {
+        for (c, n) in [(a, ac), (b, bc)] {
+            let info = components
+                .iter()
+                .find(|(name, _)| *name == c)
+                .ok_or_else(|| format!("connection to unknown component {c}"))?
+                .1;
+            info.variable_by_name(n)
+                .filter(|v| matches!(v.causality, Causality::Input | Causality::Output))
+                .ok_or_else(|| format!("{c} ({}) has no input or output `{n}`", info.model_name))?;
+        }
+        let _ = writeln!(
+            out,
+            "      <ssd:Connection startElement=\"{a}\" startConnector=\"{ac}\" \
+             endElement=\"{b}\" endConnector=\"{bc}\"/>"
+        );
+    }
+    let _ = write!(
+        out,
+        "    </ssd:Connections>\n  </ssd:System>\n  \
+         <ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"{}\">\n    <ssd:Annotations>\n      \
+         <ssc:Annotation type=\"com.opensimulationplatform\">\n        <osp:Algorithm>\n          \
+         <osp:FixedStepAlgorithm baseStepSize=\"{}\"/>\n        </osp:Algorithm>\n      \
+         </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n\
+         </ssd:SystemStructureDescription>\n",
+        double(stop_time),
+        double(step_size)
+    );
+    Ok(out)
+}
+
+fn start_of(info: &ModelInfo, name: &str) -> Result<f64, String> {
+    match info.variable_by_name(name).and_then(|v| v.start) {
+        Some(Start::Float64(x)) => Ok(x),
+        _ => Err(format!(
+            "{} has no Float64 `{name}` with a start",
+            info.model_name
+        )),
+    }
+}
+
+/// Writes `<dist>/KesoAsmcLoop.ssp`: SystemStructure.ssd and the three
+/// `resources/<Name>-fmi2.fmu`, taken from `dist` (package them first).
+pub fn write(
+    dist: &Path,
+    tables: [&ModelInfo; 3],
+    generation_date_and_time: &str,
+) -> Result<PathBuf, String> {
+    let components: Vec<(&str, &ModelInfo)> = COMPONENTS
+        .iter()
+        .map(|&(name, model)| {
+            tables
+                .iter()
+                .find(|t| t.model_name == model)
+                .map(|t| (name, *t))
+                .ok_or_else(|| format!("no table for {model}"))
+        })
+        .collect::<Result<_, _>>()?;
+    let by_model = |m: &str| {
+        components
+            .iter()
+            .find(|(_, t)| t.model_name == m)
+            .unwrap()
+            .1
+    };
+    let ssd = system_structure(
+        &components,
+        start_of(by_model("KesoAsmc"), "Ts")?,
+        start_of(by_model("TrapezoidReference"), "period")?,
+        generation_date_and_time,
+    )?;
+    let path = dist.join("KesoAsmcLoop.ssp");
+    let file = fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut z = zip::ZipWriter::new(file);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    z.start_file("SystemStructure.ssd", opts)
+        .map_err(|e| e.to_string())?;
+    z.write_all(ssd.as_bytes()).map_err(|e| e.to_string())?;
+    for (_, info) in &components {
+        let name = format!("{}-fmi2.fmu", info.model_identifier);
+        let fmu = fs::read(dist.join(&name)).map_err(|e| format!("{name}: {e}"))?;
+        // Stored, not deflated again: an FMU is a zip already.
+        z.start_file(
+            format!("resources/{name}"),
+            opts.compression_method(zip::CompressionMethod::Stored),
+        )
+        .map_err(|e| e.to_string())?;
+        z.write_all(&fmu).map_err(|e| e.to_string())?;
+    }
+    z.finish().map_err(|e| e.to_string())?;
+    Ok(path)
+}
