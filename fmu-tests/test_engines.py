@@ -281,3 +281,69 @@ def test_a_parameter_edited_in_the_ssp_reaches_the_fmu_in_libcosim(cosim, vrs, t
     expected = jacobi(tmp_path, 2, start_values={"controller": {"lambda": new}})
     assert np.array_equal(rows, expected)
     assert not np.array_equal(rows, jacobi2)
+
+
+# ----------------------------------------------------------------------------------------
+# ecos
+# ----------------------------------------------------------------------------------------
+
+
+def float_time(k, _acc=[0.0]):
+    """ecos's time of step k: t_{k+1} = t_k + h in doubles, h = 1e-3 (5.000000000000004 at the
+    end of the cycle)."""
+    while len(_acc) <= k:
+        _acc.append(_acc[-1] + 1e-3)
+    return _acc[k]
+
+
+@pytest.fixture(scope="module")
+def ecos():
+    """ecospy, with the run bit on the `ecos` and `proxyfmu` executables its wheel ships
+    without one (libecosc.so needs Debian's libtbb12)."""
+    import importlib.util
+    import stat
+
+    spec = importlib.util.find_spec("ecospy")
+    assert spec is not None, "ecospy not installed (fmu-tests/requirements.txt)"
+    binaries = pathlib.Path(spec.origin).parent / "binaries"
+    for exe in ("ecos", "proxyfmu"):
+        p = binaries / exe
+        p.chmod(p.stat().st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
+    from ecospy.EcosSimulation import EcosSimulation
+    from ecospy.EcosSimulationStructure import EcosSimulationStructure
+    from ecospy.lib import EcosLib
+
+    EcosLib.set_log_level("warn")
+    return EcosSimulation, EcosSimulationStructure
+
+
+def run_ecos(sim):
+    assert sim.init()
+    rows = []
+    for _ in range(N):
+        sim.step()
+        rows.append([sim.get_real(s.replace(".", "::")) for s in SIGNALS])
+    assert sim.get_time() == float_time(N)
+    sim.terminate()
+    sim.free()
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_ecos_runs_the_closed_loop_bitwise_like_a_jacobi_fmpy_master(ecos, tmp_path, version):
+    """Both FMI versions; bitwise once the fmpy master accumulates time as ecos does."""
+    EcosSimulation, EcosSimulationStructure = ecos
+    ss = EcosSimulationStructure()
+    for c, m in COMPONENTS.items():
+        ss.add_model(c, str(fmu_file(m, version)))
+    for src, dst in CONNECTIONS:
+        ss.make_real_connection(src.replace(".", "::"), dst.replace(".", "::"))
+    rows = run_ecos(EcosSimulation(structure=ss, step_size=1e-3))
+    assert np.array_equal(rows, jacobi(tmp_path, version, t_of=float_time, h_of=lambda k: 1e-3))
+    assert np.max(np.abs(rows[:, 6] - rows[:, 0])) < 7.5e-3
+
+
+def test_ecos_opens_the_ssp_and_runs_it_bitwise_like_the_jacobi_fmpy_master(ecos, tmp_path):
+    EcosSimulation, _ = ecos
+    rows = run_ecos(EcosSimulation(ssp_path=str(SSP), step_size=1e-3))
+    assert np.array_equal(rows, jacobi(tmp_path, 2, t_of=float_time, h_of=lambda k: 1e-3))
