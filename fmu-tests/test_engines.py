@@ -347,3 +347,105 @@ def test_ecos_opens_the_ssp_and_runs_it_bitwise_like_the_jacobi_fmpy_master(ecos
     EcosSimulation, _ = ecos
     rows = run_ecos(EcosSimulation(ssp_path=str(SSP), step_size=1e-3))
     assert np.array_equal(rows, jacobi(tmp_path, 2, t_of=float_time, h_of=lambda k: 1e-3))
+
+
+# ----------------------------------------------------------------------------------------
+# fmi-sim (crates.io), the FMI 3.0 controller from an input file
+# ----------------------------------------------------------------------------------------
+
+FMI_SIM_VERSION = "0.7.0"
+FMI_SIM = ROOT / "target" / "tools" / "bin" / "fmi-sim"
+
+
+@pytest.fixture(scope="module")
+def fmi_sim():
+    """target/tools/bin/fmi-sim, pinned; `cargo install`ed here with KESO_ASMC_FMI_SIM=1 (a cold
+    install compiles about 300 crates: 17 min measured on the 2 shared cores, too long for CI),
+    a no-op once installed."""
+    import subprocess
+
+    if os.environ.get("KESO_ASMC_FMI_SIM") == "1":
+        subprocess.run(["cargo", "install", "fmi-sim", "--version", FMI_SIM_VERSION, "--locked",
+                        "--root", str(ROOT / "target" / "tools")], check=True)
+    if not FMI_SIM.exists():
+        pytest.skip("fmi-sim not installed: run with KESO_ASMC_FMI_SIM=1 to install it into target/tools")
+    # fmi-sim 0.7.0 prints its version as an "Error: " and exits 1
+    out = subprocess.run([str(FMI_SIM), "--version"], capture_output=True, text=True,
+                         env={**os.environ, "RUST_BACKTRACE": "0"})
+    assert f"fmi-sim {FMI_SIM_VERSION}" in out.stdout + out.stderr
+    return str(FMI_SIM)
+
+
+def without_units(src, dst):
+    """The FMU with no units in its modelDescription: fmi-sim 0.7.0's parser (fmi-schema 0.8.0,
+    strict) knows no `unit` attribute on Float64 variables and spells the BaseUnit exponents
+    `A` and `K` in lower case, so it refuses the (XSD-valid) packaged description."""
+    import re
+
+    with zipfile.ZipFile(src) as z, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as o:
+        for name in z.namelist():
+            data = z.read(name)
+            if name == "modelDescription.xml":
+                text = re.sub(r"\s*<UnitDefinitions>.*?</UnitDefinitions>", "", data.decode(), flags=re.S)
+                data = re.sub(r' unit="[^"]*"', "", text).encode()
+            o.writestr(name, data)
+    return str(dst)
+
+
+def run_fmi_sim(fmi_sim, fmu, tmp_path, table, n):
+    import csv
+    import subprocess
+
+    inp, out = tmp_path / "in.csv", tmp_path / "out.csv"
+    with open(inp, "w") as f:
+        f.write("time,x_ref,y\n")
+        for row in table:
+            f.write(",".join(repr(float(x)) for x in row) + "\n")
+    subprocess.run([fmi_sim, "--model", fmu, "-i", str(inp), "-o", str(out), "co-simulation",
+                    "--step", "0.001", "-s", "0", "-f", repr(n * 1e-3), "-n", "0"],
+                   check=True, capture_output=True, env={**os.environ, "RUST_BACKTRACE": "0"})
+    with open(out) as f:
+        return list(csv.DictReader(f))
+
+
+def test_fmi_sim_0_7_refuses_the_packaged_controller_as_it_is(fmi_sim, tmp_path):
+    """Why the next test strips the units; fails (and the workaround can go) once a pinned
+    fmi-sim reads the packaged FMU."""
+    import subprocess
+
+    with pytest.raises(subprocess.CalledProcessError) as e:
+        run_fmi_sim(fmi_sim, str(fmu_file("KesoAsmc", 3)), tmp_path, [(0.0, 0.0, 0.0), (0.01, 0.0, 0.0)], 10)
+    assert 'unknown field "A" in element "BaseUnit"' in e.value.stderr.decode()
+
+
+def test_fmi_sim_runs_the_fmi3_controller_from_an_input_file_bitwise_like_fmpy(fmi_sim, tmp_path):
+    """Input file with one row per sample (x_ref and y, sines); fmi-sim sets the first row in
+    initialization mode and row k before the step from t_k; fmpy does the same by hand."""
+    import math
+
+    n = 1000
+    ts = [k * 1e-3 for k in range(n + 1)]
+    table = [(t, 0.01 * math.sin(7 * t), 0.009 * math.sin(7 * t - 0.2)) for t in ts]
+    rows = run_fmi_sim(fmi_sim, without_units(fmu_file("KesoAsmc", 3), tmp_path / "KesoAsmc.fmu"), tmp_path, table, n)
+    names = ["u", "x1_hat", "x2_hat", "x3_hat", "d_hat", "k_s"]
+    got = np.array([[float(r[c]) for c in names] for r in rows])
+    assert [float(r["time"]) for r in rows] == pytest.approx(ts, abs=1e-12)
+
+    path = fmu_file("KesoAsmc", 3)
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    f = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(path), unzipdir=str(tmp_path / "x")),
+                  modelIdentifier="KesoAsmc", instanceName="c")
+    f.instantiate()
+    f.enterInitializationMode(startTime=0.0)
+    f.setFloat64([vr["x_ref"], vr["y"]], list(table[0][1:]))
+    f.exitInitializationMode()
+    want = [f.getFloat64([vr[c] for c in names])]
+    for k in range(n):
+        f.setFloat64([vr["x_ref"], vr["y"]], list(table[k][1:]))
+        f.doStep(ts[k], 1e-3)
+        want.append(f.getFloat64([vr[c] for c in names]))
+    f.terminate()
+    f.freeInstance()
+    assert np.array_equal(got, np.array(want))
+    assert np.any(got[:, 0] != 0.0)
