@@ -581,6 +581,46 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// Store what a set wrote (`write`), after checking, when it changes parameters while
+    /// running, that the model accepts the new configuration: otherwise refuse the set with
+    /// the model's message (naming the parameters set) and keep the previous values.
+    fn commit(
+        &mut self,
+        call: &str,
+        vrs: &[u32],
+        param: bool,
+        write: impl Fn(&mut Values),
+    ) -> Outcome {
+        let running = matches!(self.core.mode, Mode::StepMode | Mode::EventMode);
+        if param && running {
+            let mut probe = self.core.values.clone();
+            write(&mut probe);
+            if let Err(f) = self.core.model.check_parameters(&probe) {
+                let mut names: Vec<String> = Vec::new();
+                for &vr in vrs {
+                    if let Some(v) = M::info().variable(vr) {
+                        let quoted = format!("`{}`", v.name);
+                        if v.causality == Causality::Parameter && !names.contains(&quoted) {
+                            names.push(quoted);
+                        }
+                    }
+                }
+                return Err(Failure {
+                    severity: f.severity,
+                    message: format!(
+                        "{call}: refused, the previous values are kept (set: {}): {}",
+                        names.join(", "),
+                        f.message
+                    )
+                    .into(),
+                });
+            }
+        }
+        write(&mut self.core.values);
+        self.after_set(param);
+        OK
+    }
+
     fn after_set(&mut self, vars_changed_parameter: bool) {
         let c = &mut self.core;
         match c.mode {
@@ -628,13 +668,13 @@ impl<M: Model> Instance<M> {
                 }
             }
         }
-        for (&vr, &x) in vrs.iter().zip(values) {
-            if let Some(var) = M::info().variable(vr) {
-                self.core.values.float64[var.slot] = x;
+        self.commit(call, vrs, param, |store| {
+            for (&vr, &x) in vrs.iter().zip(values) {
+                if let Some(var) = M::info().variable(vr) {
+                    store.float64[var.slot] = x;
+                }
             }
-        }
-        self.after_set(param);
-        OK
+        })
     }
 
     pub fn set_int64(&mut self, vrs: &[u32], values: &[i64]) -> Outcome {
@@ -668,13 +708,13 @@ impl<M: Model> Instance<M> {
                 )));
             }
         }
-        for (&vr, &x) in vrs.iter().zip(values) {
-            if let Some(var) = M::info().variable(vr) {
-                self.core.values.int64[var.slot] = x;
+        self.commit(call, vrs, param, |store| {
+            for (&vr, &x) in vrs.iter().zip(values) {
+                if let Some(var) = M::info().variable(vr) {
+                    store.int64[var.slot] = x;
+                }
             }
-        }
-        self.after_set(param);
-        OK
+        })
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Outcome {
@@ -686,13 +726,13 @@ impl<M: Model> Instance<M> {
             self.check_settable(var, call)?;
             param |= var.causality == Causality::Parameter;
         }
-        for (&vr, &x) in vrs.iter().zip(values) {
-            if let Some(var) = M::info().variable(vr) {
-                self.core.values.boolean[var.slot] = x;
+        self.commit(call, vrs, param, |store| {
+            for (&vr, &x) in vrs.iter().zip(values) {
+                if let Some(var) = M::info().variable(vr) {
+                    store.boolean[var.slot] = x;
+                }
             }
-        }
-        self.after_set(param);
-        OK
+        })
     }
 
     /// Apply pending tunable-parameter changes now (they would take effect at the next step;

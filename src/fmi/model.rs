@@ -337,6 +337,20 @@ pub trait Model: Clone + Send + 'static {
     /// Tunable parameters were set while running: take them into account at the next step.
     fn parameters_changed(&mut self) {}
 
+    /// Tunable parameters are about to be set while running: would the model accept the
+    /// configuration in `values` (the current values with the new ones applied) at its next
+    /// step? The layer refuses the set (and keeps the previous values) on a failure, so an
+    /// inconsistent tunable is reported at the set and never reaches a step. The default
+    /// re-tunes a copy of the model ([`Self::update`] with `running`), which is exactly what
+    /// the next step would do; a model may override it with a cheaper check that accepts
+    /// and refuses the same configurations.
+    fn check_parameters(&self, values: &Values) -> Outcome {
+        let mut probe = self.clone();
+        let mut values = values.clone();
+        probe.parameters_changed();
+        probe.update(&mut values, true)
+    }
+
     /// fmi3EnterInitializationMode was called with `start_time`, before any
     /// [`Self::update`] in Initialization Mode: a model whose initial outputs depend on the
     /// time (e.g. a signal source) keeps it. Before this call the start time is unknown and

@@ -434,6 +434,40 @@ fn a_tunable_parameter_set_while_running_takes_effect_at_the_next_step() {
 }
 
 #[test]
+fn an_inconsistent_tunable_set_while_running_is_refused_at_the_set_keeping_the_old_value() {
+    // Two identical runs; one is given T = 0.05 < Ts = 0.1 (alpha = 2) in Step Mode.
+    let x = Fixture::running();
+    let reference = Fixture::running();
+    for f in [&x, &reference] {
+        assert_eq!(f.set(fixture::vr::U, 1.0), OK);
+        assert_eq!(f.step(0.0, 0.1), OK);
+    }
+    let lines_before = x.env.lines.borrow().len();
+    assert_eq!(x.set(fixture::vr::T, 0.05), ERROR);
+    let lines = x.env.lines.borrow()[lines_before..].to_vec();
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert_eq!(lines[0].0, ERROR);
+    assert!(lines[0].2.contains("fmi3SetFloat64"), "{}", lines[0].2);
+    assert!(lines[0].2.contains("`T`"), "{}", lines[0].2);
+    // The previous value is kept, the calculated parameter too, and the run goes on as if
+    // the set had not happened.
+    assert_eq!(x.get(fixture::vr::T), 1.0);
+    assert_eq!(x.get(fixture::vr::ALPHA), reference.get(fixture::vr::ALPHA));
+    for k in 1..5 {
+        let t = 0.1 * k as f64;
+        assert_eq!(x.step(t, 0.1), OK);
+        assert_eq!(reference.step(t, 0.1), OK);
+        assert_eq!(
+            x.get(fixture::vr::Y).to_bits(),
+            reference.get(fixture::vr::Y).to_bits()
+        );
+    }
+    // A consistent value is still accepted afterwards.
+    assert_eq!(x.set(fixture::vr::T, 0.5), OK);
+    assert_eq!(x.get(fixture::vr::ALPHA), 0.2);
+}
+
+#[test]
 fn a_communication_point_that_does_not_match_the_fmu_time_is_refused() {
     let x = Fixture::running();
     assert_eq!(x.step(0.0, 0.1), OK);

@@ -13,9 +13,11 @@
 //! same samples.
 //!
 //! # Parameters
-//! Tunable parameters set during Step Mode are applied (the controller re-tuned, keeping its
-//! dynamic state) before the next sample, or at once when a calculated parameter is read or
-//! an FMU state is taken; an inconsistent combination is reported then, naming the variable.
+//! Tunable parameters set during Step Mode are checked at the set (the layer re-tunes a copy
+//! of the controller, `Model::check_parameters`): an inconsistent combination is refused
+//! there with an error naming the variable, and the previous values are kept. An accepted
+//! set is applied (the controller re-tuned, keeping its dynamic state) before the next
+//! sample, or at once when a calculated parameter is read or an FMU state is taken.
 //! Fixed parameters (the plant, Ts, the kinds, f_c, differentiator bandwidths) can only be
 //! set before fmi3ExitInitializationMode.
 //!
