@@ -45,7 +45,11 @@ echo "  [$((SECONDS - start)) s]"
 
 for target in state_deserialize c_api_sequence; do
   start=$SECONDS
-  (cd fuzz && RUSTC_BOOTSTRAP=1 timeout 900 cargo fuzz run "$target" "corpus/$target" -- \
+  # New inputs go to a scratch corpus (libFuzzer writes to the first directory), so the
+  # committed corpus stays as it is.
+  scratch=$(mktemp -d)
+  (cd fuzz && RUSTC_BOOTSTRAP=1 timeout 900 cargo fuzz run "$target" "$scratch" "corpus/$target" -- \
      -max_total_time="${FUZZ_SECONDS:-20}" -print_final_stats=1 >"$log" 2>&1) || { tail -50 "$log" >&2; exit 1; }
   echo "fuzz $target: $(grep -Eo 'stat::number_of_executed_units: [0-9]+' "$log"), no crash [$((SECONDS - start)) s]"
+  rm -rf "$scratch"
 done
