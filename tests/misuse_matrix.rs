@@ -33,7 +33,7 @@ use keso_asmc::fmi::model::{Causality, Model, Start, VarType, Variability, Varia
 use keso_asmc::models::keso_asmc::KesoAsmcModel;
 
 const WARNING: u32 = 1;
-#[allow(dead_code)]
+#[cfg_attr(not(feature = "fmi2"), allow(dead_code))]
 const DISCARD: u32 = 2;
 const FATAL: u32 = 4;
 
@@ -350,6 +350,15 @@ mod cases3;
 
 #[test]
 fn misuse_matrix() {
+    // The fixture's intended panics (the Poisoned column) are caught at the C ABI; keep
+    // their messages out of the output, report any other panic as usual.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let text = info.payload().downcast_ref::<&str>().copied().unwrap_or("");
+        if text != "fixture asked to panic" {
+            default_hook(info);
+        }
+    }));
     let mut text = String::new();
     for (front, file) in common_abi::FRONTS.iter().map(|f| {
         (

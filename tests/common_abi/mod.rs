@@ -93,37 +93,7 @@ impl<M: Model> Abi<M> {
             Front::Fmi2 => {
                 use keso_asmc::fmi::fmi2::{self as f, sys};
                 let guid = CString::new(keso_asmc::fmi::xml2::guid(M::info())).unwrap();
-                // SAFETY: an fmi2CallbackLogger is variadic; `log2` takes the five fixed
-                // arguments only and reads no variadic one (the FMU escapes `%`). On the
-                // C ABIs this project runs its tests on (x86_64 and aarch64 Linux) a
-                // non-variadic callee called through a variadic pointer receives the fixed
-                // arguments in the same registers.
-                let logger: sys::fmi2CallbackLogger = Some(unsafe {
-                    std::mem::transmute::<
-                        extern "C" fn(
-                            *mut c_void,
-                            *const c_char,
-                            u32,
-                            *const c_char,
-                            *const c_char,
-                        ),
-                        unsafe extern "C" fn(
-                            *mut c_void,
-                            *const c_char,
-                            u32,
-                            *const c_char,
-                            *const c_char,
-                            ...
-                        ),
-                    >(log2)
-                });
-                let callbacks = sys::fmi2CallbackFunctions {
-                    logger,
-                    allocateMemory: None,
-                    freeMemory: None,
-                    stepFinished: None,
-                    componentEnvironment: envp,
-                };
+                let callbacks = fmi2_callbacks(envp);
                 unsafe {
                     f::instantiate::<M>(
                         name.as_ptr(),
@@ -243,5 +213,36 @@ impl<M: Model> Drop for Abi<M> {
             #[cfg(feature = "fmi2")]
             Front::Fmi2 => unsafe { keso_asmc::fmi::fmi2::free_instance::<M>(self.p) },
         }
+    }
+}
+
+/// The FMI 2.0 callbacks with [`log2`] as logger and `envp` as component environment.
+#[cfg(feature = "fmi2")]
+pub fn fmi2_callbacks(envp: *mut c_void) -> keso_asmc::fmi::fmi2::sys::fmi2CallbackFunctions {
+    use keso_asmc::fmi::fmi2::sys;
+    // SAFETY: an fmi2CallbackLogger is variadic; `log2` takes the five fixed
+    // arguments only and reads no variadic one (the FMU escapes `%`). On the
+    // C ABIs this project runs its tests on (x86_64 and aarch64 Linux) a
+    // non-variadic callee called through a variadic pointer receives the fixed
+    // arguments in the same registers.
+    let logger: sys::fmi2CallbackLogger = Some(unsafe {
+        std::mem::transmute::<
+            extern "C" fn(*mut c_void, *const c_char, u32, *const c_char, *const c_char),
+            unsafe extern "C" fn(
+                *mut c_void,
+                *const c_char,
+                u32,
+                *const c_char,
+                *const c_char,
+                ...
+            ),
+        >(log2)
+    });
+    sys::fmi2CallbackFunctions {
+        logger,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: envp,
     }
 }
