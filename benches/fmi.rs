@@ -49,7 +49,11 @@ fn benches(c: &mut Criterion) {
         })
     });
     // Every timed call succeeded: the instance is still in step with the master's time.
-    assert_eq!(inst.do_step(k as f64 * TS, TS).0, OK, "a timed fmi3DoStep failed");
+    assert_eq!(
+        inst.do_step(k as f64 * TS, TS).0,
+        OK,
+        "a timed fmi3DoStep failed"
+    );
     let (_, u) = inst.get_float64(&[vr::U]);
     assert!(u[0].is_finite());
     drop(inst);
