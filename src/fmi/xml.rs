@@ -146,24 +146,7 @@ pub fn model_description(info: &ModelInfo, generation_date_and_time: &str) -> St
         info.can_serialize_fmu_state,
         info.has_event_mode,
     );
-    if !info.units.is_empty() {
-        out.push_str("  <UnitDefinitions>\n");
-        for u in info.units {
-            if u.base.is_empty() {
-                let _ = writeln!(out, "    <Unit name=\"{}\"/>", escape(u.name));
-            } else {
-                let attrs: Vec<String> =
-                    u.base.iter().map(|(k, e)| format!("{k}=\"{e}\"")).collect();
-                let _ = writeln!(
-                    out,
-                    "    <Unit name=\"{}\">\n      <BaseUnit {}/>\n    </Unit>",
-                    escape(u.name),
-                    attrs.join(" ")
-                );
-            }
-        }
-        out.push_str("  </UnitDefinitions>\n");
-    }
+    write_unit_definitions(&mut out, info);
     if !info.enumerations.is_empty() {
         out.push_str("  <TypeDefinitions>\n");
         for e in info.enumerations {
@@ -300,6 +283,28 @@ pub fn markdown_table(info: &ModelInfo) -> String {
         );
     }
     out
+}
+
+/// `<UnitDefinitions>`: the same element in FMI 2.0 and 3.0 model descriptions.
+pub(crate) fn write_unit_definitions(out: &mut String, info: &ModelInfo) {
+    if !info.units.is_empty() {
+        out.push_str("  <UnitDefinitions>\n");
+        for u in info.units {
+            if u.base.is_empty() {
+                let _ = writeln!(out, "    <Unit name=\"{}\"/>", escape(u.name));
+            } else {
+                let attrs: Vec<String> =
+                    u.base.iter().map(|(k, e)| format!("{k}=\"{e}\"")).collect();
+                let _ = writeln!(
+                    out,
+                    "    <Unit name=\"{}\">\n      <BaseUnit {}/>\n    </Unit>",
+                    escape(u.name),
+                    attrs.join(" ")
+                );
+            }
+        }
+        out.push_str("  </UnitDefinitions>\n");
+    }
 }
 
 #[cfg(test)]

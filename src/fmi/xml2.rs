@@ -169,24 +169,7 @@ pub fn model_description(
         info.can_get_and_set_fmu_state,
         info.can_serialize_fmu_state,
     );
-    if !info.units.is_empty() {
-        out.push_str("  <UnitDefinitions>\n");
-        for u in info.units {
-            if u.base.is_empty() {
-                let _ = writeln!(out, "    <Unit name=\"{}\"/>", escape(u.name));
-            } else {
-                let attrs: Vec<String> =
-                    u.base.iter().map(|(k, e)| format!("{k}=\"{e}\"")).collect();
-                let _ = writeln!(
-                    out,
-                    "    <Unit name=\"{}\">\n      <BaseUnit {}/>\n    </Unit>",
-                    escape(u.name),
-                    attrs.join(" ")
-                );
-            }
-        }
-        out.push_str("  </UnitDefinitions>\n");
-    }
+    super::xml::write_unit_definitions(&mut out, info);
     if !info.enumerations.is_empty() {
         out.push_str("  <TypeDefinitions>\n");
         for e in info.enumerations {
