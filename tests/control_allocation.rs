@@ -1,19 +1,28 @@
-//! The per-sample path allocates nothing: counted with a global allocator wrapper.
+//! The per-sample path allocates nothing: counted with a global allocator wrapper, per thread,
+//! so that the test harness's own threads cannot make it fail.
 
 use keso_asmc::control::{
     Controller, ControllerConfig, ControllerKind, Measurement, ObserverKind, Reference,
 };
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // A const-initialized Cell has no destructor: touching it never allocates, so the
+    // allocator below may use it.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 // SAFETY: forwards every call unchanged to the system allocator; only counts.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -44,7 +53,7 @@ fn a_controller_sample_never_allocates() {
         cfg.observer.kind = observer;
         cfg.observer.prefilter_cutoff_hz = prefilter;
         let mut c = Controller::new(&cfg).unwrap();
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = allocations();
         for k in 0..2000 {
             let t = k as f64 * 1e-3;
             let y = if k == 500 { f64::NAN } else { 0.1 * t };
@@ -55,7 +64,7 @@ fn a_controller_sample_never_allocates() {
             });
             std::hint::black_box(u);
         }
-        let after = ALLOCATIONS.load(Ordering::Relaxed);
+        let after = allocations();
         assert_eq!(after - before, 0, "{controller:?}/{observer:?} allocated");
     }
 }
