@@ -120,6 +120,28 @@ pub unsafe fn set_debug_logging<M: Model>(
 // Instantiation
 // ---------------------------------------------------------------------------------------------
 
+/// The answer to an instantiation of an interface type this FMU does not provide: an error
+/// through the logger (if any) and NULL.
+fn refuse_instantiation<M: Model>(
+    function: &str,
+    environment: fmi3InstanceEnvironment,
+    log_message: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    let _ = catch_unwind(|| {
+        raw_log(
+            log_message,
+            environment,
+            fmi3Status_fmi3Error,
+            log::CATEGORIES[log::ERROR].c_name,
+            &format!(
+                "{function}: {} supports Co-Simulation only",
+                M::info().model_name
+            ),
+        )
+    });
+    ptr::null_mut()
+}
+
 /// # Safety
 /// FMI 3.0 contract of fmi3InstantiateModelExchange.
 pub unsafe fn instantiate_model_exchange<M: Model>(
@@ -131,19 +153,7 @@ pub unsafe fn instantiate_model_exchange<M: Model>(
     environment: fmi3InstanceEnvironment,
     log_message: fmi3LogMessageCallback,
 ) -> fmi3Instance {
-    let _ = catch_unwind(|| {
-        raw_log(
-            log_message,
-            environment,
-            fmi3Status_fmi3Error,
-            log::CATEGORIES[log::ERROR].c_name,
-            &format!(
-                "fmi3InstantiateModelExchange: {} supports Co-Simulation only",
-                M::info().model_name
-            ),
-        )
-    });
-    ptr::null_mut()
+    refuse_instantiation::<M>("fmi3InstantiateModelExchange", environment, log_message)
 }
 
 /// # Safety
@@ -161,19 +171,11 @@ pub unsafe fn instantiate_scheduled_execution<M: Model>(
     _lock: fmi3LockPreemptionCallback,
     _unlock: fmi3UnlockPreemptionCallback,
 ) -> fmi3Instance {
-    let _ = catch_unwind(|| {
-        raw_log(
-            log_message,
-            environment,
-            fmi3Status_fmi3Error,
-            log::CATEGORIES[log::ERROR].c_name,
-            &format!(
-                "fmi3InstantiateScheduledExecution: {} supports Co-Simulation only",
-                M::info().model_name
-            ),
-        )
-    });
-    ptr::null_mut()
+    refuse_instantiation::<M>(
+        "fmi3InstantiateScheduledExecution",
+        environment,
+        log_message,
+    )
 }
 
 /// # Safety
