@@ -1,4 +1,5 @@
-"""Command line: python -m eha_experiments <experiment> [--out DIR] [--jobs N] [--check]"""
+"""Command line: python -m eha_experiments <experiment> [--out DIR] [--jobs N] [--check]
+              python -m eha_experiments fingerprint [--write | --check]"""
 from __future__ import annotations
 
 import argparse
@@ -13,14 +14,24 @@ from .fmus import ROOT
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m eha_experiments", description=__doc__)
-    parser.add_argument("experiment", choices=["observers", "switching", "closed-loop", "all", "readme"],
-                        help="IV.B observers, IV.C switching gain, IV.D closed loop, all three, or "
-                             "the README's generated section of tables (runs all three)")
+    parser.add_argument("experiment", choices=["observers", "switching", "closed-loop", "all", "readme",
+                                               "fingerprint"],
+                        help="IV.B observers, IV.C switching gain, IV.D closed loop, all three, "
+                             "the README's generated section of tables (runs all three), or the "
+                             "bit-exact fingerprints of every output (golden/fingerprints.json)")
     parser.add_argument("--out", default=str(ROOT / "out"), help="report directory (default: out/)")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: up to 2)")
-    parser.add_argument("--check", action="store_true", help="readme: fail if the README is stale")
+    parser.add_argument("--check", action="store_true", help="readme: fail if the README is stale; "
+                        "fingerprint: fail if an output differs from golden/fingerprints.json (the default)")
+    parser.add_argument("--write", action="store_true", help="fingerprint: (re)write golden/fingerprints.json")
     parser.add_argument("--no-report", action="store_true", help="print the tables only")
     args = parser.parse_args(argv)
+    if args.experiment == "fingerprint":
+        if args.write and args.check:
+            parser.error("fingerprint: --write or --check, not both")
+        from . import fingerprint
+
+        return fingerprint.main(write=args.write, jobs=args.jobs)
 
     t0 = time.perf_counter()
     which = "all" if args.experiment == "readme" else args.experiment
