@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The hardening checks of README "Bad input" that are more than `cargo test`, on the release
-# FMU binaries through their C API (examples/fmu_harness.rs):
+# FMU binaries through their C API (crates/fmu-test-support/examples/fmu_harness.rs):
 #   1. valgrind memcheck: a 5 s closed loop of the three FMUs and 1000 instantiate/free cycles
 #      of each: 0 errors, 0 bytes definitely or indirectly lost;
 #   2. threads: 16 closed loops on 16 threads equal, bit for bit, the same runs in sequence;
@@ -16,8 +16,11 @@ need() { command -v "$1" >/dev/null || { echo "hardening.sh: $1 is missing ($2)"
 need valgrind "apt-get install valgrind"
 cargo fuzz --version >/dev/null 2>&1 || { echo "hardening.sh: cargo-fuzz is missing (cargo install cargo-fuzz --locked)" >&2; exit 1; }
 
-cargo build --quiet --release -p keso-asmc-fmu -p eha-plant-fmu -p trapezoid-reference-fmu
-cargo build --quiet --release -p keso_asmc --example fmu_harness
+# The harness first: building it builds the FMU crates as libraries, without their export
+# feature, which would replace the exporting binaries in target/release.
+cargo build --quiet --release -p fmu-test-support --example fmu_harness
+cargo build --quiet --release -p keso-asmc-fmu -p eha-plant-fmu -p trapezoid-reference-fmu \
+  --features keso-asmc-fmu/fmi3,eha-plant-fmu/fmi3,trapezoid-reference-fmu/fmi3
 h=target/release/examples/fmu_harness
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT

@@ -3,11 +3,11 @@
 //! Run: `cargo run --manifest-path fuzz/Cargo.toml --example make_seeds`.
 use std::path::Path;
 
-use keso_asmc::fmi::instance::Instance;
-use keso_asmc::fmi::model::Model;
-use keso_asmc::models::eha_plant::EhaPlantModel;
-use keso_asmc::models::keso_asmc::KesoAsmcModel;
-use keso_asmc::models::trapezoid_reference::TrapezoidReferenceModel;
+use fmi_export::instance::Instance;
+use fmi_export::model::Model;
+use eha_plant_fmu::EhaPlantModel;
+use keso_asmc_fmu::KesoAsmcModel;
+use trapezoid_reference_fmu::TrapezoidReferenceModel;
 
 fn seeds<M: Model>(index: u8, dir: &Path) {
     let mut inst = Instance::<M>::new("seed", None, false).unwrap();

@@ -19,12 +19,12 @@ use std::cell::RefCell;
 use std::ffi::{c_char, c_void, CStr};
 use std::ptr;
 
-use keso_asmc::fmi::fmi3 as f;
-use keso_asmc::fmi::fmi3::sys::*;
-use keso_asmc::fmi::model::{Causality, Model, VarType};
-use keso_asmc::models::eha_plant::EhaPlantModel;
-use keso_asmc::models::keso_asmc::KesoAsmcModel;
-use keso_asmc::models::trapezoid_reference::TrapezoidReferenceModel;
+use fmi_export::fmi3 as f;
+use fmi_export::fmi3::sys::*;
+use fmi_export::model::{Causality, Model, VarType};
+use eha_plant_fmu::EhaPlantModel;
+use keso_asmc_fmu::KesoAsmcModel;
+use trapezoid_reference_fmu::TrapezoidReferenceModel;
 use libfuzzer_sys::fuzz_target;
 
 struct Input<'a> {

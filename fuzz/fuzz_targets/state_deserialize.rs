@@ -11,12 +11,12 @@
 //! the controller's command is finite and within ±u_max.
 #![no_main]
 
-use keso_asmc::fmi::instance::{Instance, Mode};
-use keso_asmc::fmi::model::Model;
-use keso_asmc::fmi::state;
-use keso_asmc::models::eha_plant::EhaPlantModel;
-use keso_asmc::models::keso_asmc::KesoAsmcModel;
-use keso_asmc::models::trapezoid_reference::TrapezoidReferenceModel;
+use fmi_export::instance::{Instance, Mode};
+use fmi_export::model::Model;
+use fmi_export::state;
+use eha_plant_fmu::EhaPlantModel;
+use keso_asmc_fmu::KesoAsmcModel;
+use trapezoid_reference_fmu::TrapezoidReferenceModel;
 use keso_asmc_fuzz::{assert_command_bounded, assert_outputs_not_nan, words};
 use libfuzzer_sys::fuzz_target;
 

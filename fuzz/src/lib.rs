@@ -1,7 +1,7 @@
 //! Shared checks of the fuzz targets: what must hold for any instance after any call.
-use keso_asmc::fmi::instance::Instance;
-use keso_asmc::fmi::model::{Causality, Model, VarType};
-use keso_asmc::models::keso_asmc::KesoAsmcModel;
+use fmi_export::instance::Instance;
+use fmi_export::model::{Causality, Model, VarType};
+use keso_asmc_fmu::KesoAsmcModel;
 
 /// Every Float64 output of `inst` is not NaN (outputs are what an importer reads).
 pub fn assert_outputs_not_nan<M: Model>(inst: &Instance<M>) {

@@ -191,21 +191,28 @@ fn clang_resource_include() -> Result<PathBuf, String> {
     })
 }
 
-/// Results of the cross builds of this run, by (target, package): the built library.
-type Built = HashMap<(&'static str, String), Result<PathBuf, String>>;
+/// Results of the cross builds of this run, by (target, package, feature): the built library.
+type Built = HashMap<(&'static str, String, &'static str), Result<PathBuf, String>>;
 static BUILT: Mutex<Option<Built>> = Mutex::new(None);
 
-/// Builds the cdylib package `package` (its library file `file`) for `platform`, once per
-/// run, and returns the library's path.
+/// Builds the cdylib package `package` with the export feature `feature` (`fmi3` or `fmi2`;
+/// its library file `file`) for `platform`, once per run, and returns the path of a copy of
+/// the library that the other feature's build does not overwrite.
 ///
-/// One package per cargo invocation: building several at once would unify their features
-/// (the FMI 2.0 crates enable `keso_asmc/fmi2`, which must stay out of the FMI 3.0 binaries).
-/// Each target has its own target dir, so the builds of different targets can run at once.
-fn build(platform: &Platform, package: &str, file: &str) -> Result<PathBuf, String> {
+/// One package and one feature per cargo invocation: building both versions at once would
+/// unify their features (`fmi2` enables `fmi-export/fmi2`, which must stay out of the FMI
+/// 3.0 binaries). Each target has its own target dir, so the builds of different targets can
+/// run at once.
+fn build(
+    platform: &Platform,
+    package: &str,
+    feature: &'static str,
+    file: &str,
+) -> Result<PathBuf, String> {
     let target = platform
         .target
         .ok_or("the native platform is built by the packaging itself")?;
-    let key = (target, package.to_owned());
+    let key = (target, package.to_owned(), feature);
     if let Some(r) = BUILT
         .lock()
         .unwrap_or_else(|e| e.into_inner())
@@ -214,7 +221,11 @@ fn build(platform: &Platform, package: &str, file: &str) -> Result<PathBuf, Stri
     {
         return r.clone();
     }
-    let r = run_cross_build(platform, target, package).map(|dir| dir.join(file));
+    let r = run_cross_build(platform, target, package, feature).and_then(|dir| {
+        let copy = dir.join(format!("{file}.{feature}"));
+        fs::copy(dir.join(file), &copy).map_err(|e| format!("{}: {e}", copy.display()))?;
+        Ok(copy)
+    });
     BUILT
         .lock()
         .unwrap_or_else(|e| e.into_inner())
@@ -223,7 +234,12 @@ fn build(platform: &Platform, package: &str, file: &str) -> Result<PathBuf, Stri
     r
 }
 
-fn run_cross_build(platform: &Platform, target: &str, package: &str) -> Result<PathBuf, String> {
+fn run_cross_build(
+    platform: &Platform,
+    target: &str,
+    package: &str,
+    feature: &str,
+) -> Result<PathBuf, String> {
     let cargo = std::env::var("CROSS_CARGO").unwrap_or_else(|_| "/usr/bin/cargo".into());
     let rustc = std::env::var("CROSS_RUSTC").unwrap_or_else(|_| "/usr/bin/rustc".into());
     let hint = "install Debian's rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 \
@@ -257,7 +273,7 @@ fn run_cross_build(platform: &Platform, target: &str, package: &str) -> Result<P
             format!("BINDGEN_EXTRA_CLANG_ARGS_{target_env}"),
             bindgen_args,
         )
-        .args(["build", "--quiet", "--release", "-p", package])
+        .args(["build", "--quiet", "--release", "-p", package, "--features", feature])
         .args(["-Zbuild-std=std,panic_unwind", "--target", target])
         .arg("--target-dir")
         .arg(&dir)
@@ -265,12 +281,12 @@ fn run_cross_build(platform: &Platform, target: &str, package: &str) -> Result<P
         .map_err(|e| format!("{cargo}: {e}: {hint}"))?;
     if !out.status.success() {
         return Err(format!(
-            "cross build of {package} for {target} failed ({hint}):\n{}",
+            "cross build of {package} ({feature}) for {target} failed ({hint}):\n{}",
             String::from_utf8_lossy(&out.stderr)
         ));
     }
     eprintln!(
-        "xtask: {package} for {target}: {:.0} s (target dir {})",
+        "xtask: {package} ({feature}) for {target}: {:.0} s (target dir {})",
         start.elapsed().as_secs_f64(),
         dir.display()
     );
@@ -378,6 +394,7 @@ pub fn cross_binaries(
 ) -> Result<Vec<(String, Vec<u8>)>, String> {
     let version = version_of_native_folder(native_folder)?;
     let (prefix, n_functions, others) = expected_exports(version);
+    let feature = prefix; // the FMU crates' export features are named `fmi3` and `fmi2`
     let crate_name = native_lib_file
         .strip_prefix("lib")
         .and_then(|s| s.strip_suffix(".so"))
@@ -388,7 +405,7 @@ pub fn cross_binaries(
     let built: Vec<Result<PathBuf, String>> = std::thread::scope(|s| {
         let handles: Vec<_> = platforms
             .iter()
-            .map(|(p, _)| s.spawn(|| build(p, package, &p.cargo_file(crate_name))))
+            .map(|(p, _)| s.spawn(|| build(p, package, feature, &p.cargo_file(crate_name))))
             .collect();
         handles
             .into_iter()

@@ -1,18 +1,21 @@
 //! Project tasks.
 //!
 //! - `cargo run -p xtask -- fmu`: build every FMU binary (release: LTO, stripped) and write
-//!   `dist/<Name>.fmu` for each (`KesoAsmc`, `EhaPlant`, `TrapezoidReference`:
-//!   modelDescription.xml, binaries/x86_64-linux/<Name>.so, documentation/, licenses/),
-//!   checking that each library exports exactly the fmi3 functions it should and nothing else.
-//!   FMI 2.0 FMUs go to `dist/<Name>-fmi2.fmu` (binaries/linux64/<Name>.so, the 44 fmi2
-//!   functions).
+//!   `dist/<Name>.fmu` for each FMU of [`FMUS`] (modelDescription.xml,
+//!   binaries/x86_64-linux/<Name>.so, documentation/, licenses/), checking that each library
+//!   exports exactly the fmi3 functions it should and nothing else. FMI 2.0 FMUs go to
+//!   `dist/<Name>-fmi2.fmu` (binaries/linux64/<Name>.so, the 44 fmi2 functions): the same
+//!   crate built with its feature `fmi2` instead of `fmi3`.
 //!   Every archive also carries the cross-built Windows and aarch64 Linux binaries
 //!   (binaries/x86_64-windows, aarch64-linux; FMI 2.0: win64), see `cross.rs`;
 //!   `fmu --native-only` or `NATIVE_ONLY=1` builds the native binary only.
 //!   Then `dist/KesoAsmcLoop.ssp`: the closed loop of the FMI 2.0 FMUs as SSP (`ssp.rs`).
-//! - `cargo run -p xtask -- readme [--check]`: write (or check) the README's variable table of
-//!   every FMU, generated from its model description.
+//! - `cargo run -p xtask -- generate [--check]`: write (or check) every generated file: each
+//!   FMU's `fmus/<Name>/README.md` with its variable table (`tables.rs`).
 //! - `cargo run -p xtask -- model-description [Name]`: print one modelDescription.xml.
+//!
+//! A new FMU is a folder `fmus/<Name>/` (Cargo.toml with features `fmi3`/`fmi2`, build.rs,
+//! `<Name>.toml`, `src/`, `documentation/`, `LICENSE.txt`) and one line in [`FMUS`].
 
 use std::fs;
 use std::io::Write as _;
@@ -22,24 +25,36 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 mod cross;
 mod ssp;
+mod tables;
 
-use keso_asmc::fmi::model::ModelInfo;
-use keso_asmc::fmi::{xml, xml2};
-use keso_asmc::models::eha_plant::MODEL_INFO as EHA_PLANT;
-use keso_asmc::models::keso_asmc::MODEL_INFO as KESO_ASMC;
-use keso_asmc::models::trapezoid_reference::MODEL_INFO as TRAPEZOID_REFERENCE;
+use fmi_export::model::ModelInfo;
+use fmi_export::{xml, xml2};
 
-/// One FMU of the project: its table and the cargo package of its binary.
+/// One FMU of the project: its folder `fmus/<name>/` and the cargo package of its binary.
 struct Fmu {
     info: &'static ModelInfo,
     package: &'static str,
-    lib_file: &'static str,
-    doc: &'static str,
-    license: &'static str,
-    version: Version,
 }
 
-/// The FMI version an FMU crate exports.
+/// Every FMU of the project, one line each (the folder is `fmus/<model name>/`).
+const FMUS: &[Fmu] = &[
+    Fmu { info: &keso_asmc_fmu::MODEL_INFO, package: "keso-asmc-fmu" },
+    Fmu { info: &eha_plant_fmu::MODEL_INFO, package: "eha-plant-fmu" },
+    Fmu { info: &trapezoid_reference_fmu::MODEL_INFO, package: "trapezoid-reference-fmu" },
+];
+
+impl Fmu {
+    fn folder(&self) -> PathBuf {
+        root().join("fmus").join(self.info.model_name)
+    }
+
+    /// The native library cargo writes: `lib<crate>.so`.
+    fn lib_file(&self) -> String {
+        format!("lib{}.so", self.package.replace('-', "_"))
+    }
+}
+
+/// The FMI version a build exports, selected by the FMU crate's feature of the same name.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Version {
     /// `dist/<Name>.fmu`, binaries/x86_64-linux/, the 75 functions of fmi3Functions.h.
@@ -48,61 +63,19 @@ enum Version {
     Fmi2,
 }
 
+impl Version {
+    fn feature(self) -> &'static str {
+        match self {
+            Self::Fmi3 => "fmi3",
+            Self::Fmi2 => "fmi2",
+        }
+    }
+}
+
 /// The one symbol besides the fmi2 functions an FMI 2.0 binary exports: fmi-sys's `fmi2`
 /// feature (whose bindgen types the exports are checked against) defines it, for the logger
 /// of Rust FMI 2.0 importers; nothing in the FMU calls it.
 const FMI_SYS_FMI2_SYMBOL: &str = "callback_log";
-
-const FMUS: &[Fmu] = &[
-    Fmu {
-        info: &KESO_ASMC,
-        package: "keso-asmc-fmu",
-        lib_file: "libkeso_asmc_fmu.so",
-        doc: "fmus/keso-asmc/documentation/index.html",
-        license: "fmus/keso-asmc/LICENSE.txt",
-        version: Version::Fmi3,
-    },
-    Fmu {
-        info: &EHA_PLANT,
-        package: "eha-plant-fmu",
-        lib_file: "libeha_plant_fmu.so",
-        doc: "fmus/eha-plant/documentation/index.html",
-        license: "fmus/eha-plant/LICENSE.txt",
-        version: Version::Fmi3,
-    },
-    Fmu {
-        info: &TRAPEZOID_REFERENCE,
-        package: "trapezoid-reference-fmu",
-        lib_file: "libtrapezoid_reference_fmu.so",
-        doc: "fmus/trapezoid-reference/documentation/index.html",
-        license: "fmus/trapezoid-reference/LICENSE.txt",
-        version: Version::Fmi3,
-    },
-    Fmu {
-        info: &KESO_ASMC,
-        package: "keso-asmc-fmi2-fmu",
-        lib_file: "libkeso_asmc_fmi2_fmu.so",
-        doc: "fmus/keso-asmc/documentation/index.html",
-        license: "fmus/keso-asmc/LICENSE.txt",
-        version: Version::Fmi2,
-    },
-    Fmu {
-        info: &EHA_PLANT,
-        package: "eha-plant-fmi2-fmu",
-        lib_file: "libeha_plant_fmi2_fmu.so",
-        doc: "fmus/eha-plant/documentation/index.html",
-        license: "fmus/eha-plant/LICENSE.txt",
-        version: Version::Fmi2,
-    },
-    Fmu {
-        info: &TRAPEZOID_REFERENCE,
-        package: "trapezoid-reference-fmi2-fmu",
-        lib_file: "libtrapezoid_reference_fmi2_fmu.so",
-        doc: "fmus/trapezoid-reference/documentation/index.html",
-        license: "fmus/trapezoid-reference/LICENSE.txt",
-        version: Version::Fmi2,
-    },
-];
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -141,11 +114,12 @@ fn exported_symbols(lib: &Path) -> Result<Vec<String>, String> {
     Ok(names)
 }
 
-fn package(fmu: &Fmu) -> Result<PathBuf, String> {
+fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
     let root = root();
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .current_dir(&root)
         .args(["build", "--release", "-p", fmu.package])
+        .args(["--features", version.feature()])
         .status()
         .map_err(|e| format!("cargo: {e}"))?;
     if !status.success() {
@@ -154,9 +128,9 @@ fn package(fmu: &Fmu) -> Result<PathBuf, String> {
     let target = std::env::var("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|_| root.join("target"));
-    let lib = target.join("release").join(fmu.lib_file);
+    let lib = target.join("release").join(fmu.lib_file());
     let syms = exported_symbols(&lib)?;
-    let (prefix, count, allowed) = match fmu.version {
+    let (prefix, count, allowed) = match version {
         Version::Fmi3 => ("fmi3", 75, None),
         Version::Fmi2 => ("fmi2", 44, Some(FMI_SYS_FMI2_SYMBOL)),
     };
@@ -174,7 +148,7 @@ fn package(fmu: &Fmu) -> Result<PathBuf, String> {
     let id = fmu.info.model_identifier;
     let dist = root.join("dist");
     fs::create_dir_all(&dist).map_err(|e| e.to_string())?;
-    let (file_name, md, platform) = match fmu.version {
+    let (file_name, md, platform) = match version {
         Version::Fmi3 => (
             format!("{id}.fmu"),
             xml::model_description(fmu.info, &generation_time()),
@@ -188,7 +162,7 @@ fn package(fmu: &Fmu) -> Result<PathBuf, String> {
     };
     let path = dist.join(file_name);
     // x86_64-windows / win64 and aarch64-linux (FMI 3.0 only), unless NATIVE_ONLY: cross.rs.
-    let cross_binaries = cross::cross_binaries(platform, fmu.package, fmu.lib_file, id)?;
+    let cross_binaries = cross::cross_binaries(platform, fmu.package, &fmu.lib_file(), id)?;
     let file = fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut z = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default()
@@ -203,31 +177,47 @@ fn package(fmu: &Fmu) -> Result<PathBuf, String> {
     for (name, bytes) in &cross_binaries {
         add(name, bytes)?;
     }
-    let doc = fs::read(root.join(fmu.doc)).map_err(|e| format!("{}: {e}", fmu.doc))?;
-    add("documentation/index.html", &doc)?;
-    let license = fs::read(root.join(fmu.license)).map_err(|e| format!("{}: {e}", fmu.license))?;
+    let read = |name: &str| {
+        let path = fmu.folder().join(name);
+        fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))
+    };
+    add("documentation/index.html", &read("documentation/index.html")?)?;
+    let license = read("LICENSE.txt")?;
     add("licenses/LICENSE.txt", &license)?;
     z.finish().map_err(|e| e.to_string())?;
     Ok(path)
 }
 
-/// The README with every FMU's generated variable table replaced (between the markers of
-/// [`keso_asmc::fmi::xml::readme_table_markers`]).
-fn readme_with_tables(readme: &str) -> Result<String, String> {
-    let mut text = readme.to_owned();
-    // One table per model: the FMI 2.0 FMUs share their model's table.
-    for fmu in FMUS.iter().filter(|f| f.version == Version::Fmi3) {
-        let (start_marker, end_marker) = xml::readme_table_markers(fmu.info);
-        let start = text
-            .find(&start_marker)
-            .ok_or_else(|| format!("README.md has no marker `{start_marker}`"))?;
-        let end = text
-            .find(&end_marker)
-            .ok_or_else(|| format!("README.md has no marker `{end_marker}`"))?;
-        let table = xml::markdown_table(fmu.info);
-        text = format!("{}{start_marker}\n{table}{}", &text[..start], &text[end..]);
+/// Every generated file of the repository: (path, contents).
+fn generated_files() -> Vec<(PathBuf, String)> {
+    FMUS.iter()
+        .map(|f| (f.folder().join("README.md"), tables::fmu_readme(f.info)))
+        .collect()
+}
+
+/// Writes every generated file, or with `check` fails naming those that are stale.
+fn generate(check: bool) -> Result<(), String> {
+    let mut stale = Vec::new();
+    for (path, text) in generated_files() {
+        let old = fs::read_to_string(&path).unwrap_or_default();
+        if old == text {
+            continue;
+        }
+        if check {
+            stale.push(path.display().to_string());
+        } else {
+            fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+            println!("wrote {}", path.display());
+        }
     }
-    Ok(text)
+    if stale.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "stale generated files (run `cargo run -p xtask -- generate`): {}",
+            stale.join(", ")
+        ))
+    }
 }
 
 fn main() -> ExitCode {
@@ -235,10 +225,12 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("fmu") => {
             cross::set_native_only(args.iter().any(|a| a == "--native-only"));
-            FMUS.iter()
-                .try_for_each(|f| package(f).map(|p| println!("wrote {}", p.display())))
+            [Version::Fmi3, Version::Fmi2]
+                .iter()
+                .flat_map(|&v| FMUS.iter().map(move |f| (f, v)))
+                .try_for_each(|(f, v)| package(f, v).map(|p| println!("wrote {}", p.display())))
                 .and_then(|()| {
-                    let tables = [&KESO_ASMC, &EHA_PLANT, &TRAPEZOID_REFERENCE];
+                    let tables = [FMUS[0].info, FMUS[1].info, FMUS[2].info];
                     ssp::write(&root().join("dist"), tables, &generation_time())
                 })
                 .map(|p| println!("wrote {}", p.display()))
@@ -253,26 +245,12 @@ fn main() -> ExitCode {
                 None => Err(format!("no FMU called {name}")),
             }
         }
-        Some("readme") => {
-            let path = root().join("README.md");
+        Some("generate") => {
             let check = args.get(1).is_some_and(|a| a == "--check");
-            fs::read_to_string(&path)
-                .map_err(|e| e.to_string())
-                .and_then(|old| {
-                    let new = readme_with_tables(&old)?;
-                    if check {
-                        if new == old {
-                            Ok(())
-                        } else {
-                            Err("README.md variable tables are stale: run `cargo run -p xtask -- readme`".into())
-                        }
-                    } else {
-                        fs::write(&path, new).map_err(|e| e.to_string())
-                    }
-                })
+            generate(check)
         }
         _ => Err(
-            "usage: cargo run -p xtask -- fmu [--native-only] | readme [--check] | model-description [Name]".into(),
+            "usage: cargo run -p xtask -- fmu [--native-only] | generate [--check] | model-description [Name]".into(),
         ),
     };
     match result {
@@ -280,6 +258,41 @@ fn main() -> ExitCode {
         Err(e) => {
             eprintln!("xtask: {e}");
             ExitCode::FAILURE
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The `--check` guard of `cargo run -p xtask -- generate`.
+    #[test]
+    fn every_generated_file_is_up_to_date() {
+        if let Err(e) = generate(true) {
+            panic!("{e}");
+        }
+    }
+
+    #[test]
+    fn every_fmu_folder_is_registered_and_every_registered_fmu_has_its_folder() {
+        let mut folders: Vec<String> = fs::read_dir(root().join("fmus"))
+            .unwrap()
+            .flatten()
+            .filter(|e| e.path().is_dir())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        folders.sort();
+        let mut registered: Vec<String> =
+            FMUS.iter().map(|f| f.info.model_name.to_owned()).collect();
+        registered.sort();
+        assert_eq!(folders, registered);
+        for f in FMUS {
+            for file in ["Cargo.toml", "build.rs", "LICENSE.txt", "documentation/index.html"] {
+                assert!(f.folder().join(file).is_file(), "{}: {file}", f.info.model_name);
+            }
+            let toml = format!("{}.toml", f.info.model_name);
+            assert!(f.folder().join(&toml).is_file(), "{toml}");
         }
     }
 }

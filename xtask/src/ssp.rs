@@ -15,9 +15,9 @@ use std::fs;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use keso_asmc::fmi::model::{Causality, ModelInfo, Start, VarType, Variable};
-use keso_asmc::fmi::xml::{double, escape};
-use keso_asmc::fmi::xml2;
+use fmi_export::model::{Causality, ModelInfo, Start, VarType, Variable};
+use fmi_export::xml::{double, escape};
+use fmi_export::xml2;
 
 /// Component names in the SSD and the model of each.
 pub const COMPONENTS: [(&str, &str); 3] = [

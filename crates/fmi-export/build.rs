@@ -1,0 +1,4 @@
+//! Generates the test fixture's variable table from src/fixture/Lag.toml.
+fn main() {
+    fmi_model_description::build_script("src/fixture/Lag.toml");
+}

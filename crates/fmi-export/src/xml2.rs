@@ -1,0 +1,294 @@
+//! modelDescription.xml for FMI 2.0 co-simulation, from the same generated [`ModelInfo`] as
+//! the FMI 3.0 one ([`super::xml`]): the same variables, value references, names, units,
+//! descriptions, start values, ranges and dependencies.
+//!
+//! How the table's (FMI 3.0) types map onto FMI 2.0:
+//!
+//! | FMI 3.0 | FMI 2.0 | accessed with |
+//! |---|---|---|
+//! | `Float64` | `Real` | fmi2GetReal / fmi2SetReal |
+//! | `Int64` | `String` holding the decimal value (fmi2Integer has 32 bits and e.g. EhaPlant's default `noiseSeed` needs 64; min and max are still enforced when set) | fmi2GetString / fmi2SetString |
+//! | `Enumeration` (Int64-valued) | `Enumeration` with a `SimpleType` | fmi2GetInteger / fmi2SetInteger |
+//! | `Boolean` | `Boolean` (`fmi2Boolean`, an int: 0 false, any other value true) | fmi2GetBoolean / fmi2SetBoolean |
+//! | `instantiationToken` | `guid` (see [`guid`]) | fmi2Instantiate |
+//!
+//! ModelStructure lists outputs and initial unknowns by their 1-based index in
+//! `ModelVariables` (FMI 2.0) where FMI 3.0 uses value references.
+//!
+//! The independent variable (`time`) is left out: FMI 2.0 makes it optional, it has no
+//! getter or setter in co-simulation anyway, and importers such as libcosim refuse a Real
+//! without a `start` (which the independent variable may not have).
+#![forbid(unsafe_code)]
+
+use std::fmt::Write as _;
+
+use super::log::CATEGORIES;
+use super::model::{Causality, ModelInfo, Start, VarType, Variable};
+use super::xml::{double, escape};
+
+fn fnv1a(bytes: &[u8], basis: u64) -> u64 {
+    let mut h = basis;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// The FMI 2.0 `guid` of a model: a GUID-shaped hash of its instantiation token, so it
+/// changes whenever the interface does, and differs from the FMI 3.0 FMU's token (tools that
+/// cache unpacked FMUs by GUID never mix the two up). Serialized FMU states carry the model's
+/// instantiation token, not this GUID: a state serialized by one FMI version's FMU can be
+/// deserialized by the other's.
+pub fn guid(info: &ModelInfo) -> String {
+    let text = format!("fmi2:{}", info.instantiation_token);
+    let h1 = fnv1a(text.as_bytes(), 0xcbf2_9ce4_8422_2325);
+    let h2 = fnv1a(text.as_bytes(), 0x6c62_272e_07bb_0142);
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        h1 >> 32,
+        (h1 >> 16) & 0xffff,
+        h1 & 0xffff,
+        h2 >> 48,
+        h2 & 0xffff_ffff_ffff
+    )
+}
+
+/// The FMI 2.0 element name of a variable type.
+pub fn type_name(ty: VarType) -> &'static str {
+    match ty {
+        VarType::Float64 => "Real",
+        VarType::Int64 => "String",
+        VarType::Enumeration => "Enumeration",
+        VarType::Boolean => "Boolean",
+    }
+}
+
+fn int32(v: &Variable, what: &str, x: f64) -> Result<String, String> {
+    if x.fract() != 0.0 || x < f64::from(i32::MIN) || x > f64::from(i32::MAX) {
+        return Err(format!("`{}`: {what} {x} is no 32-bit fmi2Integer", v.name));
+    }
+    Ok(format!("{}", x as i64))
+}
+
+fn type_element(out: &mut String, v: &Variable) -> Result<(), String> {
+    let _ = write!(out, "      <{}", type_name(v.ty));
+    if let Some(t) = v.declared_type {
+        let _ = write!(out, " declaredType=\"{}\"", escape(t));
+    }
+    if let (Some(u), VarType::Float64) = (v.unit, v.ty) {
+        let _ = write!(out, " unit=\"{}\"", escape(u));
+    }
+    for (attr, value) in [("min", v.min), ("max", v.max)] {
+        // FMI 2.0 String and Boolean have no range (the instance logic still checks it).
+        if let (Some(x), true) = (
+            value,
+            matches!(v.ty, VarType::Float64 | VarType::Enumeration),
+        ) {
+            let text = match v.ty {
+                VarType::Float64 => double(x),
+                _ => int32(v, attr, x)?,
+            };
+            let _ = write!(out, " {attr}=\"{text}\"");
+        }
+    }
+    if let Some(s) = v.start {
+        let text = match s {
+            Start::Float64(x) => double(x),
+            Start::Int64(x) if v.ty == VarType::Int64 => x.to_string(),
+            Start::Int64(x) => int32(v, "start", x as f64)?,
+            Start::Boolean(b) => b.to_string(),
+        };
+        let _ = write!(out, " start=\"{text}\"");
+    }
+    out.push_str("/>\n");
+    Ok(())
+}
+
+/// The variables of the FMI 2.0 `ModelVariables`, in table order: all but the independent one.
+pub fn listed(info: &ModelInfo) -> Vec<&Variable> {
+    info.variables
+        .iter()
+        .filter(|v| v.causality != Causality::Independent)
+        .collect()
+}
+
+/// The complete FMI 2.0 modelDescription.xml of a model, or why the table cannot be one.
+pub fn model_description(
+    info: &ModelInfo,
+    generation_date_and_time: &str,
+) -> Result<String, String> {
+    let variables = listed(info);
+    let index_of = |vr: u32| -> Result<usize, String> {
+        variables
+            .iter()
+            .position(|v| v.vr == vr)
+            .map(|i| i + 1)
+            .ok_or_else(|| format!("dependency on unlisted value reference {vr}"))
+    };
+    let index_list = |vrs: &[u32]| -> Result<String, String> {
+        let mut idx = vrs
+            .iter()
+            .map(|&vr| index_of(vr))
+            .collect::<Result<Vec<_>, _>>()?;
+        idx.sort_unstable();
+        Ok(idx
+            .iter()
+            .map(usize::to_string)
+            .collect::<Vec<_>>()
+            .join(" "))
+    };
+
+    let mut out = String::new();
+    out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let _ = writeln!(
+        out,
+        "<fmiModelDescription\n  fmiVersion=\"2.0\"\n  modelName=\"{}\"\n  guid=\"{}\"\n  \
+         description=\"{}\"\n  author=\"{}\"\n  version=\"{}\"\n  license=\"{}\"\n  \
+         generationTool=\"keso_asmc {}\"\n  generationDateAndTime=\"{}\"\n  \
+         variableNamingConvention=\"flat\"\n  numberOfEventIndicators=\"0\">",
+        escape(info.model_name),
+        escape(&guid(info)),
+        escape(info.description),
+        escape(info.author),
+        escape(info.version),
+        escape(info.license),
+        env!("CARGO_PKG_VERSION"),
+        escape(generation_date_and_time),
+    );
+    let _ = writeln!(
+        out,
+        "  <CoSimulation\n    modelIdentifier=\"{}\"\n    needsExecutionTool=\"false\"\n    \
+         canHandleVariableCommunicationStepSize=\"{}\"\n    canInterpolateInputs=\"false\"\n    \
+         maxOutputDerivativeOrder=\"0\"\n    canRunAsynchronuously=\"false\"\n    \
+         canBeInstantiatedOnlyOncePerProcess=\"false\"\n    \
+         canNotUseMemoryManagementFunctions=\"true\"\n    canGetAndSetFMUstate=\"{}\"\n    \
+         canSerializeFMUstate=\"{}\"\n    providesDirectionalDerivative=\"false\"/>",
+        escape(info.model_identifier),
+        info.can_handle_variable_communication_step_size,
+        info.can_get_and_set_fmu_state,
+        info.can_serialize_fmu_state,
+    );
+    super::xml::write_unit_definitions(&mut out, info);
+    if !info.enumerations.is_empty() {
+        out.push_str("  <TypeDefinitions>\n");
+        for e in info.enumerations {
+            let _ = writeln!(
+                out,
+                "    <SimpleType name=\"{}\" description=\"{}\">\n      <Enumeration>",
+                escape(e.name),
+                escape(e.description)
+            );
+            for i in e.items {
+                if i32::try_from(i.value).is_err() {
+                    return Err(format!(
+                        "enumeration {}: item {} = {} is no 32-bit fmi2Integer",
+                        e.name, i.name, i.value
+                    ));
+                }
+                let _ = writeln!(
+                    out,
+                    "        <Item name=\"{}\" value=\"{}\" description=\"{}\"/>",
+                    escape(i.name),
+                    i.value,
+                    escape(i.description)
+                );
+            }
+            out.push_str("      </Enumeration>\n    </SimpleType>\n");
+        }
+        out.push_str("  </TypeDefinitions>\n");
+    }
+    out.push_str("  <LogCategories>\n");
+    for c in &CATEGORIES {
+        let _ = writeln!(
+            out,
+            "    <Category name=\"{}\" description=\"{}\"/>",
+            c.name,
+            escape(&c.description.replace("fmi3", "fmi2"))
+        );
+    }
+    out.push_str("  </LogCategories>\n");
+    if info.default_start_time.is_some()
+        || info.default_stop_time.is_some()
+        || info.default_step_size.is_some()
+    {
+        out.push_str("  <DefaultExperiment");
+        if let Some(t) = info.default_start_time {
+            let _ = write!(out, " startTime=\"{}\"", double(t));
+        }
+        if let Some(t) = info.default_stop_time {
+            let _ = write!(out, " stopTime=\"{}\"", double(t));
+        }
+        if let Some(t) = info.default_step_size {
+            let _ = write!(out, " stepSize=\"{}\"", double(t));
+        }
+        out.push_str("/>\n");
+    }
+    out.push_str("  <ModelVariables>\n");
+    for (i, v) in variables.iter().enumerate() {
+        let _ = write!(
+            out,
+            "    <!-- index {} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{}\" \
+             description=\"{}\" causality=\"{}\" variability=\"{}\"",
+            i + 1,
+            escape(v.name),
+            v.vr,
+            escape(v.description),
+            v.causality.as_str(),
+            v.variability.as_str()
+        );
+        // FMI 2.0 allows no `initial` on inputs.
+        if v.causality != Causality::Input {
+            if let Some(ini) = v.initial {
+                let _ = write!(out, " initial=\"{}\"", ini.as_str());
+            }
+        }
+        out.push_str(">\n");
+        type_element(&mut out, v)?;
+        out.push_str("    </ScalarVariable>\n");
+    }
+    out.push_str("  </ModelVariables>\n  <ModelStructure>\n");
+    let outputs: Vec<&Variable> = variables
+        .iter()
+        .copied()
+        .filter(|v| v.causality == Causality::Output)
+        .collect();
+    if !outputs.is_empty() {
+        out.push_str("    <Outputs>\n");
+        for v in outputs {
+            let deps = index_list(v.output_dependencies.unwrap_or(&[]))?;
+            let _ = writeln!(
+                out,
+                "      <Unknown index=\"{}\" dependencies=\"{deps}\"/>",
+                index_of(v.vr)?
+            );
+        }
+        out.push_str("    </Outputs>\n");
+    }
+    let initial: Vec<&Variable> = variables
+        .iter()
+        .copied()
+        .filter(|v| v.is_initial_unknown())
+        .collect();
+    if !initial.is_empty() {
+        out.push_str("    <InitialUnknowns>\n");
+        for v in initial {
+            match v.initial_dependencies {
+                Some(d) => {
+                    let _ = writeln!(
+                        out,
+                        "      <Unknown index=\"{}\" dependencies=\"{}\"/>",
+                        index_of(v.vr)?,
+                        index_list(d)?
+                    );
+                }
+                None => {
+                    let _ = writeln!(out, "      <Unknown index=\"{}\"/>", index_of(v.vr)?);
+                }
+            }
+        }
+        out.push_str("    </InitialUnknowns>\n");
+    }
+    out.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
+    Ok(out)
+}

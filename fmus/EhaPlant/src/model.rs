@@ -1,0 +1,544 @@
+//! EhaPlant.fmu: the plant module's [`Plant`] (the EHA with its rope-and-pulley load) as an FMI
+//! model.
+//!
+//! # Time and integration
+//! `fmi3DoStep(t, h)` accepts any h > 0: it holds the inputs `u` and `F_ext` set before the
+//! step over `[t, t + h)` and calls [`Plant::advance`]`(h, u)` once, i.e. `ceil(h / maxStep)`
+//! equal RK4 substeps landing exactly on `t + h` (the plant's own integration, finer than any
+//! sensible communication step). After the step the outputs are the plant's outputs at
+//! `t + h`; quantities that depend on the inputs (`a`, `F_L`, and `omega` when
+//! `speedTimeConstant` = 0) are evaluated with the inputs held over the step just taken (the
+//! left limit at `t + h`). Outputs change only in fmi3DoStep (and in initialization), never
+//! when an input is set: they have no direct feedthrough (`dependencies=""`), so a loop with
+//! a controller FMU has no algebraic loop. The plant's own clock counts from the start time
+//! (it enters the harmonic part of the noise only).
+//!
+//! # Measurement noise
+//! `y = x + noise`, `noise = n_k + noiseAmplitude1 sin(2 pi noiseFrequency1 t) +
+//! noiseAmplitude2 sin(2 pi noiseFrequency2 t)` when `noiseEnabled`: one white Gaussian sample
+//! `n_k` of variance `noiseVariance` per fmi3DoStep (per output instant; the first at the start
+//! time). So with `h = Ts = 1 ms` the per-sample variance is the paper's 1e-7 m²; a master
+//! stepping with another h gets the same per-sample variance at its own rate (see
+//! [`eha_plant::noise`]). `noiseSeed` (Int64) is reinterpreted bit for bit as the u64
+//! seed (`seed = noiseSeed as u64`: 0..2^63-1 map to themselves, -1 to 2^64-1).
+//!
+//! # Parameters
+//! Table 1's symbols as in KesoAsmc.fmu (`A_p`, `D_p`, `beta_e`, `C_t`, `K_a`) and every other
+//! [`PlantParameters`] field in camelCase. Tunable ones (leakages, relief pressure, friction,
+//! the noise amplitudes, frequencies and variance) take effect at the next step: the plant is
+//! rebuilt with the new parameters from its exact state. The rest is fixed. A bad value is
+//! refused at fmi3ExitInitializationMode (or at the step after a tunable change) with a
+//! message naming the FMU variable.
+//!
+//! # FMU state
+//! The plant's complete state ([`Plant::export_state`]: time, the seven continuous states, the
+//! held inputs, the current noise sample and the generator words), so a restored state
+//! continues bitwise like the original.
+#![forbid(unsafe_code)]
+
+use fmi_export::model::{Model, ModelInfo, Values};
+use fmi_export::state::{StateReader, StateWriter};
+use fmi_export::status::{Failure, Outcome, OK};
+use eha_plant::{NoiseParameters, Plant, PlantError, PlantParameters};
+
+include!(concat!(env!("OUT_DIR"), "/EhaPlant.rs"));
+
+/// A plant error as an FMI failure naming the FMU variable involved (each variable's
+/// `field` in EhaPlant.toml).
+fn plant_failure(e: &PlantError) -> Failure {
+    MODEL_INFO.parameter_failure(e, e.parameter())
+}
+
+/// The plant parameters the FMU parameters in `values` describe.
+pub fn parameters_from(values: &Values) -> PlantParameters {
+    let v = values;
+    PlantParameters {
+        piston_area: v[A_P],
+        pump_displacement: v[D_P],
+        bulk_modulus: v[BETA_E],
+        internal_leakage: v[C_T],
+        external_leakage: v[EXTERNALLEAKAGE],
+        stroke: v[STROKE],
+        mid_stroke_position: v[MIDSTROKEPOSITION],
+        dead_volume: v[DEADVOLUME],
+        charge_pressure: v[CHARGEPRESSURE],
+        check_valve_conductance: v[CHECKVALVECONDUCTANCE],
+        relief_pressure: v[RELIEFPRESSURE],
+        relief_conductance: v[RELIEFCONDUCTANCE],
+        flushing_conductance: v[FLUSHINGCONDUCTANCE],
+        flushing_pressure: v[FLUSHINGPRESSURE],
+        flushing_shift_pressure: v[FLUSHINGSHIFTPRESSURE],
+        initial_low_pressure: v[INITIALLOWPRESSURE],
+        speed_gain: v[K_A],
+        speed_time_constant: v[SPEEDTIMECONSTANT],
+        max_pump_speed: v[MAXPUMPSPEED],
+        carriage_mass: v[CARRIAGEMASS],
+        load_mass: v[LOADMASS],
+        gravity: v[GRAVITY],
+        carriage_gravity_factor: v[CARRIAGEGRAVITYFACTOR],
+        coulomb_friction: v[COULOMBFRICTION],
+        static_friction: v[STATICFRICTION],
+        stribeck_velocity: v[STRIBECKVELOCITY],
+        friction_smoothing_velocity: v[FRICTIONSMOOTHINGVELOCITY],
+        viscous_friction: v[VISCOUSFRICTION],
+        end_stop_stiffness: v[ENDSTOPSTIFFNESS],
+        end_stop_damping: v[ENDSTOPDAMPING],
+        rope_stiffness: v[ROPESTIFFNESS],
+        rope_damping: v[ROPEDAMPING],
+        rope_pickup_position: v[ROPEPICKUPPOSITION],
+        floor_stiffness: v[FLOORSTIFFNESS],
+        floor_damping: v[FLOORDAMPING],
+        initial_position: v[INITIALPOSITION],
+        max_step: v[MAXSTEP],
+        noise: NoiseParameters {
+            enabled: v[NOISEENABLED],
+            white_variance: v[NOISEVARIANCE],
+            harmonic1_amplitude: v[NOISEAMPLITUDE1],
+            harmonic1_frequency: v[NOISEFREQUENCY1],
+            harmonic2_amplitude: v[NOISEAMPLITUDE2],
+            harmonic2_frequency: v[NOISEFREQUENCY2],
+            // The documented mapping: the Int64's bits are the seed.
+            seed: v[NOISESEED] as u64,
+        },
+    }
+}
+
+/// Most RK4 substeps one doStep runs (about a second of computing): a longer step is
+/// discarded unchanged, so that no step size can make a call hang.
+pub const MAX_SUBSTEPS_PER_STEP: f64 = 1e6;
+
+/// Checks the inputs before they touch the plant, naming the FMU variable.
+fn inputs(values: &Values) -> Result<(f64, f64), Failure> {
+    for (value, name) in [(values[U], "u"), (values[F_EXT], "F_ext")] {
+        if !value.is_finite() {
+            return Err(Failure::error(format!(
+                "input `{name}` must be finite (got {value})"
+            )));
+        }
+    }
+    Ok((values[U], values[F_EXT]))
+}
+
+/// A plant at its start with the inputs in `values` latched (so the initial outputs that
+/// depend on them, `a`, `F_L`, `omega` without speed lag, are consistent).
+fn build(values: &Values) -> Result<Plant, Failure> {
+    let mut plant = Plant::new(parameters_from(values)).map_err(|e| plant_failure(&e))?;
+    let (u, f_ext) = inputs(values)?;
+    plant
+        .set_external_force(f_ext)
+        .map_err(|e| plant_failure(&e))?;
+    plant.advance(0.0, u).map_err(|e| plant_failure(&e))?;
+    Ok(plant)
+}
+
+fn write_calculated(values: &mut Values, p: &PlantParameters) {
+    let n = p.nominal_model();
+    values[M_P] = p.moving_mass();
+    values[V_C] = p.effective_volume(p.mid_stroke_position);
+    values[A1] = n.a1;
+    values[A2] = n.a2;
+    values[B] = n.b;
+}
+
+#[inline]
+fn write_outputs(values: &mut Values, plant: &Plant) {
+    let o = plant.outputs();
+    values[Y] = o.measured_position;
+    values[X] = o.position;
+    values[V] = o.velocity;
+    values[A] = o.acceleration;
+    values[P_L] = o.load_pressure;
+    values[P_A] = o.pressure_a;
+    values[P_B] = o.pressure_b;
+    values[OMEGA] = o.pump_speed;
+    values[F_ROPE] = o.rope_tension;
+    values[F_L] = o.load_force;
+    values[F_F] = o.friction_force;
+    values[NOISE] = o.measurement_noise;
+}
+
+/// The EhaPlant model: the plant (once initialized) and whether tunable parameters changed
+/// since it was built.
+#[derive(Debug, Clone)]
+pub struct EhaPlantModel {
+    plant: Option<Box<Plant>>,
+    retune: bool,
+}
+
+impl EhaPlantModel {
+    /// The plant, rebuilt with the (tunable) parameters in `values` from its exact state.
+    fn apply_parameters(&mut self, values: &mut Values) -> Outcome {
+        let plant = self
+            .plant
+            .as_deref_mut()
+            .ok_or_else(|| Failure::error("the plant is not initialized"))?;
+        let mut words = [0.0; Plant::STATE_LEN];
+        plant.export_state(&mut words);
+        let mut rebuilt = Plant::new(parameters_from(values)).map_err(|e| plant_failure(&e))?;
+        rebuilt
+            .import_state(&words)
+            .map_err(|e| Failure::error(format!("re-tuning the plant: {e}")))?;
+        *plant = rebuilt;
+        write_calculated(values, plant.parameters());
+        self.retune = false;
+        OK
+    }
+}
+
+impl Model for EhaPlantModel {
+    fn info() -> &'static ModelInfo {
+        &MODEL_INFO
+    }
+
+    fn new(_values: &Values) -> Self {
+        Self {
+            plant: None,
+            retune: false,
+        }
+    }
+
+    fn update(&mut self, values: &mut Values, running: bool) -> Outcome {
+        if running {
+            return self.apply_parameters(values);
+        }
+        // Before the run: what initialization would give (the same code as at its end).
+        let plant = build(values)?;
+        write_calculated(values, plant.parameters());
+        write_outputs(values, &plant);
+        OK
+    }
+
+    fn parameters_changed(&mut self) {
+        self.retune = true;
+    }
+
+    fn exit_initialization_mode(&mut self, values: &mut Values, _start_time: f64) -> Outcome {
+        let plant = build(values)?;
+        write_calculated(values, plant.parameters());
+        write_outputs(values, &plant);
+        self.plant = Some(Box::new(plant));
+        self.retune = false;
+        OK
+    }
+
+    fn do_step(&mut self, values: &mut Values, _t: f64, h: f64) -> Outcome {
+        if self.retune {
+            self.apply_parameters(values)?;
+        }
+        let (u, f_ext) = inputs(values)?;
+        // Bounded work per call (no hang on a huge step): refuse before touching anything.
+        let substeps = (h / values[MAXSTEP]).ceil();
+        if substeps > MAX_SUBSTEPS_PER_STEP {
+            return Err(Failure::discard(format!(
+                "communicationStepSize = {h} needs {substeps:e} substeps of maxStep; at most \
+                 {MAX_SUBSTEPS_PER_STEP:e} per step (split the step)"
+            )));
+        }
+        let plant = self
+            .plant
+            .as_deref_mut()
+            .ok_or_else(|| Failure::error("the plant is not initialized"))?;
+        // On failure the plant is left as before the step (advance changes nothing on error;
+        // the external force is put back).
+        let mut before = [0.0; Plant::STATE_LEN];
+        plant.export_state(&mut before);
+        plant
+            .set_external_force(f_ext)
+            .map_err(|e| plant_failure(&e))?;
+        if let Err(e) = plant.advance(h, u) {
+            // Restoring a state the plant itself exported cannot fail.
+            let _ = plant.import_state(&before);
+            return Err(plant_failure(&e));
+        }
+        write_outputs(values, plant);
+        OK
+    }
+
+    const STATE_VERSION: u32 = 1;
+
+    fn save_state(&self, w: &mut StateWriter) {
+        match &self.plant {
+            None => w.bool(false),
+            Some(p) => {
+                w.bool(true);
+                let mut words = [0.0; Plant::STATE_LEN];
+                p.export_state(&mut words);
+                w.f64s(&words);
+            }
+        }
+    }
+
+    fn load_state(values: &Values, r: &mut StateReader) -> Result<Self, Failure> {
+        let plant = if r.bool()? {
+            let words: [f64; Plant::STATE_LEN] = r.f64s()?;
+            let mut p = Plant::new(parameters_from(values)).map_err(|e| plant_failure(&e))?;
+            p.import_state(&words)
+                .map_err(|e| Failure::error(format!("serialized FMU state: {e}")))?;
+            Some(Box::new(p))
+        } else {
+            None
+        };
+        Ok(Self {
+            plant,
+            retune: false,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi_export::instance::Instance;
+    use fmi_export::model::{Causality, Start, VarType, Variability};
+
+    const OUTS: [u32; 12] = [
+        vr::Y,
+        vr::X,
+        vr::V,
+        vr::A,
+        vr::P_L,
+        vr::P_A,
+        vr::P_B,
+        vr::OMEGA,
+        vr::F_ROPE,
+        vr::F_L,
+        vr::F_F,
+        vr::NOISE,
+    ];
+
+    fn outputs_of(o: &eha_plant::PlantOutputs) -> [f64; 12] {
+        [
+            o.measured_position,
+            o.position,
+            o.velocity,
+            o.acceleration,
+            o.load_pressure,
+            o.pressure_a,
+            o.pressure_b,
+            o.pump_speed,
+            o.rope_tension,
+            o.load_force,
+            o.friction_force,
+            o.measurement_noise,
+        ]
+    }
+
+    fn read(i: &mut Instance<EhaPlantModel>) -> [f64; 12] {
+        let mut out = [0.0; 12];
+        i.get_float64(&OUTS, &mut out).unwrap();
+        out
+    }
+
+    fn bits(x: &[f64]) -> Vec<u64> {
+        x.iter().map(|v| v.to_bits()).collect()
+    }
+
+    /// A command that lifts the load, holds and lowers it again, with a force pulse.
+    fn command(k: usize) -> (f64, f64) {
+        let t = k as f64 * 1e-3;
+        let u = 12.0 * (std::f64::consts::PI * t / 0.4).sin();
+        let f = if (150..200).contains(&k) { 500.0 } else { 0.0 };
+        (u, f)
+    }
+
+    fn running(noise: bool) -> Instance<EhaPlantModel> {
+        let mut i = Instance::<EhaPlantModel>::new("t", None, false).unwrap();
+        i.set_boolean(&[vr::NOISEENABLED], &[noise]).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        i
+    }
+
+    #[test]
+    fn the_declared_start_values_are_the_plant_defaults() {
+        assert_eq!(
+            parameters_from(&Values::start(&MODEL_INFO)),
+            PlantParameters::default()
+        );
+    }
+
+    #[test]
+    fn every_float_parameter_failing_validation_is_reported_with_its_fmu_name() {
+        // Every plant parameter is checked for finiteness first, so a NaN in any of them
+        // names exactly that one: this covers the whole name table.
+        for var in MODEL_INFO
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter && v.ty == VarType::Float64)
+        {
+            let mut values = Values::start(&MODEL_INFO);
+            values.float64[var.slot] = f64::NAN;
+            let e = build(&values).unwrap_err();
+            assert!(
+                e.message
+                    .contains(&format!("(FMU variable `{}`)", var.name)),
+                "{}: {}",
+                var.name,
+                e.message
+            );
+        }
+    }
+
+    #[test]
+    fn a_bad_parameter_is_refused_at_exit_initialization_naming_the_fmu_variable() {
+        let mut i = Instance::<EhaPlantModel>::new("t", None, false).unwrap();
+        i.set_float64(&[vr::STATICFRICTION], &[900.0]).unwrap(); // below coulombFriction
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        let e = i.exit_initialization_mode().unwrap_err();
+        assert!(e.message.contains("`staticFriction`"), "{}", e.message);
+        assert_eq!(i.mode(), fmi_export::instance::Mode::InitializationMode);
+    }
+
+    #[test]
+    fn the_fmu_outputs_equal_the_plain_plant_bitwise_over_a_run() {
+        let mut i = running(true);
+        let mut params = PlantParameters::default();
+        params.noise.enabled = true;
+        let mut plant = Plant::new(params).unwrap();
+        assert_eq!(bits(&read(&mut i)), bits(&outputs_of(&plant.outputs())));
+        let mut moved = 0.0_f64;
+        for k in 0..400 {
+            let (u, f) = command(k);
+            i.set_float64(&[vr::U, vr::F_EXT], &[u, f]).unwrap();
+            i.do_step(k as f64 * 1e-3, 1e-3).unwrap();
+            plant.set_external_force(f).unwrap();
+            plant.advance(1e-3, u).unwrap();
+            let o = plant.outputs();
+            assert_eq!(bits(&read(&mut i)), bits(&outputs_of(&o)), "step {k}");
+            moved = moved.max(o.position);
+        }
+        // The run did something: the carriage moved and the noise was on.
+        assert!(moved > 0.01, "moved {moved}");
+        assert_ne!(read(&mut i)[11], 0.0);
+    }
+
+    #[test]
+    fn one_long_step_is_the_plants_advance_over_it() {
+        let mut i = running(false);
+        i.set_float64(&[vr::U], &[5.0]).unwrap();
+        i.do_step(0.0, 0.05).unwrap();
+        let mut plant = Plant::new(PlantParameters::default()).unwrap();
+        plant.advance(0.05, 5.0).unwrap();
+        assert_eq!(bits(&read(&mut i)), bits(&outputs_of(&plant.outputs())));
+        assert!((i.time() - 0.05).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_restored_or_deserialized_state_continues_bitwise() {
+        let mut i = running(true);
+        for k in 0..100 {
+            let (u, f) = command(k);
+            i.set_float64(&[vr::U, vr::F_EXT], &[u, f]).unwrap();
+            i.do_step(k as f64 * 1e-3, 1e-3).unwrap();
+        }
+        let snap = i.snapshot().unwrap();
+        let bytes = Instance::<EhaPlantModel>::serialize(&snap);
+        let run = |i: &mut Instance<EhaPlantModel>| -> Vec<u64> {
+            let mut all = Vec::new();
+            for k in 100..250 {
+                let (u, f) = command(k);
+                i.set_float64(&[vr::U, vr::F_EXT], &[u, f]).unwrap();
+                i.do_step(k as f64 * 1e-3, 1e-3).unwrap();
+                all.extend(bits(&read(i)));
+            }
+            all
+        };
+        let first = run(&mut i);
+        i.restore(&snap);
+        assert_eq!(run(&mut i), first, "restored");
+        let mut j = running(true);
+        j.restore(&Instance::<EhaPlantModel>::deserialize(&bytes).unwrap());
+        assert_eq!(run(&mut j), first, "deserialized into another instance");
+    }
+
+    #[test]
+    fn a_tunable_friction_change_applies_at_the_next_step_from_the_exact_state() {
+        let mut i = running(false);
+        let mut plant = Plant::new(PlantParameters::default()).unwrap();
+        for k in 0..150 {
+            let (u, _) = command(k);
+            i.set_float64(&[vr::U], &[u]).unwrap();
+            i.do_step(k as f64 * 1e-3, 1e-3).unwrap();
+            plant.advance(1e-3, u).unwrap();
+        }
+        i.set_float64(
+            &[vr::COULOMBFRICTION, vr::STATICFRICTION],
+            &[3000.0, 3000.0],
+        )
+        .unwrap();
+        let mut words = [0.0; Plant::STATE_LEN];
+        plant.export_state(&mut words);
+        let mut retuned = Plant::new(PlantParameters {
+            coulomb_friction: 3000.0,
+            static_friction: 3000.0,
+            ..PlantParameters::default()
+        })
+        .unwrap();
+        retuned.import_state(&words).unwrap();
+        let (u, _) = command(150);
+        i.set_float64(&[vr::U], &[u]).unwrap();
+        i.do_step(0.15, 1e-3).unwrap();
+        retuned.advance(1e-3, u).unwrap();
+        plant.advance(1e-3, u).unwrap();
+        let got = read(&mut i);
+        assert_eq!(bits(&got), bits(&outputs_of(&retuned.outputs())));
+        assert_ne!(got[10], plant.outputs().friction_force);
+    }
+
+    #[test]
+    fn a_non_finite_input_is_refused_naming_it_and_the_plant_is_unchanged() {
+        let mut i = running(false);
+        i.set_float64(&[vr::U], &[3.0]).unwrap();
+        i.do_step(0.0, 1e-3).unwrap();
+        let before = read(&mut i);
+        i.set_float64(&[vr::F_EXT], &[f64::NAN]).unwrap();
+        let e = i.do_step(1e-3, 1e-3).unwrap_err();
+        assert!(e.message.contains("`F_ext`"), "{}", e.message);
+        i.set_float64(&[vr::F_EXT, vr::U], &[0.0, f64::INFINITY])
+            .unwrap();
+        let e = i.do_step(1e-3, 1e-3).unwrap_err();
+        assert!(e.message.contains("`u`"), "{}", e.message);
+        assert_eq!(bits(&read(&mut i)), bits(&before));
+        assert!((i.time() - 1e-3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn noise_is_off_by_default_and_one_white_sample_is_drawn_per_step() {
+        let mut quiet = running(false);
+        quiet.do_step(0.0, 1e-3).unwrap();
+        assert_eq!(read(&mut quiet)[11], 0.0);
+        // With noise, y - x is the noise output, and a new white sample comes with every
+        // step however long (two steps of 1 ms or one of 2 ms: different sample counts).
+        let mut a = running(true);
+        let mut b = running(true);
+        a.do_step(0.0, 1e-3).unwrap();
+        a.do_step(1e-3, 1e-3).unwrap();
+        b.do_step(0.0, 2e-3).unwrap();
+        let (oa, ob) = (read(&mut a), read(&mut b));
+        assert_eq!(oa[0] - oa[1], oa[11]);
+        assert_ne!(oa[11], ob[11]);
+    }
+
+    #[test]
+    fn the_seed_is_the_int64_bits_and_the_calculated_parameters_are_table_1() {
+        let seed = MODEL_INFO.variable(vr::NOISESEED).unwrap();
+        assert_eq!(seed.variability, Variability::Fixed);
+        let mut values = Values::start(&MODEL_INFO);
+        values[NOISESEED] = -1;
+        assert_eq!(parameters_from(&values).noise.seed, u64::MAX);
+        let mut i = Instance::<EhaPlantModel>::new("t", None, false).unwrap();
+        let mut g = [0.0; 5];
+        i.get_float64(&[vr::M_P, vr::V_C, vr::A1, vr::A2, vr::B], &mut g)
+            .unwrap();
+        assert_eq!(g[0], 1300.0);
+        assert!((g[1] - 0.5 * 7.854e-3).abs() < 1e-15, "V_c = {}", g[1]);
+        // The paper's nominal model: a1 = -10874.8, a2 = -91.673, b = 591.52.
+        assert!((g[2] + 10874.8).abs() < 0.1, "a1 = {}", g[2]);
+        assert!((g[3] + 91.673).abs() < 1e-3, "a2 = {}", g[3]);
+        assert!((g[4] - 591.52).abs() < 0.01, "b = {}", g[4]);
+        assert_eq!(
+            MODEL_INFO.variable(vr::NOISEENABLED).unwrap().start,
+            Some(Start::Boolean(false))
+        );
+    }
+}

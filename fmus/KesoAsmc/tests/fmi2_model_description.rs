@@ -1,0 +1,45 @@
+//! KesoAsmc's FMI 2.0 modelDescription.xml (fmi_export::xml2) on the real model.
+use fmi_export::model::Causality;
+use fmi_export::xml2::{guid, listed, model_description, type_name};
+use keso_asmc_fmu::MODEL_INFO;
+
+#[test]
+fn the_guid_is_guid_shaped_stable_and_not_the_fmi3_token() {
+    let g = guid(&MODEL_INFO);
+    assert_eq!(g.len(), 38, "{g}");
+    assert!(g.starts_with('{') && g.ends_with('}'));
+    assert_eq!(g, guid(&MODEL_INFO));
+    assert_ne!(g, MODEL_INFO.instantiation_token);
+}
+
+#[test]
+fn every_variable_appears_once_with_its_fmi2_type_and_outputs_by_index() {
+    let xml = model_description(&MODEL_INFO, "2024-01-01T00:00:00Z").unwrap();
+    assert!(xml.contains("fmiVersion=\"2.0\""));
+    let listed = listed(&MODEL_INFO);
+    assert_eq!(listed.len() + 1, MODEL_INFO.variables.len()); // all but `time`
+    for v in MODEL_INFO.variables.iter() {
+        let needle = format!(
+            "<ScalarVariable name=\"{}\" valueReference=\"{}\"",
+            v.name, v.vr
+        );
+        if v.causality == Causality::Independent {
+            assert!(!xml.contains(&needle), "{}", v.name);
+            continue;
+        }
+        let i = listed.iter().position(|w| w.vr == v.vr).unwrap();
+        assert_eq!(xml.matches(&needle).count(), 1, "{}", v.name);
+        let at = xml.find(&needle).unwrap();
+        let body = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
+        assert!(
+            body.contains(&format!("<{}", type_name(v.ty))),
+            "{}",
+            v.name
+        );
+        if v.causality == Causality::Output {
+            assert!(xml.contains(&format!("<Unknown index=\"{}\" dependencies=\"\"/>", i + 1)));
+        }
+    }
+    assert!(!xml.contains("Float64") && !xml.contains("Int64"));
+    assert!(!xml.contains("fmi3"));
+}

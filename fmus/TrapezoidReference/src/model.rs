@@ -1,0 +1,229 @@
+//! TrapezoidReference.fmu: the plant module's [`ReferenceTrajectory`] (the paper's
+//! reciprocating trapezoidal-velocity reference, Section IV.A) as an FMI model.
+//!
+//! One implementation of the trajectory serves Rust users, FMU users (Amesim, Simulink) and
+//! the fmpy master alike, instead of a Python copy that could drift from it.
+//!
+//! # Time
+//! The outputs are the sample [`ReferenceTrajectory::sample`]`(t)` at the current
+//! communication point t (the simulation time itself, not the time since the start): after
+//! fmi3ExitInitializationMode (and already in Initialization Mode) at the start time, after
+//! `fmi3DoStep(t, h)` at `t + h`. Any h > 0 is accepted; the FMU has no inputs and no
+//! dynamic state. At a phase switch the sample is right-continuous; the jerk output is the
+//! piecewise value (0), the impulses at the switches are not represented.
+#![forbid(unsafe_code)]
+
+use fmi_export::model::{Model, ModelInfo, Values};
+use fmi_export::state::{StateReader, StateWriter};
+use fmi_export::status::{Failure, Outcome, OK};
+use eha_plant::{ReferenceError, ReferenceParameters, ReferenceTrajectory};
+
+include!(concat!(env!("OUT_DIR"), "/TrapezoidReference.rs"));
+
+/// A reference error as an FMI failure naming the FMU variables involved (each variable's
+/// `field` in TrapezoidReference.toml).
+fn reference_failure(e: &ReferenceError) -> Failure {
+    MODEL_INFO.parameter_failure(e, e.parameters())
+}
+
+/// The reference parameters the FMU parameters in `values` describe.
+pub fn parameters_from(values: &Values) -> ReferenceParameters {
+    ReferenceParameters {
+        bottom: values[BOTTOM],
+        stroke: values[STROKE],
+        period: values[PERIOD],
+        start_dwell: values[STARTDWELL],
+        move_time: values[MOVETIME],
+        accel_time: values[ACCELTIME],
+        top_dwell: values[TOPDWELL],
+    }
+}
+
+fn build(values: &mut Values) -> Result<ReferenceTrajectory, Failure> {
+    let r = ReferenceTrajectory::new(parameters_from(values)).map_err(|e| reference_failure(&e))?;
+    values[V_MAX] = r.max_velocity();
+    values[A_MAX] = r.max_acceleration();
+    Ok(r)
+}
+
+#[inline]
+fn write_outputs(values: &mut Values, r: &ReferenceTrajectory, t: f64) {
+    let s = r.sample(t);
+    values[X_REF] = s.position;
+    values[DX_REF] = s.velocity;
+    values[DDX_REF] = s.acceleration;
+    values[DDDX_REF] = s.jerk;
+}
+
+/// The TrapezoidReference model: the trajectory (once initialized) and the start time.
+#[derive(Debug, Clone)]
+pub struct TrapezoidReferenceModel {
+    trajectory: Option<ReferenceTrajectory>,
+    start_time: f64,
+}
+
+impl Model for TrapezoidReferenceModel {
+    fn info() -> &'static ModelInfo {
+        &MODEL_INFO
+    }
+
+    fn new(_values: &Values) -> Self {
+        Self {
+            trajectory: None,
+            start_time: MODEL_INFO.default_start_time.unwrap_or(0.0),
+        }
+    }
+
+    fn enter_initialization_mode(&mut self, start_time: f64) {
+        self.start_time = start_time;
+    }
+
+    fn update(&mut self, values: &mut Values, running: bool) -> Outcome {
+        let r = build(values)?;
+        if !running {
+            write_outputs(values, &r, self.start_time);
+        }
+        OK
+    }
+
+    fn exit_initialization_mode(&mut self, values: &mut Values, start_time: f64) -> Outcome {
+        let r = build(values)?;
+        write_outputs(values, &r, start_time);
+        self.start_time = start_time;
+        self.trajectory = Some(r);
+        OK
+    }
+
+    fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Outcome {
+        let r = self
+            .trajectory
+            .as_ref()
+            .ok_or_else(|| Failure::error("the reference is not initialized"))?;
+        write_outputs(values, r, t + h);
+        OK
+    }
+
+    const STATE_VERSION: u32 = 1;
+
+    fn save_state(&self, w: &mut StateWriter) {
+        w.f64(self.start_time);
+        w.bool(self.trajectory.is_some());
+    }
+
+    fn load_state(values: &Values, r: &mut StateReader) -> Result<Self, Failure> {
+        let start_time = r.f64()?;
+        if !start_time.is_finite() {
+            return Err(Failure::error(
+                "serialized FMU state: start time is not finite",
+            ));
+        }
+        let trajectory = if r.bool()? {
+            Some(
+                ReferenceTrajectory::new(parameters_from(values))
+                    .map_err(|e| reference_failure(&e))?,
+            )
+        } else {
+            None
+        };
+        Ok(Self {
+            trajectory,
+            start_time,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi_export::instance::Instance;
+
+    fn sample(i: &mut Instance<TrapezoidReferenceModel>) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        i.get_float64(
+            &[vr::X_REF, vr::DX_REF, vr::DDX_REF, vr::DDDX_REF],
+            &mut out,
+        )
+        .unwrap();
+        out
+    }
+
+    #[test]
+    fn the_declared_start_values_are_the_reference_defaults() {
+        assert_eq!(
+            parameters_from(&Values::start(&MODEL_INFO)),
+            ReferenceParameters::default()
+        );
+    }
+
+    #[test]
+    fn the_outputs_are_the_trajectory_at_every_communication_point() {
+        let r = ReferenceTrajectory::default();
+        let mut i = Instance::<TrapezoidReferenceModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.7, None).unwrap();
+        let s = r.sample(0.7);
+        // Already in Initialization Mode, at the start time: mid acceleration ramp.
+        assert_eq!(
+            sample(&mut i),
+            [s.position, s.velocity, s.acceleration, s.jerk]
+        );
+        i.exit_initialization_mode().unwrap();
+        let mut t = 0.7;
+        for k in 0..6000 {
+            let h = if k % 3 == 0 { 1e-3 } else { 2.5e-3 };
+            i.do_step(t, h).unwrap();
+            t += h;
+            let s = r.sample(t);
+            assert_eq!(
+                sample(&mut i),
+                [s.position, s.velocity, s.acceleration, s.jerk],
+                "t = {t}"
+            );
+        }
+    }
+
+    #[test]
+    fn cruise_speed_and_ramp_acceleration_are_the_papers() {
+        let mut i = Instance::<TrapezoidReferenceModel>::new("t", None, false).unwrap();
+        let mut g = [0.0; 2];
+        i.get_float64(&[vr::V_MAX, vr::A_MAX], &mut g).unwrap();
+        assert!((g[0] - 2.0 / 3.0).abs() < 1e-12, "v_max = {}", g[0]);
+        assert!((g[1] - 4.0 / 3.0).abs() < 1e-12, "a_max = {}", g[1]);
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        i.do_step(0.0, 1.5).unwrap(); // cruise of the rise: 0.5 s dwell + 0.5 s ramp + 0.5 s
+        let [x, v, a, j] = sample(&mut i);
+        assert!((v - 2.0 / 3.0).abs() < 1e-12 && a == 0.0 && j == 0.0);
+        // x = a_max ta^2 / 2 + v_max (1.5 - 1.0) = 1/6 + 1/3.
+        assert!((x - 0.5).abs() < 1e-12, "x = {x}");
+    }
+
+    #[test]
+    fn inconsistent_parameters_are_refused_naming_the_fmu_variables() {
+        let mut i = Instance::<TrapezoidReferenceModel>::new("t", None, false).unwrap();
+        i.set_float64(&[vr::ACCELTIME], &[1.5]).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        let e = i.exit_initialization_mode().unwrap_err();
+        assert!(
+            e.message.contains("`accelTime`") && e.message.contains("`moveTime`"),
+            "{}",
+            e.message
+        );
+    }
+
+    #[test]
+    fn a_restored_state_reports_the_same_time_and_sample() {
+        let mut i = Instance::<TrapezoidReferenceModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        i.do_step(0.0, 2.2).unwrap();
+        let snap = i.snapshot().unwrap();
+        let bytes = Instance::<TrapezoidReferenceModel>::serialize(&snap);
+        let at = sample(&mut i);
+        i.do_step(2.2, 1.0).unwrap();
+        assert_ne!(sample(&mut i), at);
+        i.restore(&Instance::<TrapezoidReferenceModel>::deserialize(&bytes).unwrap());
+        assert_eq!(sample(&mut i), at);
+        i.do_step(2.2, 1.0).unwrap();
+        assert_eq!(i.time(), 3.2);
+    }
+}
