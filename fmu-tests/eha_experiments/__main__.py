@@ -12,16 +12,22 @@ from .experiments import specs_for, summarize
 from .fmus import ROOT
 
 
+def rel(path) -> str:
+    """`path` relative to the repository root, for messages."""
+    return str(path.relative_to(ROOT))
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m eha_experiments", description=__doc__)
     parser.add_argument("experiment", choices=["observers", "switching", "closed-loop", "all", "readme",
                                                "fingerprint"],
                         help="IV.B observers, IV.C switching gain, IV.D closed loop, all three, "
-                             "the README's generated section of tables (runs all three), or the "
+                             "the measured tables of docs/src/experiments.md (runs all three), or the "
                              "bit-exact fingerprints of every output (golden/fingerprints.json)")
     parser.add_argument("--out", default=str(ROOT / "out"), help="report directory (default: out/)")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: up to 2)")
-    parser.add_argument("--check", action="store_true", help="readme: fail if the README is stale; "
+    parser.add_argument("--check", action="store_true",
+                        help="readme: fail if the tables in docs/src/experiments.md are stale; "
                         "fingerprint: fail if an output differs from golden/fingerprints.json (the default)")
     parser.add_argument("--write", action="store_true", help="fingerprint: (re)write golden/fingerprints.json")
     parser.add_argument("--no-report", action="store_true", help="print the tables only")
@@ -51,13 +57,13 @@ def main(argv=None) -> int:
     if args.experiment == "readme":
         if args.check:
             if readme.current() != readme.section(summary):
-                print("README.md: the generated section is stale; run `python -m eha_experiments readme`",
-                      file=sys.stderr)
+                print(f"{rel(readme.PAGE)}: the generated tables are stale; run "
+                      "`python -m eha_experiments readme`", file=sys.stderr)
                 return 1
-            print("README.md: generated section is up to date")
+            print(f"{rel(readme.PAGE)}: generated tables are up to date")
         else:
             changed = readme.update(summary)
-            print(f"README.md: generated section {'rewritten' if changed else 'already up to date'}")
+            print(f"{rel(readme.PAGE)}: generated tables {'rewritten' if changed else 'already up to date'}")
     elif not args.no_report:
         import pathlib
 

@@ -1,7 +1,9 @@
-"""The README's section of measured tables, generated from a run of every experiment.
+"""The measured tables of the docs book's experiments page (docs/src/experiments.md), generated
+from a run of every experiment.
 
-`python -m eha_experiments readme` rewrites it; `--check` (and the tests) fail when it differs
-from what the code measures now."""
+`python -m eha_experiments readme` rewrites them there (the command kept its name from when the
+tables were in README.md, and so did the markers); `--check` (and the tests) fail when they
+differ from what the code measures now."""
 from __future__ import annotations
 
 import pathlib
@@ -9,7 +11,7 @@ import pathlib
 from . import tables
 from .fmus import ROOT
 
-README = ROOT / "README.md"
+PAGE = ROOT / "docs" / "src" / "experiments.md"
 BEGIN = "<!-- BEGIN paper experiments (generated: python -m eha_experiments readme) -->"
 END = "<!-- END paper experiments -->"
 
@@ -18,7 +20,7 @@ def section(summary) -> str:
     return f"{BEGIN}\n{tables.all_tables(summary)}{END}"
 
 
-def current(path: pathlib.Path = README) -> str | None:
+def current(path: pathlib.Path = PAGE) -> str | None:
     text = path.read_text()
     if BEGIN not in text or END not in text:
         return None
@@ -26,7 +28,7 @@ def current(path: pathlib.Path = README) -> str | None:
     return text[start : text.index(END, start) + len(END)]
 
 
-def update(summary, path: pathlib.Path = README) -> bool:
+def update(summary, path: pathlib.Path = PAGE) -> bool:
     """Rewrites the section in place; returns whether it changed."""
     text = path.read_text()
     old = current(path)
