@@ -414,8 +414,6 @@ impl<M: Model> Instance<M> {
         }
         let end = t + h;
         let s = c.model.do_step(&mut c.values, t, h)?;
-        // The step took pending tunable parameters into account (Model::do_step's contract).
-        c.dirty = false;
         c.time = end;
         Ok(s)
     }
@@ -478,22 +476,19 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Refresh calculated values before they are read, if something they depend on changed.
+    /// Before the run, refresh calculated values and initial outputs before they are read, if
+    /// something they depend on changed (while running a set re-tunes the model at once).
     fn refresh_for(&mut self, var: &Variable) -> Result<Success, Failure> {
         let c = &mut self.core;
-        if !c.dirty {
+        let before_run = matches!(c.mode, Mode::Instantiated | Mode::InitializationMode);
+        let needs = matches!(
+            var.causality,
+            Causality::CalculatedParameter | Causality::Output | Causality::Local
+        );
+        if !(c.dirty && before_run && needs) {
             return Ok(Success::Ok);
         }
-        let running = matches!(c.mode, Mode::StepMode | Mode::EventMode | Mode::Terminated);
-        let needs = match var.causality {
-            Causality::CalculatedParameter => true,
-            Causality::Output | Causality::Local => !running,
-            _ => false,
-        };
-        if !needs {
-            return Ok(Success::Ok);
-        }
-        let s = c.model.update(&mut c.values, running)?;
+        let s = c.model.update(&mut c.values)?;
         c.dirty = false;
         Ok(s)
     }
@@ -581,9 +576,11 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Store what a set wrote (`write`), after checking, when it changes parameters while
-    /// running, that the model accepts the new configuration: otherwise refuse the set with
-    /// the model's message (naming the parameters set) and keep the previous values.
+    /// Store what a set wrote (`write`). A set that changes parameters while running is
+    /// checked first: the model re-tunes itself for the new configuration ([`Model::retune`],
+    /// the one check) and on a failure the set is refused with the model's message (naming
+    /// the parameters set) and the previous values kept; on success the re-tuned model is
+    /// taken into use at once ([`Model::apply_retuned`]).
     fn commit(
         &mut self,
         call: &str,
@@ -591,47 +588,45 @@ impl<M: Model> Instance<M> {
         param: bool,
         write: impl Fn(&mut Values),
     ) -> Outcome {
-        let running = matches!(self.core.mode, Mode::StepMode | Mode::EventMode);
+        let c = &mut self.core;
+        let running = matches!(c.mode, Mode::StepMode | Mode::EventMode);
         if param && running {
-            let mut probe = self.core.values.clone();
+            let mut probe = c.values.clone();
             write(&mut probe);
-            if let Err(f) = self.core.model.check_parameters(&probe) {
-                let mut names: Vec<String> = Vec::new();
-                for &vr in vrs {
-                    if let Some(v) = M::info().variable(vr) {
-                        let quoted = format!("`{}`", v.name);
-                        if v.causality == Causality::Parameter && !names.contains(&quoted) {
-                            names.push(quoted);
+            match c.model.retune(&probe) {
+                Ok(retuned) => {
+                    c.values = probe;
+                    c.model.apply_retuned(retuned, &mut c.values);
+                    return OK;
+                }
+                Err(f) => {
+                    let mut names: Vec<String> = Vec::new();
+                    for &vr in vrs {
+                        if let Some(v) = M::info().variable(vr) {
+                            let quoted = format!("`{}`", v.name);
+                            if v.causality == Causality::Parameter && !names.contains(&quoted) {
+                                names.push(quoted);
+                            }
                         }
                     }
+                    return Err(Failure {
+                        severity: f.severity,
+                        message: format!(
+                            "{call}: refused, the previous values are kept (set: {}): {}",
+                            names.join(", "),
+                            f.message
+                        )
+                        .into(),
+                    });
                 }
-                return Err(Failure {
-                    severity: f.severity,
-                    message: format!(
-                        "{call}: refused, the previous values are kept (set: {}): {}",
-                        names.join(", "),
-                        f.message
-                    )
-                    .into(),
-                });
             }
         }
-        write(&mut self.core.values);
-        self.after_set(param);
+        write(&mut c.values);
+        // Before the run, calculated values and initial outputs are recomputed when read.
+        if matches!(c.mode, Mode::Instantiated | Mode::InitializationMode) {
+            c.dirty = true;
+        }
         OK
-    }
-
-    fn after_set(&mut self, vars_changed_parameter: bool) {
-        let c = &mut self.core;
-        match c.mode {
-            Mode::Instantiated | Mode::InitializationMode => c.dirty = true,
-            _ => {
-                if vars_changed_parameter {
-                    c.dirty = true;
-                    c.model.parameters_changed();
-                }
-            }
-        }
     }
 
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
@@ -735,27 +730,13 @@ impl<M: Model> Instance<M> {
         })
     }
 
-    /// Apply pending tunable-parameter changes now (they would take effect at the next step;
-    /// no step happens in between, so this is invisible), so that a saved state never holds
-    /// parameters the model has not taken into account.
-    fn flush(&mut self) -> Result<(), Failure> {
-        let c = &mut self.core;
-        if c.dirty && matches!(c.mode, Mode::StepMode | Mode::EventMode | Mode::Terminated) {
-            c.model.update(&mut c.values, true)?;
-            c.dirty = false;
-        }
-        Ok(())
-    }
-
     /// A copy of the complete state (for fmi3GetFMUState).
     pub fn snapshot(&mut self) -> Result<Core<M>, Failure> {
-        self.flush()?;
         Ok(self.core.clone())
     }
 
     /// Overwrite `into` with the current state without reallocating where possible.
     pub fn snapshot_into(&mut self, into: &mut Core<M>) -> Result<(), Failure> {
-        self.flush()?;
         into.clone_from(&self.core);
         Ok(())
     }

@@ -356,28 +356,29 @@ pub trait Model: Clone + Send + 'static {
     /// A model in its start state; `values` holds the start values.
     fn new(values: &Values) -> Self;
 
-    /// Bring the calculated parameters (and, before the first step, the initial values of the
-    /// outputs) up to date with the parameters and inputs in `values`. Called before a get of a
-    /// calculated parameter or output after something was set, and before
-    /// [`Self::exit_initialization_mode`]. `running` is true once initialization is over.
-    fn update(&mut self, values: &mut Values, running: bool) -> Outcome;
+    /// Before the run (Instantiated, Initialization Mode): bring the calculated parameters and
+    /// the initial values of the outputs up to date with the parameters and inputs in
+    /// `values`. Called before a get of a calculated parameter or output after something was
+    /// set; [`Self::exit_initialization_mode`] then builds the model for good.
+    fn update(&mut self, values: &mut Values) -> Outcome;
 
-    /// Tunable parameters were set while running: take them into account at the next step.
-    fn parameters_changed(&mut self) {}
+    /// The model re-tuned for new tunable parameters: what [`Self::retune`] prepares and
+    /// [`Self::apply_retuned`] takes into use (for example the re-tuned controller).
+    type Retuned: Send;
 
-    /// Tunable parameters are about to be set while running: would the model accept the
-    /// configuration in `values` (the current values with the new ones applied) at its next
-    /// step? The layer refuses the set (and keeps the previous values) on a failure, so an
-    /// inconsistent tunable is reported at the set and never reaches a step. The default
-    /// re-tunes a copy of the model ([`Self::update`] with `running`), which is exactly what
-    /// the next step would do; a model may override it with a cheaper check that accepts
-    /// and refuses the same configurations.
-    fn check_parameters(&self, values: &Values) -> Outcome {
-        let mut probe = self.clone();
-        let mut values = values.clone();
-        probe.parameters_changed();
-        probe.update(&mut values, true)
-    }
+    /// Tunable parameters are about to be set while running: check the configuration in
+    /// `values` (the current values with the new ones applied) and prepare the re-tuned model
+    /// from it, keeping the dynamic state. This is the only time the configuration is checked
+    /// and the model re-tuned for it: on a failure the layer refuses the set (and keeps the
+    /// previous values), so an inconsistent tunable is reported at the set and never reaches
+    /// a step; on success it stores the values and hands the result to
+    /// [`Self::apply_retuned`] at once.
+    fn retune(&self, values: &Values) -> Result<Self::Retuned, Failure>;
+
+    /// Take `retuned` (from [`Self::retune`] on the values now stored) into use and write
+    /// the calculated parameters that follow from it into `values`. No sample runs between a
+    /// set and the next step, so taking it into use at the set is the same as at the step.
+    fn apply_retuned(&mut self, retuned: Self::Retuned, values: &mut Values);
 
     /// fmi3EnterInitializationMode was called with `start_time`, before any
     /// [`Self::update`] in Initialization Mode: a model whose initial outputs depend on the

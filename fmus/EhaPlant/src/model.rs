@@ -157,32 +157,10 @@ fn write_outputs(values: &mut Values, plant: &Plant) {
     values[NOISE] = o.measurement_noise;
 }
 
-/// The EhaPlant model: the plant (once initialized) and whether tunable parameters changed
-/// since it was built.
+/// The EhaPlant model: the plant, once initialized.
 #[derive(Debug, Clone)]
 pub struct EhaPlantModel {
     plant: Option<Box<Plant>>,
-    retune: bool,
-}
-
-impl EhaPlantModel {
-    /// The plant, rebuilt with the (tunable) parameters in `values` from its exact state.
-    fn apply_parameters(&mut self, values: &mut Values) -> Outcome {
-        let plant = self
-            .plant
-            .as_deref_mut()
-            .ok_or_else(|| Failure::error("the plant is not initialized"))?;
-        let mut words = [0.0; Plant::STATE_LEN];
-        plant.export_state(&mut words);
-        let mut rebuilt = Plant::new(parameters_from(values)).map_err(|e| plant_failure(&e))?;
-        rebuilt
-            .import_state(&words)
-            .map_err(|e| Failure::error(format!("re-tuning the plant: {e}")))?;
-        *plant = rebuilt;
-        write_calculated(values, plant.parameters());
-        self.retune = false;
-        OK
-    }
 }
 
 impl Model for EhaPlantModel {
@@ -191,25 +169,38 @@ impl Model for EhaPlantModel {
     }
 
     fn new(_values: &Values) -> Self {
-        Self {
-            plant: None,
-            retune: false,
-        }
+        Self { plant: None }
     }
 
-    fn update(&mut self, values: &mut Values, running: bool) -> Outcome {
-        if running {
-            return self.apply_parameters(values);
-        }
-        // Before the run: what initialization would give (the same code as at its end).
+    fn update(&mut self, values: &mut Values) -> Outcome {
+        // What initialization would give (the same code as at its end).
         let plant = build(values)?;
         write_calculated(values, plant.parameters());
         write_outputs(values, &plant);
         OK
     }
 
-    fn parameters_changed(&mut self) {
-        self.retune = true;
+    /// The plant rebuilt with the new (tunable) parameters from its exact state, once, at
+    /// the set.
+    type Retuned = Box<Plant>;
+
+    fn retune(&self, values: &Values) -> Result<Box<Plant>, Failure> {
+        let plant = self
+            .plant
+            .as_deref()
+            .ok_or_else(|| Failure::error("the plant is not initialized"))?;
+        let mut words = [0.0; Plant::STATE_LEN];
+        plant.export_state(&mut words);
+        let mut rebuilt = Plant::new(parameters_from(values)).map_err(|e| plant_failure(&e))?;
+        rebuilt
+            .import_state(&words)
+            .map_err(|e| Failure::error(format!("re-tuning the plant: {e}")))?;
+        Ok(Box::new(rebuilt))
+    }
+
+    fn apply_retuned(&mut self, plant: Box<Plant>, values: &mut Values) {
+        write_calculated(values, plant.parameters());
+        self.plant = Some(plant);
     }
 
     fn exit_initialization_mode(&mut self, values: &mut Values, _start_time: f64) -> Outcome {
@@ -217,14 +208,10 @@ impl Model for EhaPlantModel {
         write_calculated(values, plant.parameters());
         write_outputs(values, &plant);
         self.plant = Some(Box::new(plant));
-        self.retune = false;
         OK
     }
 
     fn do_step(&mut self, values: &mut Values, _t: f64, h: f64) -> Outcome {
-        if self.retune {
-            self.apply_parameters(values)?;
-        }
         let (u, f_ext) = inputs(values)?;
         // Bounded work per call (no hang on a huge step): refuse before touching anything.
         let substeps = (h / values[MAXSTEP]).ceil();
@@ -280,7 +267,6 @@ impl Model for EhaPlantModel {
         };
         Ok(Self {
             plant,
-            retune: false,
         })
     }
 }

@@ -211,30 +211,11 @@ fn write_outputs(values: &mut Values, d: &Diagnostics) {
     values[FAULT] = d.fault;
 }
 
-/// The KesoAsmc model: the controller (once initialized), its sample clock and whether
-/// tunable parameters changed since it was last tuned.
+/// The KesoAsmc model: the controller (once initialized) and its sample clock.
 #[derive(Debug, Clone)]
 pub struct KesoAsmcModel {
     controller: Option<Box<Controller>>,
     clock: SampleClock,
-    retune: bool,
-}
-
-impl KesoAsmcModel {
-    fn controller(&mut self) -> Result<&mut Controller, Failure> {
-        self.controller
-            .as_deref_mut()
-            .ok_or_else(|| Failure::error("the controller is not initialized"))
-    }
-
-    fn retune(&mut self, values: &mut Values) -> Outcome {
-        let config = config_from(values)?;
-        let c = self.controller()?;
-        c.reconfigure(&config).map_err(|e| config_failure(&e))?;
-        write_calculated(values, c);
-        self.retune = false;
-        OK
-    }
 }
 
 impl Model for KesoAsmcModel {
@@ -246,15 +227,11 @@ impl Model for KesoAsmcModel {
         Self {
             controller: None,
             clock: SampleClock::new(0.0, values[TS]),
-            retune: false,
         }
     }
 
-    fn update(&mut self, values: &mut Values, running: bool) -> Outcome {
-        if running {
-            return self.retune(values);
-        }
-        // Before the run: what initialization would give (the same code as at its end).
+    fn update(&mut self, values: &mut Values) -> Outcome {
+        // What initialization would give (the same code as at its end).
         let mut c = build(values)?;
         c.reset(values[Y]);
         write_calculated(values, &c);
@@ -262,8 +239,22 @@ impl Model for KesoAsmcModel {
         OK
     }
 
-    fn parameters_changed(&mut self) {
-        self.retune = true;
+    /// The running controller re-tuned (its dynamic state kept), built once at the set.
+    type Retuned = Box<Controller>;
+
+    fn retune(&self, values: &Values) -> Result<Box<Controller>, Failure> {
+        let config = config_from(values)?;
+        let mut c = self
+            .controller
+            .clone()
+            .ok_or_else(|| Failure::error("the controller is not initialized"))?;
+        c.reconfigure(&config).map_err(|e| config_failure(&e))?;
+        Ok(c)
+    }
+
+    fn apply_retuned(&mut self, controller: Box<Controller>, values: &mut Values) {
+        write_calculated(values, &controller);
+        self.controller = Some(controller);
     }
 
     fn exit_initialization_mode(&mut self, values: &mut Values, start_time: f64) -> Outcome {
@@ -273,15 +264,11 @@ impl Model for KesoAsmcModel {
         write_outputs(values, &c.diagnostics());
         self.clock = SampleClock::new(start_time, values[TS]);
         self.controller = Some(Box::new(c));
-        self.retune = false;
         OK
     }
 
     #[inline]
     fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Outcome {
-        if self.retune {
-            self.retune(values)?;
-        }
         let end = t + h;
         let measurement = Measurement {
             y: values[Y],
@@ -364,7 +351,6 @@ impl Model for KesoAsmcModel {
         Ok(Self {
             controller,
             clock: SampleClock::from_parts(t0, values[TS], next),
-            retune: false,
         })
     }
 }
@@ -520,6 +506,48 @@ mod tests {
             assert_eq!(v.causality, Causality::Input);
             assert_eq!(v.start, Some(Start::Float64(0.0)));
         }
+    }
+
+    /// A tunable set while running is checked once, by re-tuning the running controller, and
+    /// that re-tuned controller is the one the next sample uses: nothing is rebuilt at the
+    /// step, and the result is bitwise what re-tuning a plain controller at that point gives.
+    #[test]
+    fn a_tunable_set_while_running_is_retuned_once_at_the_set_and_used_by_the_next_sample() {
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let ts = ControllerConfig::default().sample_period;
+        let sample = |y: f64| Measurement {
+            y,
+            reference: Reference {
+                position: 0.01,
+                velocity: 0.0,
+                acceleration: 0.0,
+                jerk: 0.0,
+            },
+            known_state: None,
+        };
+        i.set_float64(&[vr::X_REF], &[0.01]).unwrap();
+        for k in 0..5 {
+            i.set_float64(&[vr::Y], &[1e-4 * k as f64]).unwrap();
+            i.do_step(k as f64 * ts, ts).unwrap();
+        }
+        // The set re-tunes at once: the running controller has the new lambda before any step.
+        i.set_float64(&[vr::LAMBDA], &[55.0]).unwrap();
+        let c = i.model().controller.as_deref().unwrap();
+        assert_eq!(c.config().surface_lambda, 55.0);
+        // The next sample runs on exactly that controller (no second re-tune at the step).
+        let mut expected = c.clone();
+        i.set_float64(&[vr::Y], &[6e-4]).unwrap();
+        i.do_step(5.0 * ts, ts).unwrap();
+        let u = expected.step(&sample(6e-4));
+        assert_eq!(i.values()[U].to_bits(), u.to_bits());
+        // A refused set leaves the running controller untouched.
+        assert!(i.set_float64(&[vr::LAMBDA], &[-1.0]).is_err());
+        assert_eq!(
+            i.model().controller.as_deref().unwrap().config().surface_lambda,
+            55.0
+        );
     }
 
     #[test]

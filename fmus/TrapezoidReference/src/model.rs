@@ -78,12 +78,24 @@ impl Model for TrapezoidReferenceModel {
         self.start_time = start_time;
     }
 
-    fn update(&mut self, values: &mut Values, running: bool) -> Outcome {
+    fn update(&mut self, values: &mut Values) -> Outcome {
         let r = build(values)?;
-        if !running {
-            write_outputs(values, &r, self.start_time);
-        }
+        write_outputs(values, &r, self.start_time);
         OK
+    }
+
+    /// The trajectory for new parameters (the reference has no tunable parameter today, so
+    /// this runs only if one is added to the TOML).
+    type Retuned = ReferenceTrajectory;
+
+    fn retune(&self, values: &Values) -> Result<ReferenceTrajectory, Failure> {
+        ReferenceTrajectory::new(parameters_from(values)).map_err(|e| reference_failure(&e))
+    }
+
+    fn apply_retuned(&mut self, trajectory: ReferenceTrajectory, values: &mut Values) {
+        values[V_MAX] = trajectory.max_velocity();
+        values[A_MAX] = trajectory.max_acceleration();
+        self.trajectory = Some(trajectory);
     }
 
     fn exit_initialization_mode(&mut self, values: &mut Values, start_time: f64) -> Outcome {
