@@ -11,7 +11,10 @@
 //!   `fmu --native-only` or `NATIVE_ONLY=1` builds the native binary only.
 //!   Then `dist/KesoAsmcLoop.ssp`: the closed loop of the FMI 2.0 FMUs as SSP (`ssp.rs`).
 //! - `cargo run -p xtask -- generate [--check]`: write (or check) every generated file: each
-//!   FMU's `fmus/<Name>/README.md` with its variable table (`tables.rs`).
+//!   FMU's `fmus/<Name>/README.md` with its variable table (`tables.rs`) and its
+//!   `documentation/index.html`, rendered from the docs book's page of the FMU (`docs.rs`).
+//! - `cargo run -p xtask -- docs --check-links`: every relative link and anchor of README.md
+//!   and the docs book resolves (`docs.rs`; `scripts/docs.sh` runs it, then mdBook).
 //! - `cargo run -p xtask -- model-description [Name]`: print one modelDescription.xml.
 //!
 //! A new FMU is a folder `fmus/<Name>/` (Cargo.toml with features `fmi3`/`fmi2`, build.rs,
@@ -24,6 +27,7 @@ use std::process::{Command, ExitCode};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 mod cross;
+mod docs;
 mod ssp;
 mod tables;
 
@@ -188,27 +192,29 @@ fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
     Ok(path)
 }
 
-/// Every generated file of the repository: (path, contents).
-fn generated_files() -> Vec<(PathBuf, String)> {
-    FMUS.iter()
-        .map(|f| (f.folder().join("README.md"), tables::fmu_readme(f.info)))
-        .collect()
-}
-
-/// Writes every generated file, or with `check` fails naming those that are stale.
+/// Writes every generated file, or with `check` fails naming those that are stale: first
+/// each FMU's README (its variable table, which the docs book includes), then its
+/// `documentation/index.html`, rendered from the book's page of that FMU (with the table).
 fn generate(check: bool) -> Result<(), String> {
     let mut stale = Vec::new();
-    for (path, text) in generated_files() {
+    let mut update = |path: PathBuf, text: String| -> Result<(), String> {
         let old = fs::read_to_string(&path).unwrap_or_default();
-        if old == text {
-            continue;
+        if old != text {
+            if check {
+                stale.push(path.display().to_string());
+            } else {
+                fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+                println!("wrote {}", path.display());
+            }
         }
-        if check {
-            stale.push(path.display().to_string());
-        } else {
-            fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-            println!("wrote {}", path.display());
-        }
+        Ok(())
+    };
+    for f in FMUS {
+        update(f.folder().join("README.md"), tables::fmu_readme(f.info))?;
+    }
+    for f in FMUS {
+        let page = docs::fmu_documentation(&root(), f.info.model_name)?;
+        update(f.folder().join("documentation/index.html"), page)?;
     }
     if stale.is_empty() {
         Ok(())
@@ -245,12 +251,15 @@ fn main() -> ExitCode {
                 None => Err(format!("no FMU called {name}")),
             }
         }
+        Some("docs") if args.get(1).is_some_and(|a| a == "--check-links") => {
+            docs::check_links(&root())
+        }
         Some("generate") => {
             let check = args.get(1).is_some_and(|a| a == "--check");
             generate(check)
         }
         _ => Err(
-            "usage: cargo run -p xtask -- fmu [--native-only] | generate [--check] | model-description [Name]".into(),
+            "usage: cargo run -p xtask -- fmu [--native-only] | generate [--check] | docs --check-links | model-description [Name]".into(),
         ),
     };
     match result {

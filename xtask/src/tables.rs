@@ -16,7 +16,7 @@ pub fn fmu_readme(info: &ModelInfo) -> String {
          (`cargo run -p xtask -- fmu`). The guide to this FMU is the page \
          `docs/src/fmus/{name}.md` of the docs book. This file is generated from \
          `{name}.toml` by `cargo run -p xtask -- generate`; edit the TOML, not this file.\n\n\
-         ## Variables\n\n{start}\n{}{end}\n",
+         ## Variables\n\n<!-- ANCHOR: variables -->\n{start}\n{}{end}\n<!-- ANCHOR_END: variables -->\n",
         info.description,
         markdown_table(info),
     )

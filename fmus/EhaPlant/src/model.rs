@@ -1,39 +1,12 @@
-//! EhaPlant.fmu: the plant module's [`Plant`] (the EHA with its rope-and-pulley load) as an FMI
-//! model.
+//! EhaPlant.fmu's model: the plant crate's [`Plant`] (the EHA with its rope-and-pulley load)
+//! behind the generic FMI layer.
 //!
-//! # Time and integration
-//! `fmi3DoStep(t, h)` accepts any h > 0: it holds the inputs `u` and `F_ext` set before the
-//! step over `[t, t + h)` and calls [`Plant::advance`]`(h, u)` once, i.e. `ceil(h / maxStep)`
-//! equal RK4 substeps landing exactly on `t + h` (the plant's own integration, finer than any
-//! sensible communication step). After the step the outputs are the plant's outputs at
-//! `t + h`; quantities that depend on the inputs (`a`, `F_L`, and `omega` when
-//! `speedTimeConstant` = 0) are evaluated with the inputs held over the step just taken (the
-//! left limit at `t + h`). Outputs change only in fmi3DoStep (and in initialization), never
-//! when an input is set: they have no direct feedthrough (`dependencies=""`), so a loop with
-//! a controller FMU has no algebraic loop. The plant's own clock counts from the start time
-//! (it enters the harmonic part of the noise only).
-//!
-//! # Measurement noise
-//! `y = x + noise`, `noise = n_k + noiseAmplitude1 sin(2 pi noiseFrequency1 t) +
-//! noiseAmplitude2 sin(2 pi noiseFrequency2 t)` when `noiseEnabled`: one white Gaussian sample
-//! `n_k` of variance `noiseVariance` per fmi3DoStep (per output instant; the first at the start
-//! time). So with `h = Ts = 1 ms` the per-sample variance is the paper's 1e-7 m²; a master
-//! stepping with another h gets the same per-sample variance at its own rate (see
-//! [`eha_plant::noise`]). `noiseSeed` (Int64) is reinterpreted bit for bit as the u64
-//! seed (`seed = noiseSeed as u64`: 0..2^63-1 map to themselves, -1 to 2^64-1).
-//!
-//! # Parameters
-//! Table 1's symbols as in KesoAsmc.fmu (`A_p`, `D_p`, `beta_e`, `C_t`, `K_a`) and every other
-//! [`PlantParameters`] field in camelCase. Tunable ones (leakages, relief pressure, friction,
-//! the noise amplitudes, frequencies and variance) take effect at the next step: the plant is
-//! rebuilt with the new parameters from its exact state. The rest is fixed. A bad value is
-//! refused at fmi3ExitInitializationMode (or at the step after a tunable change) with a
-//! message naming the FMU variable.
-//!
-//! # FMU state
-//! The plant's complete state ([`Plant::export_state`]: time, the seven continuous states, the
-//! held inputs, the current noise sample and the generator words), so a restored state
-//! continues bitwise like the original.
+//! The FMU's contract (time and integration, measurement noise, parameters, FMU state) is
+//! written once, in the docs book: `docs/src/fmus/EhaPlant.md` (also the FMU's
+//! `documentation/index.html`). This module implements it: [`parameters_from`] maps the
+//! variables onto [`PlantParameters`], each step calls [`Plant::advance`] once, and a tunable
+//! set while running rebuilds the plant from its exact state once, at the set
+//! (`Model::retune`).
 #![forbid(unsafe_code)]
 
 use fmi_export::model::{Model, ModelInfo, Values};

@@ -1,38 +1,11 @@
-//! KesoAsmc.fmu: the control core's [`Controller`] as an FMI model.
+//! KesoAsmc.fmu's model: the control core's [`Controller`] behind the generic FMI layer.
 //!
-//! # Time (sampled-data, zero-order hold)
-//! The controller samples at `t_k = t_start + k Ts` (`t_start` from
-//! fmi3EnterInitializationMode). `fmi3DoStep(t, h)` runs every sample with
-//! `t_k < t + h - 1e-6 Ts` that has not run yet (see [`fmi_export::clock`]): the sample at
-//! `t` itself (within the tolerance) uses the inputs the importer set at `t`; samples inside
-//! the step use the same held inputs. After the step the outputs hold the values of the last
-//! sample run (the zero-order hold that drives u over `[t_k, t_k + Ts)`); a step shorter than
-//! Ts that contains no sample leaves them unchanged. So with h = Ts the u read after
-//! `fmi3DoStep(t, Ts)` is the command computed from y(t), to apply over `[t, t + Ts)`. Any
-//! step pattern that sets the same inputs at the same sample instants produces bitwise the
-//! same samples.
-//!
-//! # Parameters
-//! Tunable parameters set during Step Mode are checked at the set (the layer re-tunes a copy
-//! of the controller, `Model::check_parameters`): an inconsistent combination is refused
-//! there with an error naming the variable, and the previous values are kept. An accepted
-//! set is applied (the controller re-tuned, keeping its dynamic state) before the next
-//! sample, or at once when a calculated parameter is read or an FMU state is taken.
-//! Fixed parameters (the plant, Ts, the kinds, f_c, differentiator bandwidths) can only be
-//! set before fmi3ExitInitializationMode.
-//!
-//! # Known-state experiments
-//! With the fixed parameter `useKnownState` = true the control law takes x1, x2, x3 from the
-//! inputs `x1_true`, `x2_true`, `x3_true` (the paper's Sections IV.B and IV.C: the controller
-//! with the true states, to separate the observer's error from the control law's); the
-//! observer still runs on y, so its estimates stay readable as outputs. A non-finite or
-//! out-of-range known state is a faulty signal like a bad y (u held, `fault`).
-//!
-//! # Observer comparisons
-//! With the fixed parameter `observeOnly` = true no law runs: at each sample the observer
-//! advances with y and the input `u_applied`, the command the driving controller applied over
-//! the last sample interval, and `u` repeats `u_applied` (Section IV.B: several observers fed
-//! the same y and u while one controller drives the plant).
+//! The FMU's contract (time and samples, parameters, known-state and observe-only runs, FMU
+//! state) is written once, in the docs book: `docs/src/fmus/KesoAsmc.md` (also the FMU's
+//! `documentation/index.html`). This module implements it: [`config_from`] maps the
+//! variables onto a [`ControllerConfig`], a [`SampleClock`] decides which samples a step runs,
+//! and a tunable set while running re-tunes the controller once, at the set
+//! (`Model::retune`).
 #![forbid(unsafe_code)]
 
 use keso_control::{

@@ -1,16 +1,9 @@
-//! TrapezoidReference.fmu: the plant module's [`ReferenceTrajectory`] (the paper's
-//! reciprocating trapezoidal-velocity reference, Section IV.A) as an FMI model.
+//! TrapezoidReference.fmu's model: the plant crate's [`ReferenceTrajectory`] (the paper's
+//! reciprocating trapezoidal-velocity reference, Section IV.A) behind the generic FMI layer.
 //!
-//! One implementation of the trajectory serves Rust users, FMU users (Amesim, Simulink) and
-//! the fmpy master alike, instead of a Python copy that could drift from it.
-//!
-//! # Time
-//! The outputs are the sample [`ReferenceTrajectory::sample`]`(t)` at the current
-//! communication point t (the simulation time itself, not the time since the start): after
-//! fmi3ExitInitializationMode (and already in Initialization Mode) at the start time, after
-//! `fmi3DoStep(t, h)` at `t + h`. Any h > 0 is accepted; the FMU has no inputs and no
-//! dynamic state. At a phase switch the sample is right-continuous; the jerk output is the
-//! piecewise value (0), the impulses at the switches are not represented.
+//! The FMU's contract is written once, in the docs book: `docs/src/fmus/TrapezoidReference.md`
+//! (also the FMU's `documentation/index.html`). The outputs are the trajectory sampled at the
+//! communication point.
 #![forbid(unsafe_code)]
 
 use fmi_export::model::{Model, ModelInfo, Values};

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Set-up that the two README commands need on a fresh machine, done by them (sourced by
+# scripts/run.sh and scripts/test.sh; idempotent, quick when everything is there):
+#   setup_system [cross] [test]  Debian packages, installed with apt-get when missing (as
+#                                root; otherwise prints the exact command and stops);
+#   setup_venv                   the Python venv ($VENV, default .venv) with the pinned
+#                                fmu-tests/requirements.txt;
+#   setup_cargo_fuzz             cargo-fuzz (the fuzz smoke of scripts/hardening.sh).
+# mdBook is installed by scripts/docs.sh (pinned, into target/tools).
+
+# libclang-dev: bindgen in fmi-sys; python3-venv: the venv; libtbb12: ecospy's libecosc.so.
+SETUP_BASE="libclang-dev python3-venv libtbb12"
+# libxml2-utils: xmllint for the XSD check; valgrind: memcheck in scripts/hardening.sh.
+SETUP_TEST="libxml2-utils valgrind"
+# Debian's compiler with its std sources for the -Zbuild-std cross builds of the Windows and
+# aarch64 binaries (xtask/src/cross.rs), their linkers, and wine/qemu for the smoke tests.
+SETUP_CROSS="rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user wine64"
+
+setup_system() {
+  local want="$SETUP_BASE" missing=() p
+  for arg in "$@"; do
+    case "$arg" in
+      cross) want="$want $SETUP_CROSS" ;;
+      test) want="$want $SETUP_TEST" ;;
+    esac
+  done
+  for p in $want; do
+    dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "missing Debian packages; install them first:" >&2
+    echo "  sudo apt-get update && sudo apt-get install -y ${missing[*]}" >&2
+    exit 1
+  fi
+  echo "installing Debian packages: ${missing[*]} (about a minute)"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq "${missing[@]}" >/dev/null
+}
+
+setup_venv() {
+  venv=${VENV:-.venv}
+  case "$venv" in /*) ;; *) venv="$(pwd)/$venv" ;; esac
+  if [ ! -x "$venv/bin/python" ]; then
+    python3 -m venv "$venv"
+  fi
+  # Pinned versions; a no-op when an existing venv already has them.
+  "$venv/bin/pip" install --quiet --disable-pip-version-check -r fmu-tests/requirements.txt
+}
+
+setup_cargo_fuzz() {
+  cargo fuzz --version >/dev/null 2>&1 || {
+    echo "installing cargo-fuzz (about a minute)"
+    cargo install --quiet cargo-fuzz --locked
+  }
+}
