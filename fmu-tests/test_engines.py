@@ -3,7 +3,7 @@ that loop (dist/KesoAsmcLoop.ssp) opens in them, compared sample by sample with 
 
 libcosim (libcosimpy) and ecos (ecospy) step all FMUs together and only then pass the outputs
 on (Jacobi): u computed at t_k reaches the plant at t_{k+1}, one sample later than in the
-README's sequential coupling. So they are compared with an fmpy master that steps the same way
+docs' sequential coupling. So they are compared with an fmpy master that steps the same way
 (`jacobi`, below), not with the sequential loop of test_fmi2.py. The engines are FMI 2.0 only
 (libcosim) or both (ecos); fmi-sim (crates.io) runs the FMI 3.0 controller from an input file.
 """
@@ -25,7 +25,7 @@ SSP = DIST / "KesoAsmcLoop.ssp"
 N = 5000  # one 5 s cycle of the reference at Ts = 1 ms
 TS_NS = 1_000_000
 
-# SSD component name -> model; the coupling of the README (plus the reference derivatives
+# SSD component name -> model; the coupling of the docs (plus the reference derivatives
 # and the known-state inputs, unused with the default parameters), as (from, to).
 COMPONENTS = {"reference": "TrapezoidReference", "controller": "KesoAsmc", "plant": "EhaPlant"}
 CONNECTIONS = [
@@ -67,7 +67,7 @@ def jacobi(tmp_path, version, t_of=ns_time, h_of=None, start_values=None, sequen
     """fmpy master stepping like libcosim/ecos: initialization exchanges the connections (once
     per FMU, as libcosim iterates), then each step does every FMU's step from t_k, then passes
     every connection's value. h_k defaults to t_{k+1} - t_k (libcosim's step in seconds).
-    sequential=True: the README's order instead (controller, plant, reference, each getting its
+    sequential=True: the docs' order instead (controller, plant, reference, each getting its
     inputs just before its step). Returns the SIGNALS after each step, shape (N, len(SIGNALS))."""
     h_of = h_of or (lambda k: t_of(k + 1) - t_of(k))
     vr = {c: {v.name: v.valueReference for v in read_model_description(str(fmu_file(m, version))).modelVariables}
@@ -190,7 +190,7 @@ def test_the_jacobi_master_with_float_time_differs_from_libcosim_by_rounding_onl
 
 
 def test_the_jacobi_coupling_is_not_the_readme_sequential_one_but_tracks_as_well(tmp_path, jacobi2):
-    """In the README's order the controller's u reaches the plant in the same step; Jacobi
+    """In the docs' order the controller's u reaches the plant in the same step; Jacobi
     passes it one step later: different samples, same tracking quality."""
     seq = jacobi(tmp_path, 2, sequential=True)
     assert seq[0, 2] == jacobi2[0, 2]  # the first command is computed from the same y(0)

@@ -181,7 +181,7 @@ def test_the_same_variables_units_and_defaults_as_the_fmi3_fmu(both, name):
 
 
 def closed_loop(slave, both, version, n=5000):
-    """The README's coupling order (as in test_plant_fmus.py), defaults everywhere; returns
+    """The coupling order of the docs (as in test_plant_fmus.py), defaults everywhere; returns
     every sample of x_ref, y, u, x1_hat, d_hat, k_s, x, p_L."""
     ref, ctrl, plant = (slave(m, version, m.lower()) for m in ("TrapezoidReference", "KesoAsmc", "EhaPlant"))
     rv, cv, pv = (both(m).vr for m in ("TrapezoidReference", "KesoAsmc", "EhaPlant"))

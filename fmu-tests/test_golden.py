@@ -10,7 +10,7 @@ def test_every_output_of_the_fmus_is_bit_for_bit_the_recorded_one():
     Recomputes the fingerprints (sha256 of the float64 samples, and their count) of every run
     of `python -m eha_experiments all`, of the runs the FMU tests compare against
     (test_fmi2.py, test_kesoasmc.py, test_plant_fmus.py, test_engines.py) and of the C smoke
-    harness tests/smoke/fmu_loop.c (FMI 3.0 and 2.0, native), from the FMUs in dist/ (or
+    harness fmu-tests/smoke/fmu_loop.c (FMI 3.0 and 2.0, native), from the FMUs in dist/ (or
     $KESO_ASMC_DIST), and compares them with golden/fingerprints.json, recorded before the
     restructure. Not a tolerance: one changed bit in one sample fails, naming the signal.
 

@@ -226,13 +226,13 @@ def test_keso_asmc_meets_the_issues_targets_over_the_first_two_cycles(cl):
 
 
 # ----------------------------------------------------------------------------------------
-# The README's tables are what the code measures
+# The docs' measured tables (docs/src/experiments.md) are what the code measures
 # ----------------------------------------------------------------------------------------
 
 
 def test_the_readme_section_of_measured_tables_is_up_to_date(summary):
     """Regenerate with `cd fmu-tests && python -m eha_experiments readme`."""
-    assert readme.current() == readme.section(summary), "README's measured tables are stale"
+    assert readme.current() == readme.section(summary), "docs/src/experiments.md: the measured tables are stale"
 
 
 def test_the_tables_put_the_papers_numbers_beside_ours(summary):

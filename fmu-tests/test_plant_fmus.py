@@ -1,7 +1,7 @@
 """EhaPlant.fmu and TrapezoidReference.fmu seen from an FMI 3.0 importer (fmpy): standard
 conformance, simulate_fmu, FMU-state round trips, a refused parameter in the log, the
-reference's analytic samples, and the closed loop of the three FMUs in the coupling order the
-README gives."""
+reference's analytic samples, and the closed loop of the three FMUs in the coupling order of
+the docs ("Coupling the three FMUs")."""
 import math
 import pathlib
 import shutil
@@ -281,7 +281,7 @@ def test_inconsistent_reference_parameters_are_refused_naming_them(packaged, new
 
 
 def test_the_three_fmus_in_a_closed_loop_track_one_cycle(packaged, new_slave):
-    """The README's coupling order at each t_k: read reference and plant at t_k, set the
+    """The coupling order of the docs at each t_k: read reference and plant at t_k, set the
     controller's inputs, step it (t_k, Ts), read u, set the plant's u, step the plant and the
     reference (t_k, Ts). Defaults everywhere (KESO-ASMC, Table 1; plant without noise).
 

@@ -2,7 +2,7 @@
 Linux for FMI 3.0 (binaries/x86_64-linux, x86_64-windows, aarch64-linux), x86_64 Linux and
 Windows for FMI 2.0 (binaries/linux64, win64).
 
-Each binary is really loaded: tests/smoke/fmu_loop.c, compiled with gcc, mingw-w64 and
+Each binary is really loaded: fmu-tests/smoke/fmu_loop.c, compiled with gcc, mingw-w64 and
 aarch64-linux-gnu-gcc, loads the three FMUs of one FMI version from the extracted archives
 (dlopen / LoadLibrary), runs the closed loop reference -> controller -> plant through the
 fmi3 (or fmi2) functions, and prints every sample bit-exactly. The Windows run goes through
@@ -24,7 +24,7 @@ import pytest
 from fmpy import extract, read_model_description
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-HARNESS = ROOT / "tests" / "smoke" / "fmu_loop.c"
+HARNESS = ROOT / "fmu-tests" / "smoke" / "fmu_loop.c"
 STEPS = 5000  # one 5 s cycle of the reference: rope pick-up and landing included
 
 if os.environ.get("NATIVE_ONLY", "0") not in ("", "0"):

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The hardening checks of README "Bad input" that are more than `cargo test`, on the release
+# The hardening checks of the docs' Developer / Hardening page that are more than `cargo test`, on the release
 # FMU binaries through their C API (crates/fmu-test-support/examples/fmu_harness.rs):
 #   1. valgrind memcheck: a 5 s closed loop of the three FMUs and 1000 instantiate/free cycles
 #      of each: 0 errors, 0 bytes definitely or indirectly lost;

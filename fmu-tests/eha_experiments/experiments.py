@@ -17,7 +17,7 @@ CYCLE = 5.0  # [s] period of the reference motion (Section IV.A)
 LAST_TWO = (2 * CYCLE, 4 * CYCLE)  # IV.B, IV.C evaluation window
 FIRST_TWO = (0.0, 2 * CYCLE)  # IV.D.2 evaluation window
 
-# KESO tuning of Section IV.B: Q = 0.17 (the README's 0.172 reproduces K1 within 1 %);
+# KESO tuning of Section IV.B: Q = 0.17 (the docs' 0.172 reproduces K1 within 1 %);
 # K1 with R = 1e-9 (noise-free design), K2 with R = 1e-7 (the measured noise variance).
 K1 = {"observerKind": "KESO", "Q": 0.172, "R": 1e-9}
 K2 = {"observerKind": "KESO", "Q": 0.172, "R": 1e-7}
@@ -231,7 +231,7 @@ PAPER_TABLE3 = {
 
 
 def summarize(results):
-    """All the numbers the report, the README and the tests use, from whatever ran."""
+    """All the numbers the report, the docs and the tests use, from whatever ran."""
     out = {}
     if all(k in results for k, *_ in OBSERVER_RUNS):
         out["observers"] = {k: {**observation_errors(results[k]), **noise_content(results[k])} for k, *_ in OBSERVER_RUNS}

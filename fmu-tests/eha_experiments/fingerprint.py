@@ -8,7 +8,7 @@ Moving code between crates must not change a single output bit. This module runs
   (test_fmi2.closed_loop / drive, test_kesoasmc.drive / run_pattern / NominalPlant,
   test_plant_fmus.drive, test_engines.jacobi), and the few runs the tests write inline
   (their input tables are repeated here, marked by the test they come from);
-- the C smoke harness tests/smoke/fmu_loop.c, compiled with gcc as test_platforms.py does and
+- the C smoke harness fmu-tests/smoke/fmu_loop.c, compiled with gcc as test_platforms.py does and
   run natively on the extracted FMUs of FMI 3.0 and of FMI 2.0 (its stdout prints every
   double as its bit pattern; the fingerprint is the sha256 of those bytes, n = lines);
 
@@ -325,13 +325,13 @@ def engine_runs(out, tmp: pathlib.Path):
 
 
 def harness_runs(out, tmp: pathlib.Path):
-    """tests/smoke/fmu_loop.c natively (gcc), FMI 3.0 and FMI 2.0, as test_platforms.py runs it."""
+    """fmu-tests/smoke/fmu_loop.c natively (gcc), FMI 3.0 and FMI 2.0, as test_platforms.py runs it."""
     from fmpy import extract, read_model_description
 
     tpl = _test_module("test_platforms")
     gcc = shutil.which(tpl.COMPILERS["x86_64-linux"])
     if gcc is None:
-        raise RuntimeError("gcc not installed: needed for the smoke harness tests/smoke/fmu_loop.c")
+        raise RuntimeError("gcc not installed: needed for the smoke harness fmu-tests/smoke/fmu_loop.c")
     exe = tmp / "fmu_loop"
     subprocess.run([gcc, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-o", str(exe), str(tpl.HARNESS), "-ldl"],
                    check=True)

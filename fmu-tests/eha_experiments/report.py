@@ -85,7 +85,7 @@ def switching_text(summary):
         + ". Our swaps come at different instants and with a different shape (a rope snatch on pick-up, a "
         "landing impact), so the peak errors occur elsewhere in the cycle and with other magnitudes; our "
         "law also uses a boundary layer (0.5 m/s²) instead of sgn and the discrete form of eq. (19) "
-        "described in the README."
+        "described in the docs book (docs/src/experiments.md)."
     )
 
 

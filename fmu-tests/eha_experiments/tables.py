@@ -1,5 +1,5 @@
 """Markdown tables of the measured numbers beside the paper's (used by the report, the
-README section and the console)."""
+docs page docs/src/experiments.md and the console)."""
 from __future__ import annotations
 
 from .experiments import (

@@ -4,7 +4,7 @@
 //!
 //! `SystemStructure.ssd` is generated from the same variable tables as the model
 //! descriptions: one component per FMU (`resources/<Name>-fmi2.fmu`, carried in the archive),
-//! a connector per input and output, the README's coupling as connections, and a parameter
+//! a connector per input and output, the coupling of the docs' "Coupling the three FMUs" as connections, and a parameter
 //! set per component with every parameter's default value, so a user edits values in one
 //! place. The default experiment is 0 .. one reference period with the controller's sample
 //! time as the fixed communication step (libcosim reads it from its `osp:FixedStepAlgorithm`
@@ -26,7 +26,7 @@ pub const COMPONENTS: [(&str, &str); 3] = [
     ("plant", "EhaPlant"),
 ];
 
-/// (start component, start connector, end component, end connector): the README's coupling,
+/// (start component, start connector, end component, end connector): the docs' coupling,
 /// with the reference derivatives (used when `referenceSource` = Supplied) and the plant
 /// states for the known-state inputs (used when `useKnownState`).
 pub const CONNECTIONS: [(&str, &str, &str, &str); 9] = [

@@ -18,7 +18,7 @@
 //! - [`clock`]: sample instants of sampled-data models inside communication steps;
 //! - [`state`]: the portable serialized-state format;
 //! - [`log`]: log categories and policy;
-//! - [`xml`]: modelDescription.xml and the README variable table from the table;
+//! - [`xml`]: modelDescription.xml (FMI 3.0) from the table;
 //! - [`ffi`]: the C-ABI plumbing both front ends share (handles, panic barrier, pointer
 //!   checks, logging, FMU-state boxes);
 //! - [`fmi3`]: the FMI 3.0 C ABI and [`crate::export_fmi3!`];

@@ -1,4 +1,4 @@
-//! modelDescription.xml (FMI 3.0) and the README variable table, both written from a model's
+//! modelDescription.xml (FMI 3.0), written from a model's
 //! generated [`ModelInfo`], so neither can disagree with the value references the code uses.
 #![forbid(unsafe_code)]
 

@@ -1,7 +1,7 @@
 //! Drives the three FMU binaries (KesoAsmc, EhaPlant, TrapezoidReference, FMI 3.0) through
-//! their C API, loaded with dlopen, for the memory and soak checks of README "Bad input":
+//! their C API, loaded with dlopen, for the memory and soak checks of the docs' Developer / Hardening page:
 //!
-//! - `closed-loop SECONDS`: the closed loop of README "Coupling the three FMUs" at h = Ts =
+//! - `closed-loop SECONDS`: the closed loop of the docs' "Coupling the three FMUs" at h = Ts =
 //!   1 ms for SECONDS of simulated time, with an FMU state taken, serialized, deserialized,
 //!   restored and freed every simulated second. Checks at every step: every call OK, no
 //!   output NaN, u finite and within ±u_max, k_s within [k_min, k_max]. Prints the resident
@@ -26,9 +26,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::ptr;
 
+use eha_plant_fmu::MODEL_INFO as PLANT;
 use fmi_export::fmi3::sys::*;
 use fmi_export::model::ModelInfo;
-use eha_plant_fmu::MODEL_INFO as PLANT;
 use keso_asmc_fmu::MODEL_INFO as CONTROLLER;
 use trapezoid_reference_fmu::MODEL_INFO as REFERENCE;
 

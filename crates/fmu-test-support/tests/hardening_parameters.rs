@@ -1,4 +1,4 @@
-//! Bad parameters (README "Bad input", item 2 of the hardening issue), through the C ABI of
+//! Bad parameters (docs: "Bad input", item 2 of the hardening issue), through the C ABI of
 //! both front ends (the generic FMI 3.0 and FMI 2.0 functions the FMU crates export), for
 //! KesoAsmc and EhaPlant:
 //!
@@ -10,12 +10,12 @@
 //!   it) and the next doStep gives bitwise the outputs of an instance that never saw the set.
 #![allow(clippy::undocumented_unsafe_blocks)] // test code: every call follows the FMI contract
 
-use fmi_export::model::{Causality, Model, Start, VarType, Variability, Variable};
 use eha_plant_fmu::EhaPlantModel;
+use fmi_export::model::{Causality, Model, Start, VarType, Variability, Variable};
 use keso_asmc_fmu::KesoAsmcModel;
 
-use fmu_test_support::abi as common_abi;
 use common_abi::{Abi, Front, ERROR, FRONTS, OK};
+use fmu_test_support::abi as common_abi;
 
 /// What the physics (and the control core's definitions) require of a parameter. Each rule
 /// names its invalid values; with the declared min and the non-finite values they are the

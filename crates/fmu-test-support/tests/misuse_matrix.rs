@@ -1,4 +1,4 @@
-//! The misuse matrix (README "Bad input", issue 7): every exported function of both front ends
+//! The misuse matrix (docs: "Bad input", issue 7): every exported function of both front ends
 //! (the generic functions behind `export_fmi3!` / `export_fmi2!`), called in every state of
 //! the state machine, with a valid call and the invalid arguments that apply to it (NULL
 //! arrays, wrong counts, unknown value references, wrong types, a fixed parameter set in Step
@@ -327,7 +327,7 @@ fn render(front: Front, title: &str, m: &Matrix) -> String {
 
 fn write_out(name: &str, text: &str) {
     let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../target"));
-    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(dir).unwrap();
     std::fs::write(dir.join(name), text).unwrap();
     println!("{text}");
 }

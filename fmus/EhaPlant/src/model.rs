@@ -9,10 +9,10 @@
 //! (`Model::retune`).
 #![forbid(unsafe_code)]
 
+use eha_plant::{NoiseParameters, Plant, PlantError, PlantParameters};
 use fmi_export::model::{Model, ModelInfo, Values};
 use fmi_export::state::{StateReader, StateWriter};
 use fmi_export::status::{Failure, Outcome, OK};
-use eha_plant::{NoiseParameters, Plant, PlantError, PlantParameters};
 
 include!(concat!(env!("OUT_DIR"), "/EhaPlant.rs"));
 
@@ -238,9 +238,7 @@ impl Model for EhaPlantModel {
         } else {
             None
         };
-        Ok(Self {
-            plant,
-        })
+        Ok(Self { plant })
     }
 }
 

@@ -8,15 +8,15 @@
 //! (`Model::retune`).
 #![forbid(unsafe_code)]
 
+use fmi_export::clock::SampleClock;
+use fmi_export::model::{Model, ModelInfo, Values};
+use fmi_export::state::{StateReader, StateWriter};
+use fmi_export::status::{Failure, Outcome, Success, OK};
 use keso_control::{
     ActuatorLimits, AdaptationConfig, Controller, ControllerConfig, ControllerKind, Diagnostics,
     Measurement, ObserverConfig, ObserverKind, PhysicalParameters, PidConfig, PlantModel,
     Reference, ReferenceDerivatives, SwitchingFunction, STATE_LEN,
 };
-use fmi_export::clock::SampleClock;
-use fmi_export::model::{Model, ModelInfo, Values};
-use fmi_export::state::{StateReader, StateWriter};
-use fmi_export::status::{Failure, Outcome, Success, OK};
 
 include!(concat!(env!("OUT_DIR"), "/KesoAsmc.rs"));
 
@@ -518,7 +518,12 @@ mod tests {
         // A refused set leaves the running controller untouched.
         assert!(i.set_float64(&[vr::LAMBDA], &[-1.0]).is_err());
         assert_eq!(
-            i.model().controller.as_deref().unwrap().config().surface_lambda,
+            i.model()
+                .controller
+                .as_deref()
+                .unwrap()
+                .config()
+                .surface_lambda,
             55.0
         );
     }

@@ -1,6 +1,6 @@
 /* Smoke harness for the platform binaries of the FMUs: loads the three FMU libraries
  * (TrapezoidReference, KesoAsmc, EhaPlant) with dlopen or LoadLibrary, looks up the FMI 3.0
- * or FMI 2.0 functions by name and runs the closed loop of the README's coupling order with
+ * or FMI 2.0 functions by name and runs the closed loop of the docs' coupling order with
  * Ts = 1 ms:
  *
  *   at t_k: read x_ref (reference) and y, x (plant); set x_ref, y on the controller;
