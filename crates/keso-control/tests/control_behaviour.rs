@@ -299,14 +299,14 @@ fn reset_seeds_the_observer_from_the_measurement_so_enabling_mid_run_gives_no_ki
     // The plant is resting at 0.3 m with the reference there too: the first command must be
     // close to what holds the plant still (0 V for the nominal plant without disturbance).
     controller.reset(0.3);
-    let d = controller.diagnostics();
     let u = controller.step(&Measurement {
         y: 0.3,
         reference: Reference::position(0.3),
         known_state: None,
     });
     assert!(u.abs() < 1e-9, "first command after reset {u}");
-    assert!(!d.fault);
+    // Read after the step: the sample itself found nothing faulty.
+    assert!(!controller.diagnostics().fault);
     assert!((controller.diagnostics().position_estimate - 0.3).abs() < 1e-12);
 }
 
