@@ -7,9 +7,14 @@ xfail(strict=True) with the measured numbers, so that it turns red the day the f
 to hold (then drop the mark). Absolute bounds are measured values with a stated margin; see the
 docstring of each.
 """
+import os
+import pathlib
+import re
+
 import pytest
 
-from eha_experiments import readme, tables
+from eha_experiments import experiments, readme, tables
+from eha_experiments.fmus import ROOT
 from eha_experiments.cosim import MissingFmu, run_all
 from eha_experiments.experiments import CYCLE, LAST_TWO, pressure_swaps, specs_for, summarize
 
@@ -235,10 +240,59 @@ def test_the_readme_section_of_measured_tables_is_up_to_date(summary):
     assert readme.current() == readme.section(summary), "docs/src/experiments.md: the measured tables are stale"
 
 
+PAPER_TEXT = pathlib.Path(os.environ.get(
+    "KESO_ASMC_PAPER", ROOT.parent / "shared" / "paper" / "lao-chen-2024-keso-asmc.txt"))
+
+
+def _numbers(line):
+    return [float(x) for x in re.findall(r"(?<![\w.])\d+\.\d+(?![\w.])", line)]
+
+
+def test_the_papers_numbers_in_the_tables_are_the_papers_text():
+    """The paper's values that every table and test compares with (experiments.PAPER_*) are
+    read here from the paper's text itself: Table 2's five rows, Table 3's three, and the
+    numbers the text of IV.B-IV.D gives (max errors, the gain peaks 749 and 404)."""
+    if not PAPER_TEXT.is_file():
+        pytest.skip(f"the paper's text is not at {PAPER_TEXT} (set KESO_ASMC_PAPER)")
+    text = PAPER_TEXT.read_text(encoding="utf-8")
+    t2 = text[text.index("TABLE 2."):text.index("D. POSITION TRACKING")]
+    rows = [n for n in map(_numbers, t2.splitlines()) if len(n) == 6]
+    keys = ["B.clean.K1", "B.clean.LESO", "B.noisy.K1", "B.noisy.K2", "B.noisy.LESO"]
+    assert len(rows) == len(keys), rows
+    for key, row in zip(keys, rows):
+        p = experiments.PAPER_TABLE2[key]
+        assert [p["x1"][0], p["x1"][1], p["x2"][0], p["x2"][1], p["x3"][0], p["x3"][1]] == row, key
+    t3 = text[text.index("TABLE 3."):]
+    for key, label in (("D.PID", "PID"), ("D.ASMC", "KESO-ASMC"), ("D.SMC", "KESO-SMC")):
+        line = next(l for l in t3.splitlines() if l.strip().split("\t")[0].strip() == label)
+        p = experiments.PAPER_TABLE3[key]
+        assert _numbers(line) == [p["MAAE"], p["MAE"], p["IAE"]], (key, line)
+    prose = " ".join(text.split())
+    for phrase in (
+        f"peak tracking error of {experiments.PAPER_SWITCHING['C.SMC200']} mm",
+        f"maximum tracking error decrease to {experiments.PAPER_SWITCHING['C.SMC500']} mm",
+        f"maximum tracking error to {experiments.PAPER_SWITCHING['C.ASMC']} mm",
+        f"peak value of {experiments.PAPER_KS_PEAK:.0f}",
+        f"maximum absolute value of e_1 is {experiments.PAPER_D1['max_e']} mm",
+        f"the {experiments.PAPER_D1['x1_amp']} mm amplitude",
+        f"reduced significantly to {experiments.PAPER_D1['max_ks']:.0f}",
+        f"displacement observation error of {experiments.PAPER_X1_MAX['B.clean.K1']} mm",
+        f"under the influence of noise is {experiments.PAPER_X1_MAX['B.noisy.LESO']} mm",
+        f"observation error is {experiments.PAPER_X1_MAX['B.noisy.K1']} mm at K_1",
+    ):
+        assert phrase in prose, phrase
+
+
 def test_the_tables_put_the_papers_numbers_beside_ours(summary):
+    """Each paper value of experiments.PAPER_* (checked against the paper's text above) is
+    printed in the tables beside ours."""
     text = tables.all_tables(summary)
-    for paper_value in ("0.0917", "0.4295", "1.1980", "0.89", "749", "8.27", "46.64"):
-        assert paper_value in text, paper_value
+    values = [experiments.PAPER_TABLE2["B.noisy.K1"]["x1"][0], experiments.PAPER_TABLE2["B.noisy.LESO"]["x3"][0],
+              experiments.PAPER_TABLE3["D.PID"]["IAE"], experiments.PAPER_TABLE3["D.ASMC"]["IAE"]]
+    for value in values:
+        assert f"{value:.2f}" in text or f"{value:.4f}" in text, value
+    assert f"{experiments.PAPER_SWITCHING['C.SMC200']:.2f}" in text
+    assert f"{experiments.PAPER_KS_PEAK:.0f}" in text
 
 
 # ----------------------------------------------------------------------------------------

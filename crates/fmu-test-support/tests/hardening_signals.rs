@@ -199,15 +199,24 @@ fn a_non_finite_plant_command_is_refused_naming_u_and_the_plant_is_unchanged() {
 
 #[test]
 fn a_huge_finite_plant_command_keeps_every_output_finite() {
+    // A finite command, however large, is a valid input: the motor's speed limit saturates it
+    // (eq. (2) with sat(K_a u, +-w_max)), so every step succeeds and the pump runs at its limit.
     for value in [1e300, -1e300, f64::MAX] {
         let mut p = start::<EhaPlantModel>();
+        let max_speed = p.values().float64[p.info().variable_by_name("maxPumpSpeed").unwrap().slot];
         for k in 0..200 {
             p.set_float64(&[vr::<EhaPlantModel>("u")], &[value])
                 .unwrap();
-            // The plant may refuse the step; it must not produce NaN either way.
-            let _ = p.do_step(p.time(), TS);
+            if let Err(e) = p.do_step(p.time(), TS) {
+                panic!("u = {value:e}, step {k}: {}", e.message);
+            }
             outputs_not_nan(&p, k as f64 * TS);
         }
+        let omega = p.values().float64[p.info().variable_by_name("omega").unwrap().slot];
+        assert!(
+            (omega.abs() - max_speed).abs() <= 1e-6 * max_speed && omega.signum() == value.signum(),
+            "u = {value:e}: pump speed {omega} rad/s, limit {max_speed}"
+        );
     }
 }
 
