@@ -2,6 +2,18 @@
 //! allocation per step): the "practical EHA system" the paper simulates in
 //! Amesim (Fig. 1 and Fig. 3), for reproducing the paper without Amesim.
 //!
+//! ```
+//! use eha_plant::{Plant, PlantParameters};
+//!
+//! let mut plant = Plant::new(PlantParameters::default()).unwrap();
+//! for _ in 0..100 {
+//!     plant.advance(1e-3, 2.0).unwrap(); // 2 V on the motor for 1 ms, held (zero-order hold)
+//! }
+//! let out = plant.outputs();
+//! assert!(out.velocity > 0.0); // positive u drives the piston towards +x
+//! println!("x = {} m, y = {} m", out.position, out.measured_position);
+//! ```
+//!
 //! # Hydraulic circuit (Fig. 1)
 //!
 //! A servo motor drives a bidirectional fixed-displacement pump (speed loop

@@ -5,6 +5,21 @@
 //! works on fixed-size nalgebra matrices). Gains are computed when a controller is built or
 //! re-tuned ([`Controller::new`], [`Controller::reconfigure`]).
 //!
+//! ```
+//! use keso_control::{Controller, ControllerConfig, Measurement, Reference};
+//!
+//! // KESO-ASMC with the paper's Table 1 plant, sampled at Ts = 1 ms.
+//! let mut controller = Controller::new(&ControllerConfig::default()).unwrap();
+//! let u = controller.step(&Measurement {
+//!     y: 0.0012,                              // measured displacement [m]
+//!     reference: Reference::position(0.0015), // x_d [m]; derivatives from a differentiator
+//!     known_state: None,
+//! });
+//! // u [V] is held until the next sample; the estimates are in the diagnostics.
+//! let d = controller.diagnostics();
+//! assert!(u.is_finite() && d.position_estimate.is_finite());
+//! ```
+//!
 //! # One sample
 //! At each sample instant t_k, [`Controller::step`] takes the measurement y_k and the reference
 //! at t_k and returns u_k, to be held until t_{k+1}:
