@@ -4,7 +4,8 @@ Three ways to close the loop (the guide: docs/src/guide/fmpy.md):
 
     python examples/quickstart.py                       # 1. the shipped loop dist/KesoAsmcLoop.ssp
     python examples/quickstart.py --plant my_plant.fmu  # 2. your plant FMU in a short fmpy master
-        [--u-name u] [--y-name y] [--set plant.NAME=VALUE] [--set controller.NAME=VALUE]
+        [--u-name u] [--y-name y] [--u-gain 1] [--y-gain 1]
+        [--set plant.NAME=VALUE] [--set controller.NAME=VALUE]
     python examples/quickstart.py --swap-plant my_plant-fmi2.fmu --ssp-out my_loop.ssp
                                                         # 3. your FMI 2.0 plant swapped into the SSP
 
@@ -112,10 +113,12 @@ class Slave:
 
 
 def run_master(plant_fmu, u_name="u", y_name="y", plant_parameters=None,
-               controller_parameters=None, stop_time=5.0):
+               controller_parameters=None, stop_time=5.0, u_gain=1.0, y_gain=1.0):
     """KesoAsmc.fmu + TrapezoidReference.fmu + your plant, in the sequential order of
     docs/src/coupling.md: at each t_k the controller samples y(t_k), its u is applied by the
-    plant over [t_k, t_k + Ts)."""
+    plant over [t_k, t_k + Ts). u_gain converts the controller's volts into your plant's
+    command (-1 if positive commands retract it); y_gain converts your plant's position
+    output into metres (1e-3 for mm)."""
     ref = Slave(DIST / "TrapezoidReference.fmu", "reference")
     ctl = Slave(DIST / "KesoAsmc.fmu", "controller")
     plant = Slave(plant_fmu, "plant")
@@ -127,8 +130,8 @@ def run_master(plant_fmu, u_name="u", y_name="y", plant_parameters=None,
     out = {k: np.empty(n + 1) for k in ("t", "x", "x_ref", "u", "k_s", "d_hat")}
     for k in range(n + 1):
         t = k * TS
-        x_ref, y = ref.get("x_ref"), plant.get(y_name)
-        out["t"][k], out["x"][k], out["x_ref"][k] = t, plant.get(x_name), x_ref
+        x_ref, y = ref.get("x_ref"), y_gain * plant.get(y_name)
+        out["t"][k], out["x"][k], out["x_ref"][k] = t, y_gain * plant.get(x_name), x_ref
         if k == n:
             out["u"][k], out["k_s"][k], out["d_hat"][k] = out["u"][k - 1], out["k_s"][k - 1], out["d_hat"][k - 1]
             break
@@ -137,7 +140,7 @@ def run_master(plant_fmu, u_name="u", y_name="y", plant_parameters=None,
         ctl.step(t, TS)  # samples y(t_k): u is the command for [t_k, t_k + Ts)
         u = ctl.get("u")
         out["u"][k], out["k_s"][k], out["d_hat"][k] = u, ctl.get("k_s"), ctl.get("d_hat")
-        plant.set(u_name, u)
+        plant.set(u_name, u_gain * u)
         plant.step(t, TS)
         ref.step(t, TS)
     for s in (ref, ctl, plant):
@@ -237,13 +240,15 @@ def main(argv=None):
     p.add_argument("--ssp-out", default="out/my_loop.ssp", help="the SSP written by --swap-plant")
     p.add_argument("--u-name", default="u", help="the plant's command input (1 V = K_a rad/s)")
     p.add_argument("--y-name", default="y", help="the plant's measured position output [m]")
+    p.add_argument("--u-gain", type=float, default=1.0, help="plant command per volt of u (-1: opposite sign)")
+    p.add_argument("--y-gain", type=float, default=1.0, help="metres per unit of the plant's y (1e-3 for mm)")
     p.add_argument("--set", action="append", default=[], metavar="plant.NAME=VALUE")
     p.add_argument("--stop-time", type=float, default=5.0)
     p.add_argument("--png", default="out/quickstart.png")
     a = p.parse_args(argv)
     if a.plant:
         r = run_master(a.plant, a.u_name, a.y_name, _pairs(a.set, "plant"),
-                       _pairs(a.set, "controller"), a.stop_time)
+                       _pairs(a.set, "controller"), a.stop_time, a.u_gain, a.y_gain)
     elif a.swap_plant:
         pathlib.Path(a.ssp_out).parent.mkdir(parents=True, exist_ok=True)
         r = run_ssp(swap_plant(a.swap_plant, a.ssp_out, u_name=a.u_name, y_name=a.y_name), a.stop_time)

@@ -3,8 +3,8 @@ forms: the shipped SSP in fmpy's simulate_ssp, a plant FMU in the example's fmpy
 (FMI 3.0 and FMI 2.0 plant), and a plant swapped into the SSP.
 
 The bound, 6 mm on max |x - x_ref| over the 5 s cycle, comes from a measurement:
-`python examples/quickstart.py` (and the --plant / --swap-plant forms) on the FMUs of
-dist/ built from commit 7b2436c printed
+`python examples/quickstart.py` (and the --plant / --swap-plant forms) with fmpy 0.3.32 on
+the dist/ FMUs built on 2026-12-16 (x86_64 Linux) printed
 
     SSP in fmpy (Jacobi)                      5.028 mm, last second 2.434 mm, max |u| 14.43 V
     fmpy master, dist/EhaPlant.fmu            4.979 mm, last second 2.397 mm, max |u| 14.40 V
