@@ -124,8 +124,10 @@ def run_master(plant_fmu, u_name="u", y_name="y", plant_parameters=None,
     plant = Slave(plant_fmu, "plant")
     x_name = "x" if "x" in plant.var else y_name  # true position if the plant has one
     ref.start(0.0, {})
-    ctl.start(0.0, controller_parameters or {})
     plant.start(0.0, plant_parameters or {})
+    # The observer starts at the y set before initialization: give it the plant's position.
+    ctl.start(0.0, {"y": y_gain * plant.get(y_name), "x_ref": ref.get("x_ref"),
+                    **(controller_parameters or {})})
     n = int(round(stop_time / TS))
     out = {k: np.empty(n + 1) for k in ("t", "x", "x_ref", "u", "k_s", "d_hat")}
     for k in range(n + 1):

@@ -1,6 +1,9 @@
 """The KESO's observer poles for a few Q/R (docs/src/guide/tuning.md).
 
-    python docs/tools/observer_poles.py [dist/KesoAsmc.fmu]
+    python docs/tools/observer_poles.py [dist/KesoAsmc.fmu] [NAME=VALUE ...]
+
+NAME=VALUE pairs set KesoAsmc parameters first (your plant's A_p, D_p, m_p, beta_e, C_t,
+V_c, K_a), so the poles are those of your model.
 
 For each (Q, R) it instantiates KesoAsmc.fmu with fmpy, reads the calculated parameters
 a1, a2, b and the gains L1..L4 (the K of eq. (10) the FMU computed), and prints the
@@ -18,7 +21,9 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 
-FMU = sys.argv[1] if len(sys.argv) > 1 else "dist/KesoAsmc.fmu"
+ARGS = [a for a in sys.argv[1:] if "=" not in a]
+FMU = ARGS[0] if ARGS else "dist/KesoAsmc.fmu"
+SETS = {k: float(v) for k, v in (a.split("=", 1) for a in sys.argv[1:] if "=" in a)}
 
 # (label, Q, R): the paper's K1 and K2 (Section IV.B: Q = 0.17, R = 1e-9 and 1e-7), the
 # FMU's default (Q = 0.172, R = 1e-9), Theorem 1 (same ratio, absolute values x10), and a
@@ -36,7 +41,7 @@ def gains(md, unzipdir, q, r):
     f = FMU3Slave(guid=md.guid, unzipDirectory=unzipdir,
                   modelIdentifier=md.coSimulation.modelIdentifier, instanceName="poles")
     f.instantiate()
-    f.setFloat64([vr["Q"], vr["R"]], [q, r])
+    f.setFloat64([vr[n] for n in SETS] + [vr["Q"], vr["R"]], list(SETS.values()) + [q, r])
     f.enterInitializationMode(startTime=0.0)
     f.exitInitializationMode()
     names = ["a1", "a2", "b", "L1", "L2", "L3", "L4"]
