@@ -112,6 +112,7 @@ class Slave:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
+# ANCHOR: master
 def run_master(plant_fmu, u_name="u", y_name="y", plant_parameters=None,
                controller_parameters=None, stop_time=5.0, u_gain=1.0, y_gain=1.0):
     """KesoAsmc.fmu + TrapezoidReference.fmu + your plant, in the sequential order of
@@ -148,6 +149,7 @@ def run_master(plant_fmu, u_name="u", y_name="y", plant_parameters=None,
     for s in (ref, ctl, plant):
         s.close()
     return out
+# ANCHOR_END: master
 
 
 # ---------------------------------------------------------------------------------------
