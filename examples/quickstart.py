@@ -204,7 +204,8 @@ def swap_plant(plant_fmu, ssp_out, ssp_in=DIST / "KesoAsmcLoop.ssp", u_name="u",
 
 def summarize(r, png=None):
     err = np.abs(r["x"] - r["x_ref"])
-    print(f"max |x - x_ref| = {1e3 * err.max():.3f} mm over {r['t'][-1]:.3f} s "
+    print(f"max |x - x_ref| = {1e3 * err.max():.3f} mm at t = {r['t'][np.argmax(err)]:.3f} s "
+          f"of {r['t'][-1]:.3f} s "
           f"(last second: {1e3 * err[r['t'] >= r['t'][-1] - 1.0].max():.3f} mm); "
           f"max |u| = {np.abs(r['u']).max():.2f} V; max k_s = {r['k_s'].max():.0f} m/s3")
     if png:

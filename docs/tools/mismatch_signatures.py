@@ -7,7 +7,7 @@ Runs the quickstart's fmpy master (examples/quickstart.py: dist/KesoAsmc.fmu,
 dist/TrapezoidReference.fmu, dist/EhaPlant.fmu, sequential coupling, Ts = 1 ms, one 5 s
 cycle) once matched and once per mismatch, and prints per run: max |x - x_ref|, max |u|, the
 share of samples with |u| at u_max, max k_s, the share of samples with k_s at k_max, and
-max |d_hat|. Deterministic (the plant's noise is off by default): the output does not depend
+max |d_hat|; for the wrong-sign run, d_hat/u at a few instants. Deterministic (the plant's noise is off by default): the output does not depend
 on the CPU.
 """
 import importlib.util
@@ -45,6 +45,12 @@ def main():
         print(f"| {label} | {1e3 * err.max():.3g} | {np.abs(u).max():.2f} "
               f"| {100 * np.mean(np.abs(u) >= 0.999 * U_MAX):.0f} % | {ks.max():.0f} "
               f"| {100 * np.mean(ks >= 0.999 * K_MAX):.0f} % | {np.abs(d).max():.3g} |")
+        if kw.get("u_gain", 1.0) < 0:
+            sign_run = r
+    u, d = sign_run["u"], sign_run["d_hat"]
+    print()
+    print("wrong sign, d_hat/u at t = " + ", ".join(
+        f"{t} s: {d[int(t * 1000)] / u[int(t * 1000)]:.2f}" for t in (0.5, 1.0, 3.0, 4.0)))
 
 
 if __name__ == "__main__":
