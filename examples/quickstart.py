@@ -130,19 +130,21 @@ def run_master(plant_fmu, u_name="u", y_name="y", plant_parameters=None,
     ctl.start(0.0, {"y": y_gain * plant.get(y_name), "x_ref": ref.get("x_ref"),
                     **(controller_parameters or {})})
     n = int(round(stop_time / TS))
-    out = {k: np.empty(n + 1) for k in ("t", "x", "x_ref", "u", "k_s", "d_hat")}
+    out = {k: np.empty(n + 1) for k in ("t", "x", "x_ref", "u", "k_s", "d_hat", "s_hat")}
     for k in range(n + 1):
         t = k * TS
         x_ref, y = ref.get("x_ref"), y_gain * plant.get(y_name)
         out["t"][k], out["x"][k], out["x_ref"][k] = t, y_gain * plant.get(x_name), x_ref
         if k == n:
-            out["u"][k], out["k_s"][k], out["d_hat"][k] = out["u"][k - 1], out["k_s"][k - 1], out["d_hat"][k - 1]
+            for name in ("u", "k_s", "d_hat", "s_hat"):
+                out[name][k] = out[name][k - 1]
             break
         ctl.set("x_ref", x_ref)
         ctl.set("y", y)
         ctl.step(t, TS)  # samples y(t_k): u is the command for [t_k, t_k + Ts)
         u = ctl.get("u")
         out["u"][k], out["k_s"][k], out["d_hat"][k] = u, ctl.get("k_s"), ctl.get("d_hat")
+        out["s_hat"][k] = ctl.get("s_hat")
         plant.set(u_name, u_gain * u)
         plant.step(t, TS)
         ref.step(t, TS)
