@@ -16,11 +16,11 @@ need() { command -v "$1" >/dev/null || { echo "hardening.sh: $1 is missing ($2)"
 need valgrind "apt-get install valgrind"
 cargo fuzz --version >/dev/null 2>&1 || { echo "hardening.sh: cargo-fuzz is missing (cargo install cargo-fuzz --locked)" >&2; exit 1; }
 
-# The harness first: building it builds the FMU crates as libraries, without their export
-# feature, which would replace the exporting binaries in target/release.
 cargo build --quiet --release -p fmu-test-support --example fmu_harness
-cargo build --quiet --release -p keso-asmc-fmu -p eha-plant-fmu -p trapezoid-reference-fmu \
-  --features keso-asmc-fmu/fmi3,eha-plant-fmu/fmi3,trapezoid-reference-fmu/fmi3
+# The FMU binaries (FMI 3.0) into target/release, as xtask builds them.
+for package in keso-asmc-fmu eha-plant-fmu trapezoid-reference-fmu; do
+  cargo rustc --quiet --release -p "$package" --features fmi3 --lib --crate-type cdylib
+done
 h=target/release/examples/fmu_harness
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT

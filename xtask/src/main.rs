@@ -131,7 +131,7 @@ fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
     let root = root();
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .current_dir(&root)
-        .args(["build", "--release", "-p", fmu.package])
+        .args(["rustc", "--release", "-p", fmu.package, "--lib", "--crate-type", "cdylib"])
         .args(["--features", version.feature()])
         .status()
         .map_err(|e| format!("cargo: {e}"))?;

@@ -2,7 +2,7 @@
 //! - `fmi3DoStep` with h = Ts (one controller sample per call), target <= 200 ns median;
 //! - instantiate + enter/exit initialization (+ free), target <= 200 us median.
 //!
-//! Builds the release FMU binary first (`cargo build --release -p keso-asmc-fmu --features fmi3`), or uses
+//! Builds the release FMU binary first (`cargo rustc --release -p keso-asmc-fmu --features fmi3 --lib --crate-type cdylib`), or uses
 //! `$KESO_ASMC_SO`. Run: `cargo bench -p fmu-test-support --bench fmi`.
 use std::hint::black_box;
 use std::path::PathBuf;
