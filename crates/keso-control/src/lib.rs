@@ -137,12 +137,79 @@ impl ControllerConfig {
             self.reference_differentiator_bandwidth,
         )?;
         positive("signal_limit", self.signal_limit)?;
+        let limit = MAX_BANDWIDTH_PERIOD_PRODUCT / self.sample_period;
+        if self.uses_reference_differentiator()
+            && exceeds(self.reference_differentiator_bandwidth, limit)
+        {
+            return Err(ConfigError::OutOfRange {
+                name: "reference_differentiator_bandwidth",
+                value: self.reference_differentiator_bandwidth,
+                reason: BANDWIDTH_REASON,
+            });
+        }
+        if self.uses_adaptation_differentiator()
+            && exceeds(self.adaptation.differentiator_bandwidth, limit)
+        {
+            return Err(ConfigError::OutOfRange {
+                name: "differentiator_bandwidth",
+                value: self.adaptation.differentiator_bandwidth,
+                reason: BANDWIDTH_REASON,
+            });
+        }
         let o = &self.observer;
         error::finite("process_noise_variance", o.process_noise_variance)?;
         error::finite("measurement_noise_variance", o.measurement_noise_variance)?;
         error::finite("bandwidth", o.bandwidth)?;
         Ok(plant)
     }
+
+    /// The reference tracking differentiator runs (the derivatives are not supplied and a
+    /// sliding-mode law uses them).
+    pub fn uses_reference_differentiator(&self) -> bool {
+        self.reference_derivatives == ReferenceDerivatives::TrackingDifferentiator
+    }
+
+    /// The differentiator of the adaptive gain runs (ASMC).
+    pub fn uses_adaptation_differentiator(&self) -> bool {
+        self.controller == ControllerKind::AdaptiveSmc
+    }
+
+    /// The tracking-differentiator bandwidths [w_ref, w_s] usable at the sample interval
+    /// `period`: each bandwidth in use is lowered to [`MAX_BANDWIDTH_PERIOD_PRODUCT`] / period
+    /// when it is above that; otherwise (and when not in use) it is kept as configured.
+    pub fn bandwidths_for(&self, period: f64) -> [f64; 2] {
+        let limit = MAX_BANDWIDTH_PERIOD_PRODUCT / period;
+        let cap = |w: f64, used: bool| if used && exceeds(w, limit) { limit } else { w };
+        [
+            cap(
+                self.reference_differentiator_bandwidth,
+                self.uses_reference_differentiator(),
+            ),
+            cap(
+                self.adaptation.differentiator_bandwidth,
+                self.uses_adaptation_differentiator(),
+            ),
+        ]
+    }
+}
+
+/// Largest bandwidth x sample interval (w_ref Ts, w_s Ts) of a tracking differentiator.
+///
+/// The differentiators are discretized exactly for a ramp between samples, so they stay
+/// stable at any product; but above about 2 rad the fourth-order reference differentiator
+/// rings after every corner of a piecewise-polynomial reference and its derivatives feed
+/// that ringing into the law (w_ref = 5000 rad/s at 1 ms: 26-34 mm errors after each
+/// acceleration corner, issue 11). A configuration above it is refused at its own Ts; a
+/// communication step longer than Ts lowers the bandwidth to this limit instead.
+pub const MAX_BANDWIDTH_PERIOD_PRODUCT: f64 = 2.0;
+
+const BANDWIDTH_REASON: &str =
+    "bandwidth x sample period must be <= 2 (the tracking differentiator rings above it): \
+     lower it or shorten the sample period";
+
+/// `w` above `limit`, with a margin for the rounding of `limit` itself.
+fn exceeds(w: f64, limit: f64) -> bool {
+    w > limit * (1.0 + 1e-12)
 }
 
 /// The reference x_d and its derivatives at a sample instant.
@@ -215,6 +282,9 @@ const DIAGNOSTIC_LEN: usize = 11;
 #[derive(Debug, Clone)]
 pub struct Controller {
     config: ControllerConfig,
+    /// The sample interval the discretizations are for: `config.sample_period` unless
+    /// [`Controller::set_period`] changed it.
+    period: f64,
     plant: NominalPlant,
     observer: ExtendedStateObserver,
     prefilter: Option<LowPass2>,
@@ -238,20 +308,33 @@ impl Controller {
         let plant = config.validate()?;
         let period = config.sample_period;
         let observer = ExtendedStateObserver::new(&config.observer, &plant, period)?;
+        Self::assemble(config, plant, period, observer)
+    }
+
+    /// Everything but the observer, discretized for `period`, with the bandwidths usable there.
+    fn assemble(
+        config: &ControllerConfig,
+        plant: NominalPlant,
+        period: f64,
+        observer: ExtendedStateObserver,
+    ) -> Result<Self, ConfigError> {
+        let [w_ref, w_s] = config.bandwidths_for(period);
         let prefilter = match config.observer.prefilter_cutoff_hz {
             Some(cutoff) => Some(LowPass2::new(cutoff, period)?),
             None => None,
         };
-        let reference_differentiator = TrackingDifferentiator::new(
-            "reference_differentiator_bandwidth",
-            config.reference_differentiator_bandwidth,
-            period,
-        )?;
+        let reference_differentiator =
+            TrackingDifferentiator::new("reference_differentiator_bandwidth", w_ref, period)?;
         let surface = SlidingSurface::new(config.surface_lambda, plant)?;
-        let adaptive = AdaptiveGain::new(&config.adaptation, period)?;
+        let adaptation = AdaptationConfig {
+            differentiator_bandwidth: w_s,
+            ..config.adaptation
+        };
+        let adaptive = AdaptiveGain::new(&adaptation, period)?;
         let pid = Pid::new(&config.pid, period)?;
         let mut controller = Self {
             config: *config,
+            period,
             plant,
             observer,
             prefilter,
@@ -273,14 +356,59 @@ impl Controller {
     /// Re-tune: rebuild gains from `config` and keep the dynamic state (estimates, adaptive
     /// gain, integrator, last command), so the change takes effect at the next sample without
     /// a jump. On error nothing changes.
+    ///
+    /// A controller whose interval was changed by [`Self::set_period`] keeps that interval
+    /// unless `config` changes the sample period itself.
     pub fn reconfigure(&mut self, config: &ControllerConfig) -> Result<(), ConfigError> {
         let mut next = Self::new(config)?;
+        if config.sample_period == self.config.sample_period && self.period != next.period {
+            next.set_period(self.period)?;
+        }
         let mut words = [0.0; STATE_LEN];
         self.export_state(&mut words);
         next.import_state(&words)
             .map_err(|_| ConfigError::Unstable("controller state after re-tuning"))?;
         *self = next;
         Ok(())
+    }
+
+    /// Discretize for another sample interval `period` [s] (the time from the previous sample
+    /// to the next one), keeping every estimate and the adaptive gain, the integral and the
+    /// last command: the observer (its continuous gain reused, only the discretization
+    /// recomputed), the low-pass, the tracking differentiators, the Euler steps of the
+    /// adaptation and the PID and the rate limit all follow. A tracking-differentiator
+    /// bandwidth above [`MAX_BANDWIDTH_PERIOD_PRODUCT`] / period is lowered to it (see
+    /// [`Self::bandwidths`]); the configured values come back at a shorter interval.
+    ///
+    /// Not for every sample: it solves matrix exponentials and allocates (about the cost of
+    /// [`Self::new`] less the Riccati solve). The same period again is free. On error (a
+    /// low-pass cut-off above the new Nyquist frequency, an unstable discretization) nothing
+    /// changes.
+    pub fn set_period(&mut self, period: f64) -> Result<(), ConfigError> {
+        positive("sample_period", period)?;
+        if period == self.period {
+            return Ok(());
+        }
+        let observer = self.observer.rediscretized(&self.config.observer, period)?;
+        let mut next = Self::assemble(&self.config, self.plant, period, observer)?;
+        let mut words = [0.0; STATE_LEN];
+        self.export_state(&mut words);
+        next.import_state(&words)
+            .map_err(|_| ConfigError::Unstable("controller state after re-discretizing"))?;
+        next.observer = observer; // exactly the old estimates (import converts LESO-chain words)
+        *self = next;
+        Ok(())
+    }
+
+    /// The sample interval the controller is discretized for [s].
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    /// The tracking-differentiator bandwidths [w_ref, w_s] in use at [`Self::period`] (lower
+    /// than configured when the interval made them unworkable).
+    pub fn bandwidths(&self) -> [f64; 2] {
+        self.config.bandwidths_for(self.period)
     }
 
     /// The configuration in force.
@@ -535,7 +663,7 @@ impl Controller {
     #[inline]
     fn limit(&self, command: f64) -> f64 {
         let limits = &self.config.limits;
-        let step = limits.max_rate * self.config.sample_period;
+        let step = limits.max_rate * self.period;
         command
             .clamp(self.previous_command - step, self.previous_command + step)
             .clamp(-limits.max_command, limits.max_command)

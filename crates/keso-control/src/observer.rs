@@ -171,12 +171,36 @@ impl ExtendedStateObserver {
         plant: &NominalPlant,
         period: f64,
     ) -> Result<Self, ConfigError> {
+        Self::build(config, plant, period, None)
+    }
+
+    /// The same observer discretized for another interval `period`, with its estimates.
+    /// The continuous gain (K of eq. (10), the LESO gains) does not depend on the period and is
+    /// reused, not solved again; the discrete Kalman gain of [`ObserverKind::KesoDiscrete`] is
+    /// recomputed for the new period.
+    pub fn rediscretized(&self, config: &ObserverConfig, period: f64) -> Result<Self, ConfigError> {
+        let reuse = (config.kind != ObserverKind::KesoDiscrete).then_some(self.gain);
+        let mut next = Self::build(config, &self.plant, period, reuse)?;
+        next.state = self.state;
+        next.previous_measurement = self.previous_measurement;
+        Ok(next)
+    }
+
+    fn build(
+        config: &ObserverConfig,
+        plant: &NominalPlant,
+        period: f64,
+        continuous_gain: Option<Vector4<f64>>,
+    ) -> Result<Self, ConfigError> {
         positive("sample_period", period)?;
         let q = config.process_noise_variance;
         let r = config.measurement_noise_variance;
         let (phi, input, gain) = match config.kind {
             ObserverKind::Keso => {
-                let gain = keso_gain(plant, q, r)?;
+                let gain = match continuous_gain {
+                    Some(g) => g,
+                    None => keso_gain(plant, q, r)?,
+                };
                 let (a, b, c) = extended_system(plant);
                 let (phi, input) = continuous_observer_zoh(&a, &b, &c, &gain, period);
                 (phi, input, gain)
@@ -192,13 +216,19 @@ impl ExtendedStateObserver {
                 (correction * phi_d, input, gain)
             }
             ObserverKind::LesoModelBased => {
-                let gain = leso_model_based_gain(plant, config.bandwidth)?;
+                let gain = match continuous_gain {
+                    Some(g) => g,
+                    None => leso_model_based_gain(plant, config.bandwidth)?,
+                };
                 let (a, b, c) = extended_system(plant);
                 let (phi, input) = continuous_observer_zoh(&a, &b, &c, &gain, period);
                 (phi, input, gain)
             }
             ObserverKind::LesoIntegratorChain => {
-                let gain = leso_integrator_chain_gain(config.bandwidth)?;
+                let gain = match continuous_gain {
+                    Some(g) => g,
+                    None => leso_integrator_chain_gain(config.bandwidth)?,
+                };
                 let (a, b, c) = integrator_chain(plant);
                 let (phi, input) = continuous_observer_zoh(&a, &b, &c, &gain, period);
                 (phi, input, gain)

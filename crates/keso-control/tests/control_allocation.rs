@@ -53,6 +53,9 @@ fn a_controller_sample_never_allocates() {
         cfg.observer.kind = observer;
         cfg.observer.prefilter_cutoff_hz = prefilter;
         let mut c = Controller::new(&cfg).unwrap();
+        // Re-discretized for a communication step of 2 Ts (issue 11): that allocates, the
+        // samples after it do not.
+        c.set_period(2e-3).unwrap();
         let before = allocations();
         for k in 0..2000 {
             let t = k as f64 * 1e-3;

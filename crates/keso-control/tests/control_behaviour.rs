@@ -564,9 +564,15 @@ fn absurd_but_valid_tunings_never_put_inf_or_nan_in_an_output() {
         c.surface_lambda = lambda;
         configs.push(c);
     }
+    // A differentiator bandwidth of 1e150 rad/s was one of them; bandwidth x Ts above 2 is
+    // refused now (issue 11), naming the parameter.
     let mut c = config(ControllerKind::AdaptiveSmc);
     c.adaptation.differentiator_bandwidth = 1e150;
-    configs.push(c);
+    let e = Controller::new(&c).unwrap_err();
+    assert_eq!(
+        e.parameters().collect::<Vec<_>>(),
+        ["differentiator_bandwidth"]
+    );
     let mut c = config(ControllerKind::AdaptiveSmc);
     c.adaptation.rate_proportional = 1e300;
     c.adaptation.max_gain = 1e300;
