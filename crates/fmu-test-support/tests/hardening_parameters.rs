@@ -10,12 +10,12 @@
 //!   it) and the next doStep gives bitwise the outputs of an instance that never saw the set.
 #![allow(clippy::undocumented_unsafe_blocks)] // test code: every call follows the FMI contract
 
-use fmi_export::model::{Causality, Model, Start, VarType, Variability, Variable};
 use eha_plant_fmu::EhaPlantModel;
+use fmi_export::model::{Causality, Model, Start, VarType, Variability, Variable};
 use keso_asmc_fmu::KesoAsmcModel;
 
-use fmu_test_support::abi as common_abi;
 use common_abi::{Abi, Front, ERROR, FRONTS, OK};
+use fmu_test_support::abi as common_abi;
 
 /// What the physics (and the control core's definitions) require of a parameter. Each rule
 /// names its invalid values; with the declared min and the non-finite values they are the
@@ -53,7 +53,7 @@ const KESO_ASMC: &[Case] = &[
     ("C_t", Rule::NonNegative, &[]),
     ("V_c", Rule::Positive, &[]),
     ("K_a", Rule::Positive, &[]),
-    ("Ts", Rule::Positive, &[]),
+    ("Ts", Rule::NonNegative, &[]), // 0 = follow the communication step (issue 11)
     ("Q", Rule::NonNegative, &[]),
     ("R", Rule::Positive, &[]),
     ("w0", Rule::Positive, LESO),

@@ -1,16 +1,26 @@
 //! KesoAsmc.fmu: the control core's [`Controller`] as an FMI model.
 //!
-//! # Time (sampled-data, zero-order hold)
-//! The controller samples at `t_k = t_start + k Ts` (`t_start` from
-//! fmi3EnterInitializationMode). `fmi3DoStep(t, h)` runs every sample with
-//! `t_k < t + h - 1e-6 Ts` that has not run yet (see [`fmi_export::clock`]): the sample at
-//! `t` itself (within the tolerance) uses the inputs the importer set at `t`; samples inside
-//! the step use the same held inputs. After the step the outputs hold the values of the last
-//! sample run (the zero-order hold that drives u over `[t_k, t_k + Ts)`); a step shorter than
-//! Ts that contains no sample leaves them unchanged. So with h = Ts the u read after
-//! `fmi3DoStep(t, Ts)` is the command computed from y(t), to apply over `[t, t + Ts)`. Any
-//! step pattern that sets the same inputs at the same sample instants produces bitwise the
-//! same samples.
+//! # Communication step and sample time
+//! The inputs of a co-simulation FMU change only at communication points, and the master holds
+//! the u it reads after a step over the next step. So (issue 11; the guide's page "communication
+//! step and sample time"):
+//! - **h >= Ts** (within 1e-6 Ts; every step when `Ts` = 0, "follow the communication step"):
+//!   one sample per step, at its start, with the inputs set there; its u is held over the step.
+//!   The sample closes the interval since the previous sample (h for a constant step), and the
+//!   controller is discretized exactly for that interval ([`Controller::set_period`]: the
+//!   observer with the held u and the ramped y, the filters, the adaptive gain's and the PID's
+//!   Euler steps, the rate limit); the discretization is kept while the interval stays within
+//!   1e-6 of it and recomputed when it changes. Tracking-differentiator bandwidths above
+//!   2 / interval are lowered to it (with a warning). With h = Ts this is exactly the
+//!   sampled-data controller at Ts, bit for bit.
+//! - **h < Ts**: the controller samples on its own grid `t_k = t_s + k Ts` (`t_s`: the start
+//!   time, or the end of the last step of at least Ts); the step whose `[t, t + h)` holds
+//!   `t_k` (within `1e-6 Ts`, see [`fmi_export::clock`]) runs it with the inputs set at `t`;
+//!   steps without a sample leave the outputs as they were.
+//!
+//! The first step whose h differs from Ts logs a warning saying which of the two applies and
+//! how to make Ts and h match; then one per change of h, at most [`STEP_CHANGES_REPORTED`] in
+//! all (a master whose h jitters). A run with h = Ts throughout logs none; nor does `Ts` = 0.
 //!
 //! # Parameters
 //! Tunable parameters set during Step Mode are checked at the set (the layer re-tunes a copy
@@ -35,15 +45,15 @@
 //! the same y and u while one controller drives the plant).
 #![forbid(unsafe_code)]
 
+use fmi_export::clock::{SampleClock, SAMPLE_TOLERANCE};
+use fmi_export::model::{Model, ModelInfo, Values};
+use fmi_export::state::{StateReader, StateWriter};
+use fmi_export::status::{Failure, Outcome, Success, OK};
 use keso_control::{
     ActuatorLimits, AdaptationConfig, Controller, ControllerConfig, ControllerKind, Diagnostics,
     Measurement, ObserverConfig, ObserverKind, PhysicalParameters, PidConfig, PlantModel,
     Reference, ReferenceDerivatives, SwitchingFunction, STATE_LEN,
 };
-use fmi_export::clock::SampleClock;
-use fmi_export::model::{Model, ModelInfo, Values};
-use fmi_export::state::{StateReader, StateWriter};
-use fmi_export::status::{Failure, Outcome, Success, OK};
 
 include!(concat!(env!("OUT_DIR"), "/KesoAsmc.rs"));
 
@@ -60,6 +70,10 @@ fn enum_error(name: &str, value: i64) -> Failure {
 /// Most controller samples one doStep runs (about 0.4 s of computing): a longer step is
 /// discarded unchanged, so that no step size can make a call hang.
 pub const MAX_SAMPLES_PER_STEP: f64 = 1e7;
+
+/// Longest communication step [s] the controller follows with Ts = 0 (a discretization over
+/// longer intervals is refused as a discarded step).
+pub const MAX_FOLLOWED_STEP: f64 = 1e4;
 
 /// The warning of a fault episode's first sample: which inputs are bad and what happens.
 fn fault_message(values: &Values) -> String {
@@ -121,7 +135,7 @@ pub fn config_from(values: &Values) -> Result<ControllerConfig, Failure> {
         2 => ReferenceDerivatives::Supplied,
         x => return Err(enum_error("referenceSource", x)),
     };
-    Ok(ControllerConfig {
+    let mut config = ControllerConfig {
         plant: PlantModel::Physical(PhysicalParameters {
             piston_area: v[A_P],
             pump_displacement: v[D_P],
@@ -176,7 +190,29 @@ pub fn config_from(values: &Values) -> Result<ControllerConfig, Failure> {
         reference_derivatives,
         reference_differentiator_bandwidth: v[W_REF],
         signal_limit: v[SIGNALLIMIT],
-    })
+    };
+    if config.sample_period == 0.0 {
+        config.sample_period = provisional_period(&config);
+    }
+    Ok(config)
+}
+
+/// With Ts = 0 (follow the communication step) the controller is built before the first
+/// step's h is known: for a period of 1 ms, or shorter where a tracking differentiator or the
+/// low-pass needs it (so that the configuration's own checks pass); the first doStep
+/// re-discretizes it for h.
+fn provisional_period(c: &ControllerConfig) -> f64 {
+    let mut period: f64 = 1e-3;
+    if c.uses_reference_differentiator() {
+        period = period.min(1.0 / c.reference_differentiator_bandwidth);
+    }
+    if c.uses_adaptation_differentiator() {
+        period = period.min(1.0 / c.adaptation.differentiator_bandwidth);
+    }
+    if let Some(f_c) = c.observer.prefilter_cutoff_hz {
+        period = period.min(0.25 / f_c);
+    }
+    period
 }
 
 fn build(values: &Values) -> Result<Controller, Failure> {
@@ -211,12 +247,159 @@ fn write_outputs(values: &mut Values, d: &Diagnostics) {
     values[FAULT] = d.fault;
 }
 
-/// The KesoAsmc model: the controller (once initialized), its sample clock and whether
-/// tunable parameters changed since it was last tuned.
+/// How many changes of the communication step are reported (each with a warning) before
+/// the FMU stops reporting them: a master that varies h at every step (jitter) gets this many
+/// warnings, not one per step.
+pub const STEP_CHANGES_REPORTED: u32 = 3;
+
+/// When the controller samples, given the communication steps (see the module documentation,
+/// "Communication step and sample time").
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Timing {
+    /// Ts as set; 0 = follow the communication step.
+    nominal: f64,
+    /// Time of the last sample run; NaN before the first.
+    last_sample: f64,
+    /// h of the previous doStep; NaN before the first.
+    last_step: f64,
+    /// Warnings about h given so far.
+    step_warnings: u32,
+    /// The bandwidths [w_ref, w_s] in use when last reported (the configured ones at first).
+    bandwidths: [f64; 2],
+}
+
+impl Timing {
+    fn new(nominal: f64, bandwidths: [f64; 2]) -> Self {
+        Self {
+            nominal,
+            last_sample: f64::NAN,
+            last_step: f64::NAN,
+            step_warnings: 0,
+            bandwidths,
+        }
+    }
+
+    fn follows_the_step(&self) -> bool {
+        self.nominal == 0.0
+    }
+
+    /// A step of at least Ts (or any step with Ts = 0): one sample at its start.
+    fn whole_step(&self, h: f64) -> bool {
+        self.follows_the_step() || h >= self.nominal * (1.0 - SAMPLE_TOLERANCE)
+    }
+
+    /// The interval a sample at `t` closes: since the last sample, or `first` for the first
+    /// one; snapped to Ts, then to the controller's current period, when within the
+    /// tolerance (accumulated rounding of the communication points must not re-discretize).
+    fn interval(&self, t: f64, first: f64, current: f64) -> f64 {
+        let dt = if self.last_sample.is_finite() {
+            t - self.last_sample
+        } else {
+            first
+        };
+        let near = |a: f64, b: f64| (a - b).abs() <= SAMPLE_TOLERANCE * b;
+        if !self.follows_the_step() && near(dt, self.nominal) {
+            self.nominal
+        } else if near(dt, current) {
+            current
+        } else {
+            dt
+        }
+    }
+
+    /// The warning for a step of size `h`, if h changed and is worth one (see
+    /// [`step_message`]); counts it.
+    fn report_step(&mut self, h: f64) -> Option<String> {
+        let same = (h - self.last_step).abs() <= SAMPLE_TOLERANCE * self.last_step;
+        self.last_step = h;
+        if same || self.follows_the_step() || self.step_warnings >= STEP_CHANGES_REPORTED {
+            return None;
+        }
+        let at_ts = (h - self.nominal).abs() <= SAMPLE_TOLERANCE * self.nominal;
+        if at_ts && self.step_warnings == 0 {
+            return None; // h = Ts from the first step: as designed, nothing to say
+        }
+        self.step_warnings += 1;
+        let mut m = step_message(h, self.nominal);
+        if self.step_warnings == STEP_CHANGES_REPORTED {
+            m.push_str(&format!(
+                " (h has changed {STEP_CHANGES_REPORTED} times: further changes of h are not \
+                 reported)"
+            ));
+        }
+        Some(m)
+    }
+}
+
+/// What the controller does with a communication step `h` that differs from `ts`, and how
+/// to make them match.
+fn step_message(h: f64, ts: f64) -> String {
+    let matching = format!(
+        "To sample at Ts, give the FMU a communication step of Ts = {ts} s (Simulink FMU Import \
+         block: sample time; Amesim FMI import: communication interval; OMSimulator: step size; \
+         fmpy: output_interval / step_size); to run at this step instead, set Ts = {h} s, or \
+         Ts = 0 to follow the communication step; either silences this warning"
+    );
+    let ratio = h / ts;
+    if (h - ts).abs() <= SAMPLE_TOLERANCE * ts {
+        format!(
+            "communicationStepSize h = {h} s equals Ts = {ts} s again: one sample per step, \
+             discretized for Ts"
+        )
+    } else if h > ts {
+        let multiple = (ratio - ratio.round()).abs() <= SAMPLE_TOLERANCE * ratio;
+        format!(
+            "communicationStepSize h = {h} s differs from Ts = {ts} s (h = {ratio} Ts{}): the \
+             inputs change only at communication points and the master holds u over the step, so \
+             the controller samples once per step, at h instead of Ts: it computes u from the \
+             inputs at the step's start, holds it over the step, and advances the observer, the \
+             filters and the adaptive gain over the actual interval since its last sample, \
+             discretized exactly for that interval. {matching}.",
+            if multiple {
+                ""
+            } else {
+                ", not a whole multiple"
+            }
+        )
+    } else {
+        let divisor = ((1.0 / ratio) - (1.0 / ratio).round()).abs() <= SAMPLE_TOLERANCE / ratio;
+        format!(
+            "communicationStepSize h = {h} s is shorter than Ts = {ts} s{}: the controller keeps \
+             sampling every Ts on its own grid; a step that contains a sample instant runs it with \
+             the inputs set at the step's start (up to h earlier), and the outputs change only \
+             after such steps. {matching}.",
+            if divisor {
+                ""
+            } else {
+                " and does not divide it"
+            }
+        )
+    }
+}
+
+/// The warning when a tracking differentiator's bandwidth had to be lowered for the
+/// interval `dt` (or is back to its configured value).
+fn bandwidth_message(name: &str, configured: f64, used: f64, dt: f64) -> String {
+    if used < configured {
+        format!(
+            "`{name}` = {configured} rad/s times the sample interval {dt} s is {} > {}: the tracking \
+             differentiator would ring after every corner of its input; lowered to {used} rad/s \
+             while the interval is {dt} s (set `{name}` <= {used}, or use a shorter step)",
+            configured * dt,
+            keso_control::MAX_BANDWIDTH_PERIOD_PRODUCT
+        )
+    } else {
+        format!("`{name}` is back to its configured {configured} rad/s (sample interval {dt} s)")
+    }
+}
+
+/// The KesoAsmc model: the controller (once initialized), its sample clock, when it sampled
+/// and what it reported, and whether tunable parameters changed since it was last tuned.
 #[derive(Debug, Clone)]
 pub struct KesoAsmcModel {
     controller: Option<Box<Controller>>,
     clock: SampleClock,
+    timing: Timing,
     retune: bool,
 }
 
@@ -245,7 +428,8 @@ impl Model for KesoAsmcModel {
     fn new(values: &Values) -> Self {
         Self {
             controller: None,
-            clock: SampleClock::new(0.0, values[TS]),
+            clock: SampleClock::new(0.0, values[TS].max(f64::MIN_POSITIVE)),
+            timing: Timing::new(values[TS], [values[W_REF], values[W_S]]),
             retune: false,
         }
     }
@@ -271,13 +455,13 @@ impl Model for KesoAsmcModel {
         c.reset(values[Y]);
         write_calculated(values, &c);
         write_outputs(values, &c.diagnostics());
-        self.clock = SampleClock::new(start_time, values[TS]);
+        self.clock = SampleClock::new(start_time, c.period());
+        self.timing = Timing::new(values[TS], c.bandwidths());
         self.controller = Some(Box::new(c));
         self.retune = false;
         OK
     }
 
-    #[inline]
     fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Outcome {
         if self.retune {
             self.retune(values)?;
@@ -297,46 +481,120 @@ impl Model for KesoAsmcModel {
         let Some(c) = self.controller.as_deref_mut() else {
             return Err(Failure::error("the controller is not initialized"));
         };
-        // Bounded work per call (no hang on a huge step): refuse before touching anything.
-        let due = ((end - self.clock.next_time()) / self.clock.period()).ceil();
-        if due > MAX_SAMPLES_PER_STEP {
+        let ts = self.timing.nominal;
+        let whole = self.timing.whole_step(h);
+        // Bounded work and a sane discretization: refuse before touching anything.
+        let periods = if self.timing.follows_the_step() {
+            0.0
+        } else if whole {
+            h / ts
+        } else {
+            ((end - self.clock.next_time()) / ts).ceil()
+        };
+        if periods > MAX_SAMPLES_PER_STEP || h > MAX_FOLLOWED_STEP {
             return Err(Failure::discard(format!(
-                "communicationStepSize = {h} covers {due:e} samples of Ts; at most \
-                 {MAX_SAMPLES_PER_STEP:e} per step (split the step)"
+                "communicationStepSize = {h} covers {periods:e} sample periods of Ts = {ts}; at \
+                 most {MAX_SAMPLES_PER_STEP:e} periods and {MAX_FOLLOWED_STEP} s per step (split \
+                 the step)"
             )));
         }
-        let observe_only = values[OBSERVEONLY];
-        let mut ran = false;
+        // The sample of this step, if any, and the interval it closes: at the start of a whole
+        // step; in a step shorter than Ts the grid instant inside it (at most one).
+        let sample = if whole {
+            Some((t, self.timing.interval(t, h, c.period())))
+        } else {
+            let mut clock = self.clock;
+            clock
+                .take_due(end)
+                .map(|tk| (tk, self.timing.interval(tk, ts, c.period())))
+        };
+        let mut rediscretized = false;
+        if let Some((_, dt)) = sample {
+            if dt != c.period() {
+                // On error set_period changes nothing: the step is refused, the instance as it was.
+                c.set_period(dt).map_err(|e| {
+                    Failure::discard(format!(
+                        "communicationStepSize = {h}: the controller cannot be discretized for \
+                         a sample interval of {dt} s ({}); use a shorter step",
+                        config_failure(&e).message
+                    ))
+                })?;
+                rediscretized = true;
+            }
+        }
+
+        let mut report = String::new();
+        let mut say = |m: String| {
+            if !report.is_empty() {
+                report.push('\n');
+            }
+            report.push_str(&m);
+        };
+        if let Some(m) = self.timing.report_step(h) {
+            say(m);
+        }
+        if rediscretized {
+            let dt = c.period();
+            let used = c.bandwidths();
+            let config = c.config();
+            let configured = [
+                config.reference_differentiator_bandwidth,
+                config.adaptation.differentiator_bandwidth,
+            ];
+            for (i, name) in ["w_ref", "w_s"].into_iter().enumerate() {
+                if used[i] != self.timing.bandwidths[i] {
+                    say(bandwidth_message(name, configured[i], used[i], dt));
+                }
+            }
+            self.timing.bandwidths = used;
+            write_calculated(values, c);
+        }
         let mut fault_began = false;
-        while self.clock.take_due(end).is_some() {
+        if let Some((tk, _)) = sample {
             let before = c.diagnostics().fault;
-            if observe_only {
+            if values[OBSERVEONLY] {
                 c.observe(values[Y], values[U_APPLIED]);
             } else {
                 c.step(&measurement);
             }
-            fault_began |= !before && c.diagnostics().fault;
-            ran = true;
-        }
-        if ran {
+            fault_began = !before && c.diagnostics().fault;
+            self.timing.last_sample = tk;
             write_outputs(values, &c.diagnostics());
+        }
+        if whole {
+            // The next step, should it be shorter than Ts, samples from its start on.
+            self.clock = SampleClock::new(end, if ts > 0.0 { ts } else { h });
+        } else if sample.is_some() {
+            self.clock.take_due(end);
         }
         if fault_began {
             // Once per fault episode (the flag's rising edge), not at every bad sample.
-            return Ok(Success::Warning(fault_message(values).into()));
+            say(fault_message(values));
         }
-        OK
+        if report.is_empty() {
+            OK
+        } else {
+            Ok(Success::Warning(report.into()))
+        }
     }
 
-    const STATE_VERSION: u32 = 1;
+    /// 2: the sampling record of issue 11 (last sample, last h, warnings given, bandwidths in
+    /// use, the controller's interval) follows the clock.
+    const STATE_VERSION: u32 = 2;
 
     fn save_state(&self, w: &mut StateWriter) {
         w.f64(self.clock.t0());
         w.u64(self.clock.next_index());
+        let timing = &self.timing;
+        w.f64(timing.last_sample);
+        w.f64(timing.last_step);
+        w.u64(u64::from(timing.step_warnings));
+        w.f64s(&timing.bandwidths);
         match &self.controller {
             None => w.bool(false),
             Some(c) => {
                 w.bool(true);
+                w.f64(c.period());
                 let mut words = [0.0; STATE_LEN];
                 c.export_state(&mut words);
                 w.f64s(&words);
@@ -352,18 +610,40 @@ impl Model for KesoAsmcModel {
                 "serialized FMU state: sample clock start is not finite",
             ));
         }
+        let last_sample = r.f64()?;
+        let last_step = r.f64()?;
+        let step_warnings = u32::try_from(r.u64()?)
+            .map_err(|_| Failure::error("serialized FMU state: warning count out of range"))?;
+        let bandwidths: [f64; 2] = r.f64s()?;
         let controller = if r.bool()? {
+            let period = r.f64()?;
             let words: [f64; STATE_LEN] = r.f64s()?;
             let mut c = build(values)?;
+            c.set_period(period)
+                .map_err(|e| Failure::error(format!("serialized FMU state: {e}")))?;
             c.import_state(&words)
                 .map_err(|e| Failure::error(format!("serialized FMU state: {e}")))?;
             Some(Box::new(c))
         } else {
             None
         };
+        // With Ts = 0 the clock is not used (every step is a whole step); it still needs a
+        // positive period.
+        let clock_period = if values[TS] > 0.0 {
+            values[TS]
+        } else {
+            controller.as_ref().map_or(1e-3, |c| c.period())
+        };
         Ok(Self {
             controller,
-            clock: SampleClock::from_parts(t0, values[TS], next),
+            clock: SampleClock::from_parts(t0, clock_period, next),
+            timing: Timing {
+                nominal: values[TS],
+                last_sample,
+                last_step,
+                step_warnings,
+                bandwidths,
+            },
             retune: false,
         })
     }
@@ -542,6 +822,111 @@ mod tests {
             let mut out = [0.0];
             i.get_float64(&[vr::U], &mut out).unwrap();
             assert_eq!(out[0].to_bits(), u.to_bits(), "sample {k}");
+        }
+    }
+
+    /// Runs `n` steps of size `h` with a sine reference and a lagging y (inputs at each
+    /// communication point); returns u's bits after each step and the warnings logged.
+    fn stepped(ts: f64, h: impl Fn(usize) -> f64, n: usize) -> (Vec<u64>, Vec<String>) {
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.set_float64(&[vr::TS], &[ts]).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let (mut us, mut warnings, mut t) = (Vec::new(), Vec::new(), 0.0_f64);
+        for k in 0..n {
+            let (xr, y) = (0.01 * (t * 5.0).sin(), 0.009 * (t * 5.0).sin());
+            i.set_float64(&[vr::X_REF, vr::Y], &[xr, y]).unwrap();
+            if let Success::Warning(m) = i.do_step(t, h(k)).unwrap() {
+                warnings.push(m.into_owned());
+            }
+            t += h(k);
+            let mut u = [0.0];
+            i.get_float64(&[vr::U], &mut u).unwrap();
+            us.push(u[0].to_bits());
+        }
+        (us, warnings)
+    }
+
+    #[test]
+    fn a_run_at_h_equal_to_ts_logs_no_warning() {
+        assert!(stepped(1e-3, |_| 1e-3, 1000).1.is_empty());
+        assert!(stepped(0.7e-3, |_| 0.7e-3, 1000).1.is_empty());
+    }
+
+    #[test]
+    fn a_step_of_10_ts_is_one_sample_discretized_for_10_ts_like_ts_0_and_the_plain_controller() {
+        let (u, warnings) = stepped(1e-3, |_| 1e-2, 300);
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(warnings[0].contains("h = 10 Ts") && warnings[0].contains("Ts = 0"));
+        // w_ref = 500 rad/s x 10 ms = 5 > 2: lowered, said in the same warning.
+        assert!(warnings[0].contains("`w_ref` = 500"), "{}", warnings[0]);
+        let (follow, quiet) = stepped(0.0, |_| 1e-2, 300);
+        assert_eq!(u, follow);
+        assert_eq!(quiet.len(), 1, "only the lowered w_ref: {quiet:?}");
+        let mut c = Controller::new(&ControllerConfig::default()).unwrap();
+        c.reset(0.0);
+        c.set_period(1e-2).unwrap();
+        let mut t = 0.0_f64;
+        for (k, &bits) in u.iter().enumerate() {
+            let (xr, y) = (0.01 * (t * 5.0).sin(), 0.009 * (t * 5.0).sin());
+            let plain = c.step(&Measurement {
+                y,
+                reference: Reference::position(xr),
+                known_state: None,
+            });
+            assert_eq!(plain.to_bits(), bits, "sample {k}");
+            t += 1e-2;
+        }
+    }
+
+    #[test]
+    fn a_jittering_step_is_reported_a_bounded_number_of_times_not_at_every_step() {
+        let h = |k: usize| [1.5e-3, 2.5e-3, 3.5e-3, 0.5e-3][k % 4];
+        let (_, warnings) = stepped(1e-3, h, 400);
+        assert_eq!(
+            warnings.len(),
+            STEP_CHANGES_REPORTED as usize,
+            "{warnings:?}"
+        );
+        assert!(warnings.last().unwrap().contains("not reported"));
+        assert!(warnings.iter().any(|w| w.contains("shorter than Ts")) || h(3) < 1e-3);
+    }
+
+    #[test]
+    fn h_changing_once_is_reported_once_and_back_to_ts_once_more() {
+        let (_, warnings) = stepped(
+            1e-3,
+            |k| {
+                if k < 100 {
+                    1e-3
+                } else if k < 200 {
+                    2e-3
+                } else {
+                    1e-3
+                }
+            },
+            300,
+        );
+        assert_eq!(warnings.len(), 2, "{warnings:?}");
+        assert!(warnings[0].contains("h = 2 Ts"), "{}", warnings[0]);
+        assert!(warnings[1].contains("equals Ts"), "{}", warnings[1]);
+    }
+
+    #[test]
+    fn a_differentiator_bandwidth_too_high_for_ts_is_refused_with_its_fmu_name() {
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.set_float64(&[vr::W_REF], &[5000.0]).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        let e = i.exit_initialization_mode().unwrap_err();
+        assert!(e.message.contains("w_ref"), "{}", e.message);
+        // With Ts = 0 it is accepted, and lowered at a step too long for it.
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.set_float64(&[vr::W_REF, vr::TS], &[5000.0, 0.0]).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        match i.do_step(0.0, 1e-3).unwrap() {
+            Success::Warning(m) => assert!(m.contains("lowered to 2000"), "{m}"),
+            Success::Ok => panic!("no warning"),
         }
     }
 }
