@@ -177,9 +177,7 @@ impl<M: Model> Abi<M> {
     pub fn get(&self, vr: u32) -> f64 {
         let mut x = f64::NAN;
         let s = match self.front {
-            Front::Fmi3 => unsafe {
-                fmi_export::fmi3::get_float64::<M>(self.p, &vr, 1, &mut x, 1)
-            },
+            Front::Fmi3 => unsafe { fmi_export::fmi3::get_float64::<M>(self.p, &vr, 1, &mut x, 1) },
             #[cfg(feature = "fmi2")]
             Front::Fmi2 => unsafe { fmi_export::fmi2::get_real::<M>(self.p, &vr, 1, &mut x) },
         };
