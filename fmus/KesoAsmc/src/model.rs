@@ -319,15 +319,19 @@ impl Timing {
         if at_ts && self.step_warnings == 0 {
             return None; // h = Ts from the first step: as designed, nothing to say
         }
-        self.step_warnings += 1;
         let mut m = step_message(h, self.nominal);
-        if self.step_warnings == STEP_CHANGES_REPORTED {
-            m.push_str(&format!(
-                " (h has changed {STEP_CHANGES_REPORTED} times: further changes of h are not \
-                 reported)"
-            ));
-        }
+        m.push_str(self.count());
         Some(m)
+    }
+
+    /// Count a warning about the timing; the last one allowed says so.
+    fn count(&mut self) -> &'static str {
+        self.step_warnings += 1;
+        if self.step_warnings == STEP_CHANGES_REPORTED {
+            " (the sample interval has changed 3 times: further changes are not reported)"
+        } else {
+            ""
+        }
     }
 }
 
@@ -530,7 +534,9 @@ impl Model for KesoAsmcModel {
             }
             report.push_str(&m);
         };
-        if let Some(m) = self.timing.report_step(h) {
+        let reported = self.timing.report_step(h);
+        let counted = reported.is_some();
+        if let Some(m) = reported {
             say(m);
         }
         if rediscretized {
@@ -541,10 +547,22 @@ impl Model for KesoAsmcModel {
                 config.reference_differentiator_bandwidth,
                 config.adaptation.differentiator_bandwidth,
             ];
-            for (i, name) in ["w_ref", "w_s"].into_iter().enumerate() {
-                if used[i] != self.timing.bandwidths[i] {
-                    say(bandwidth_message(name, configured[i], used[i], dt));
+            // Reported with the step's own warning, or counted as one (jitter: bounded).
+            if used != self.timing.bandwidths
+                && (counted || self.timing.step_warnings < STEP_CHANGES_REPORTED)
+            {
+                let suffix = if counted { "" } else { self.timing.count() };
+                let mut m = String::new();
+                for (i, name) in ["w_ref", "w_s"].into_iter().enumerate() {
+                    if used[i] != self.timing.bandwidths[i] {
+                        if !m.is_empty() {
+                            m.push_str("; ");
+                        }
+                        m.push_str(&bandwidth_message(name, configured[i], used[i], dt));
+                    }
                 }
+                m.push_str(suffix);
+                say(m);
             }
             self.timing.bandwidths = used;
             write_calculated(values, c);
@@ -890,6 +908,21 @@ mod tests {
         );
         assert!(warnings.last().unwrap().contains("not reported"));
         assert!(warnings.iter().any(|w| w.contains("shorter than Ts")) || h(3) < 1e-3);
+        // With Ts = 0 nothing is said about h, but a w_ref lowered and restored at every
+        // other step is reported a bounded number of times too.
+        let (_, warnings) = stepped(0.0, |k| [1e-3, 6e-3][k % 2], 400);
+        assert_eq!(
+            warnings.len(),
+            STEP_CHANGES_REPORTED as usize,
+            "{warnings:?}"
+        );
+        assert!(warnings[0].contains("lowered to 333.3"), "{}", warnings[0]);
+        assert!(
+            warnings[1].contains("back to its configured 500"),
+            "{}",
+            warnings[1]
+        );
+        assert!(warnings[2].contains("not reported"), "{}", warnings[2]);
     }
 
     #[test]
