@@ -63,12 +63,12 @@ def ns_time(k):
     return (k * TS_NS) / 1e9
 
 
-def jacobi(tmp_path, version, t_of=ns_time, h_of=None, start_values=None, sequential=False):
+def jacobi(tmp_path, version, t_of=ns_time, h_of=None, start_values=None, sequential=False, n=N):
     """fmpy master stepping like libcosim/ecos: initialization exchanges the connections (once
     per FMU, as libcosim iterates), then each step does every FMU's step from t_k, then passes
     every connection's value. h_k defaults to t_{k+1} - t_k (libcosim's step in seconds).
     sequential=True: the README's order instead (controller, plant, reference, each getting its
-    inputs just before its step). Returns the SIGNALS after each step, shape (N, len(SIGNALS))."""
+    inputs just before its step). Returns the SIGNALS after each step, shape (n, len(SIGNALS))."""
     h_of = h_of or (lambda k: t_of(k + 1) - t_of(k))
     vr = {c: {v.name: v.valueReference for v in read_model_description(str(fmu_file(m, version))).modelVariables}
           for c, m in COMPONENTS.items()}
@@ -109,7 +109,7 @@ def jacobi(tmp_path, version, t_of=ns_time, h_of=None, start_values=None, sequen
                 put(*dst.split("."), get(*src.split(".")))
 
     rows = []
-    for k in range(N):
+    for k in range(n):
         if sequential:
             for c in ("controller", "plant", "reference"):
                 feed(c)
@@ -449,3 +449,70 @@ def test_fmi_sim_runs_the_fmi3_controller_from_an_input_file_bitwise_like_fmpy(f
     f.freeInstance()
     assert np.array_equal(got, np.array(want))
     assert np.any(got[:, 0] != 0.0)
+
+
+# ----------------------------------------------------------------------------------------
+# Communication steps of several Ts (issue 11): the engines give the fmpy numbers
+# ----------------------------------------------------------------------------------------
+
+
+def tracking(rows):
+    """(MAE, max |e|) of e = plant.x - reference.x_ref after each step."""
+    e = rows[:, SIGNALS.index("plant.x")] - rows[:, SIGNALS.index("reference.x_ref")]
+    return float(np.mean(np.abs(e))), float(np.max(np.abs(e)))
+
+
+def engine_runs_at(ecos, cosim, vrs, ratio):
+    """The closed loop at h = ratio Ts for 5 s in ecos (FMI 2.0 and 3.0) and libcosim (FMI 2.0),
+    controller defaults (Ts = 1 ms): {engine: rows}."""
+    h, n = ratio * 1e-3, 5 * 1000 // ratio
+    out = {}
+    EcosSimulation, EcosSimulationStructure = ecos
+    for version in (2, 3):
+        ss = EcosSimulationStructure()
+        for c, m in COMPONENTS.items():
+            ss.add_model(c, str(fmu_file(m, version)))
+        for src, dst in CONNECTIONS:
+            ss.make_real_connection(src.replace(".", "::"), dst.replace(".", "::"))
+        sim = EcosSimulation(structure=ss, step_size=h)
+        assert sim.init()
+        rows = []
+        for _ in range(n):
+            sim.step()
+            rows.append([sim.get_real(x.replace(".", "::")) for x in SIGNALS])
+        sim.terminate()
+        sim.free()
+        out[f"ecos, FMI {version}.0"] = np.array(rows)
+    vr = vrs[2]
+    ex = cosim.CosimExecution.CosimExecution.from_step_size(step_size=ratio * TS_NS)
+    for c, m in COMPONENTS.items():
+        ex.add_local_slave(cosim.CosimSlave.CosimLocalSlave(fmu_path=str(fmu_file(m, 2)), instance_name=c))
+    idx = {c: ex.slave_index_from_instance_name(c) for c in COMPONENTS}
+    for src, dst in CONNECTIONS:
+        (a, av), (b, bv) = src.split("."), dst.split(".")
+        assert ex.connect_real_variables(idx[a], vr[a][av], idx[b], vr[b][bv]) == 0
+    observer = cosim.CosimObserver.CosimObserver.create_last_value()
+    ex.add_observer(observer)
+    rows = []
+    for _ in range(n):
+        assert ex.step()
+        rows.append([observer.last_real_values(idx[c], [vr[c][v]])[0] for c, v in (x.split(".") for x in SIGNALS)])
+    out["libcosim, FMI 2.0"] = np.array(rows)
+    return out
+
+
+@pytest.mark.parametrize("ratio", [2, 5])
+def test_ecos_and_libcosim_at_several_ts_give_the_fmpy_numbers_within_1_percent(ecos, cosim, vrs, tmp_path, ratio):
+    """h = 2 Ts and 5 Ts with Ts = 1 ms (issue 11): each engine's MAE and max |e| within 1 % of
+    an fmpy master coupling the FMUs the same way (Jacobi, u one step later than in the
+    sequential loop of eha_experiments/commstep.py), and no end-stop contact."""
+    h, n = ratio * 1e-3, 5 * 1000 // ratio
+    fmpy_rows = jacobi(tmp_path, 2, t_of=lambda k: k * h, h_of=lambda k: h, n=n)
+    mae, max_e = tracking(fmpy_rows)
+    print(f"\nh = {ratio} Ts: fmpy (Jacobi) MAE {mae * 1e3:.4f} mm, max |e| {max_e * 1e3:.3f} mm")
+    for engine, rows in engine_runs_at(ecos, cosim, vrs, ratio).items():
+        m, x = tracking(rows)
+        print(f"h = {ratio} Ts: {engine}: MAE {m * 1e3:.4f} mm, max |e| {x * 1e3:.3f} mm")
+        assert m == pytest.approx(mae, rel=0.01), engine
+        assert x == pytest.approx(max_e, rel=0.01), engine
+        assert np.max(np.abs(rows[:, SIGNALS.index("plant.x")] - 0.5)) < 0.6, engine

@@ -287,8 +287,11 @@ def window_input(t):
     return [0.01 * math.sin(0.7 * w), 0.009 * math.sin(0.7 * w - 0.3)]
 
 
-def run_pattern(f, vr, points):
-    """Step through communication points; return {time: outputs} at multiples of 10 Ts."""
+def run_pattern(f, vr, points, ts=None):
+    """Step through communication points; return {time: outputs} at multiples of 10 Ts.
+    ts: the parameter Ts to set first (default: its start value, 1 ms)."""
+    if ts is not None:
+        f.setFloat64([vr["Ts"]], [ts])
     start(f)
     seen = {}
     for t, t_next in zip(points[:-1], points[1:]):
@@ -317,12 +320,51 @@ def pattern_points(kind, n_windows=30):
     return pts + [n_windows * WINDOW * TS]
 
 
-@pytest.mark.parametrize("kind", ["Ts/3", "10Ts", "jittered"])
-def test_step_sizes_below_at_and_above_ts_give_the_same_samples_as_fixed_steps(new_instance, vr, kind):
+def test_steps_shorter_than_ts_give_the_same_samples_as_fixed_steps(new_instance, vr):
+    """h = Ts/3 < Ts: the controller keeps its Ts grid, each sample in the step that starts at
+    it, so the samples are bitwise those of h = Ts (issue 11 keeps this)."""
     reference_run = run_pattern(new_instance("fixed"), vr, pattern_points("Ts"))
-    other = run_pattern(new_instance(kind), vr, pattern_points(kind))
+    other = run_pattern(new_instance("Ts/3"), vr, pattern_points("Ts/3"))
     assert len(reference_run) == 30
     assert other == reference_run
+
+
+def test_a_step_of_10_ts_is_one_sample_per_step_like_ts_0_not_ten_samples_on_held_inputs(new_instance, vr):
+    """h = 10 Ts (issue 11): no longer ten samples on the same held y (the old behaviour, bitwise
+    equal to h = Ts here only because this test's inputs are constant over 10 Ts), but one
+    sample per step discretized for 10 Ts: bitwise what Ts = 0 (follow h) gives, and not the
+    h = Ts samples (with this staircase input they differ by up to 12 mm in x1_hat: a step of
+    y is seen as a ramp over 10 ms instead of settled at Ts; the closed-loop numbers are in
+    test_communication_step.py)."""
+    fixed = run_pattern(new_instance("fixed"), vr, pattern_points("Ts"))
+    long = run_pattern(new_instance("10Ts"), vr, pattern_points("10Ts"))
+    follow = run_pattern(new_instance("follow"), vr, pattern_points("10Ts"), ts=0.0)
+    assert len(long) == 30 and long == follow
+    assert long != fixed
+    assert all(np.isfinite(v).all() for v in long.values())
+
+
+def test_a_jittered_step_pattern_is_deterministic_and_close_to_fixed_steps(new_instance, vr):
+    """1 to 25 random communication points per window of 10 Ts, some steps shorter than Ts,
+    some longer: each step of at least Ts samples once at its start (for the interval since
+    the last sample), each shorter one on the Ts grid. Not bitwise h = Ts any more (issue 11),
+    but the same on a re-run, and finite."""
+    fixed = run_pattern(new_instance("fixed"), vr, pattern_points("Ts"))
+    jittered = run_pattern(new_instance("jittered"), vr, pattern_points("jittered"))
+    assert len(jittered) == 30
+    assert run_pattern(new_instance("again"), vr, pattern_points("jittered")) == jittered
+    assert jittered != fixed
+    assert all(np.isfinite(v).all() for v in jittered.values())
+
+
+def test_a_step_other_than_ts_logs_one_warning_and_h_equal_to_ts_none(new_instance, vr):
+    for kind, expected in (("Ts", 0), ("Ts/3", 1), ("10Ts", 1)):
+        lines = []
+        f = new_instance(kind, logMessage=collecting_logger(lines), loggingOn=True)
+        run_pattern(f, vr, pattern_points(kind))
+        warnings = [m for (s, _, m) in lines if s == 1]
+        assert len(warnings) == expected, (kind, warnings)
+        assert all("Ts = 0" in w for w in warnings)
 
 
 def test_a_step_shorter_than_ts_without_a_sample_leaves_the_outputs_unchanged(new_instance, vr):

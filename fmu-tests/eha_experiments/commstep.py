@@ -5,7 +5,7 @@ by fmpy's FMU3Slave in the README's sequential order (at each communication poin
 controller gets x_ref(t) and y(t) and steps, the plant gets the u read after that step and
 steps, then the reference steps), 5 s (one cycle of the 1 m trapezoid), no noise, the
 controller's defaults except Ts. Measured at each communication point: e = x - x_ref with the
-plant's TRUE position; MAE = mean |e|, max |e|; end-stop contact (|x - midStrokePosition| >=
+plant's TRUE position, after each step (t = h, 2h, ..., 5 s); MAE = mean |e|, max |e|; end-stop contact (|x - midStrokePosition| >=
 stroke / 2 anywhere); and the warnings the controller logged (logging on).
 
     cd fmu-tests && python -m eha_experiments.commstep      # prints the table with CPU and date
@@ -118,7 +118,7 @@ def run(loop: _Loop, h: float, ts: float, stop: float = STOP, controller: dict |
                 f.terminate()
             finally:
                 f.freeInstance()
-    e = x - xr
+    e = (x - xr)[1:]  # after each step, as the engines' observers record it
     mid, stroke = loop.stroke()
     return Result(h, ts, float(np.mean(np.abs(e))), float(np.max(np.abs(e))),
                   bool(np.any(np.abs(x - mid) >= stroke / 2)), warnings, x, u)

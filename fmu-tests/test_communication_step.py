@@ -1,0 +1,85 @@
+"""Communication step h against the controller's sample time Ts (issue 11), on the closed loop
+of the three FMI 3.0 FMUs in fmpy (eha_experiments/commstep.py; `python -m
+eha_experiments.commstep` prints the table of docs/src/guide/communication-step.md).
+
+The design: h >= Ts runs one sample per communication step, discretized for the actual
+interval; h < Ts keeps sampling on the Ts grid; Ts = 0 follows h. Every run with h != Ts
+logs a warning; h = Ts logs none."""
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from eha_experiments import commstep
+
+
+@pytest.fixture(scope="module")
+def loop(tmp_path_factory):
+    return commstep._Loop(str(tmp_path_factory.mktemp("commstep")))
+
+
+@pytest.fixture(scope="module")
+def runs(loop):
+    """{(h, Ts): Result} of commstep.CASES."""
+    return {(h, ts): commstep.run(loop, h, ts) for h, ts in commstep.CASES}
+
+
+def test_h_equal_to_ts_tracks_as_before_and_logs_no_warning(runs):
+    r = runs[(1e-3, 1e-3)]
+    # The issue's numbers at h = Ts = 1 ms: MAE 0.59 mm, max |e| 5.0 mm.
+    assert r.mae == pytest.approx(0.59e-3, abs=0.01e-3)
+    assert r.max_e == pytest.approx(5.0e-3, abs=0.05e-3)
+    assert r.warnings == []
+
+
+@pytest.mark.parametrize("ratio,bound", [(2, 1.5), (5, 3.0)])
+def test_a_step_of_several_ts_tracks_within_the_issues_bound(runs, ratio, bound):
+    base, r = runs[(1e-3, 1e-3)], runs[(ratio * 1e-3, 1e-3)]
+    assert r.mae <= bound * base.mae, (r.mae, base.mae)
+    assert not r.end_stop
+
+
+@pytest.mark.parametrize("case", [(10e-3, 1e-3), (1e-3, 0.7e-3), (0.5e-3, 1e-3)])
+def test_ten_ts_and_a_ts_that_is_no_divisor_stay_stable_without_end_stop_contact(runs, case):
+    r = runs[case]
+    assert not r.end_stop
+    assert r.max_e < 10e-3, r.max_e  # the 1 m stroke tracked within 10 mm (before: 1100 mm)
+    assert r.mae < 2 * runs[(1e-3, 1e-3)].mae
+
+
+def test_every_run_with_h_other_than_ts_logs_a_warning_that_says_how_to_match(runs):
+    for (h, ts), r in runs.items():
+        if ts == 0 or h == ts:
+            continue
+        assert r.warnings, (h, ts)
+        assert "differs from Ts" in r.warnings[0] or "shorter than Ts" in r.warnings[0]
+        assert "Ts = 0" in r.warnings[0]
+
+
+def test_ts_0_follows_the_step_bitwise_like_ts_at_a_step_of_several_ts(runs):
+    for h in (2e-3, 10e-3):
+        a, b = runs[(h, 0.0)], runs[(h, 1e-3)]
+        assert np.array_equal(a.u, b.u) and np.array_equal(a.x, b.x)
+    assert runs[(2e-3, 0.0)].warnings == []  # nothing to report
+    # At 10 ms the default w_ref = 500 rad/s (x h = 5 > 2) is lowered, with a warning.
+    (w,) = runs[(10e-3, 0.0)].warnings
+    assert "`w_ref` = 500" in w and "lowered to 200" in w
+
+
+def test_ts_equal_to_h_does_not_warn(loop):
+    r = commstep.run(loop, 2e-3, 2e-3)
+    assert r.warnings == []
+    assert np.array_equal(r.u, commstep.run(loop, 2e-3, 1e-3).u)
+
+
+def test_a_differentiator_bandwidth_unworkable_at_ts_is_refused_naming_it(loop):
+    """Ts = 10 ms with the default w_ref = 500 rad/s: w_ref Ts = 5 > 2."""
+    lines = []
+    f, vr = loop.instance("controller", lambda env, status, cat, msg: lines.append(msg.decode()))
+    try:
+        f.setFloat64([vr["Ts"]], [10e-3])
+        f.enterInitializationMode(startTime=0.0)
+        with pytest.raises(FMICallException):
+            f.exitInitializationMode()
+    finally:
+        f.freeInstance()
+    assert any("w_ref" in m for m in lines), lines
