@@ -180,24 +180,26 @@ def test_the_same_variables_units_and_defaults_as_the_fmi3_fmu(both, name):
 # ----------------------------------------------------------------------------------------
 
 
-def closed_loop(slave, both, version, n=5000):
-    """The README's coupling order (as in test_plant_fmus.py), defaults everywhere; returns
-    every sample of x_ref, y, u, x1_hat, d_hat, k_s, x, p_L."""
-    ref, ctrl, plant = (slave(m, version, m.lower()) for m in ("TrapezoidReference", "KesoAsmc", "EhaPlant"))
+def closed_loop(slave, both, version, n=5000, h=TS, controller=None):
+    """The README's coupling order (as in test_plant_fmus.py), defaults everywhere (or the
+    controller instance given); n steps of h; returns every sample of x_ref, y, u, x1_hat,
+    d_hat, k_s, x, p_L."""
+    ref, plant = (slave(m, version, m.lower()) for m in ("TrapezoidReference", "EhaPlant"))
+    ctrl = controller or slave("KesoAsmc", version, "kesoasmc")
     rv, cv, pv = (both(m).vr for m in ("TrapezoidReference", "KesoAsmc", "EhaPlant"))
     for f in (ref, ctrl, plant):
         start(f)
     rows = []
     for k in range(n):
-        t = k * TS
+        t = k * h
         (x_ref,) = get_real(ref, [rv["x_ref"]])
         y, x, pl = get_real(plant, [pv["y"], pv["x"], pv["p_L"]])
         set_real(ctrl, [cv["x_ref"], cv["y"]], [x_ref, y])
-        ctrl.doStep(t, TS)
+        ctrl.doStep(t, h)
         u, x1, d, ks = get_real(ctrl, [cv["u"], cv["x1_hat"], cv["d_hat"], cv["k_s"]])
         set_real(plant, [pv["u"]], [u])
-        plant.doStep(t, TS)
-        ref.doStep(t, TS)
+        plant.doStep(t, h)
+        ref.doStep(t, h)
         rows.append((x_ref, y, u, x1, d, ks, x, pl))
     return np.array(rows)
 
@@ -248,6 +250,54 @@ def drive(f, vr, k0, n):
         f.doStep(t, TS)
         out.append(tuple(get_real(f, [vr[n] for n in ("u", "x1_hat", "x2_hat", "x3_hat", "d_hat", "k_s")])))
     return out
+
+
+def test_at_a_step_of_5_ts_the_fmi2_front_end_samples_once_per_step_warns_and_equals_fmi3(slave, both):
+    """Issue 11 through FMI 2.0: the same glue, so h = 5 Ts gives bitwise the FMI 3.0 samples,
+    tracks (no end-stop contact), and fmi2DoStep logs the warning once; h = Ts logs none."""
+    logs = {}
+    rows = {}
+    for h in (TS, 5 * TS):
+        logged = Logged()
+        ctrl = slave("KesoAsmc", 2, f"h{h}", callbacks=logged.callbacks, loggingOn=True)
+        rows[h] = closed_loop(slave, both, 2, n=round(5.0 / h), h=h, controller=ctrl)
+        logs[h] = [m for (_, _, status, _, m) in logged.lines if status == 1]  # fmi2Warning
+    assert logs[TS] == []
+    assert len(logs[5 * TS]) == 1 and "h = 5 Ts" in logs[5 * TS][0], logs[5 * TS]
+    assert np.array_equal(rows[5 * TS], closed_loop(slave, both, 3, n=1000, h=5 * TS))
+    r = rows[5 * TS]
+    assert np.max(np.abs(r[:, 6] - r[:, 0])) < 7.5e-3
+    assert np.mean(np.abs(r[:, 6] - r[:, 0])) <= 3 * np.mean(np.abs(rows[TS][:, 6] - rows[TS][:, 0]))
+
+
+def test_a_state_taken_while_stepping_at_2_ts_continues_identically_after_a_round_trip(slave, both):
+    """The sampling record (last sample, last h, warnings given, the interval in use) is part
+    of the FMU state: a restored or deserialized state continues bitwise at h = 2 Ts."""
+    vr = both("KesoAsmc").vr
+
+    def drive2(f, k0, n):
+        out = []
+        for k in range(k0, k0 + n):
+            t = k * 2 * TS
+            set_real(f, [vr["x_ref"], vr["y"]], [0.01 * math.sin(7 * t), 0.009 * math.sin(7 * t - 0.2)])
+            f.doStep(t, 2 * TS)
+            out.append(tuple(get_real(f, [vr[n] for n in ("u", "x1_hat", "x2_hat", "x3_hat", "d_hat", "k_s")])))
+        return out
+
+    f = slave("KesoAsmc", 2, "a")
+    start(f)
+    drive2(f, 0, 50)
+    s = f.getFMUstate()
+    blob = f.serializeFMUstate(s)
+    ahead = drive2(f, 50, 100)
+    f.setFMUstate(s)
+    assert drive2(f, 50, 100) == ahead
+    f.freeFMUstate(s)
+    g = slave("KesoAsmc", 2, "b")
+    t = g.deSerializeFMUstate(blob)
+    g.setFMUstate(t)
+    assert drive2(g, 50, 100) == ahead
+    g.freeFMUstate(t)
 
 
 def test_get_set_and_serialized_fmu_states_continue_identically(slave, both):
