@@ -16,6 +16,10 @@
 //! 4. the switching gain adapts with this sample's s_hat (ASMC only);
 //! 5. the law gives u_k, which is limited in magnitude and rate; the limited value is what the
 //!    observer, the adaptation and the PID anti-windup see.
+//!
+//! The sample period is `ControllerConfig::sample_period` unless [`Controller::set_period`]
+//! re-discretized the controller for another interval (an FMU communication step longer than
+//! Ts); every step above then spans that interval.
 #![forbid(unsafe_code)]
 
 pub mod config;

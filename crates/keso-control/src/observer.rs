@@ -15,6 +15,12 @@
 //! the ramp is exact for a constant-velocity stroke. The control law at t_k then uses
 //! x_hat_k to compute u_k.
 //!
+//! The interval is the controller's sample period: Ts, or the interval
+//! [`crate::Controller::set_period`] discretized it for (an FMU communication step longer
+//! than Ts: one sample per step, u held over it, y ramped between its two measurements).
+//! [`ExtendedStateObserver::rediscretized`] recomputes Phi and Gamma for another interval
+//! from the same continuous gain.
+//!
 //! [`ObserverKind::KesoDiscrete`] uses the same update shape with the discrete Kalman
 //! filter in current-estimator form (predict with u_{k-1}, correct with y_k):
 //! Phi = (I - L C) Phi_d, Gamma_u = (I - L C) Gamma_d, Gamma_0 = 0, Gamma_1 = L.

@@ -495,11 +495,12 @@ impl Model for KesoAsmcModel {
         } else {
             ((end - self.clock.next_time()) / ts).ceil()
         };
-        if periods > MAX_SAMPLES_PER_STEP || h > MAX_FOLLOWED_STEP {
+        let too_long = self.timing.follows_the_step() && h > MAX_FOLLOWED_STEP;
+        if periods > MAX_SAMPLES_PER_STEP || too_long {
             return Err(Failure::discard(format!(
                 "communicationStepSize = {h} covers {periods:e} sample periods of Ts = {ts}; at \
-                 most {MAX_SAMPLES_PER_STEP:e} periods and {MAX_FOLLOWED_STEP} s per step (split \
-                 the step)"
+                 most {MAX_SAMPLES_PER_STEP:e} periods per step, and {MAX_FOLLOWED_STEP} s with \
+                 Ts = 0 (split the step)"
             )));
         }
         // The sample of this step, if any, and the interval it closes: at the start of a whole
