@@ -31,6 +31,9 @@ pub struct Env {
     pub lines: RefCell<Vec<(u32, String)>>,
 }
 
+/// The text of a NUL-terminated C string from an FMU (a log message, a name).
+// Test support, called with the pointers an FMU passes to its logger; not a general API.
+#[allow(clippy::not_unsafe_ptr_arg_deref)]
 pub fn text(p: *const c_char) -> String {
     unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
 }
