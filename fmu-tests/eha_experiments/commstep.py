@@ -40,6 +40,8 @@ CASES = [
     (2e-3, 0.0),
     (10e-3, 0.0),
 ]
+#: w_ref [rad/s] at h = Ts = 1 ms: up to w_ref Ts = 2, the largest the FMU accepts.
+BANDWIDTHS = [500.0, 1000.0, 2000.0]
 WARNING = 1  # fmi3Warning
 
 
@@ -172,6 +174,16 @@ def main() -> int:
     for r in results:
         for w in r.warnings[:1]:
             print(f"h = {r.h * 1e3:g} ms, Ts = {r.ts * 1e3:g} ms, first warning: {w}")
+    print()
+    print("the reference differentiator's bandwidth at h = Ts = 1 ms (w_ref Ts > 2 is refused):")
+    print()
+    print("| w_ref [rad/s] | w_ref Ts | MAE [mm] | max \\|e\\| [mm] | warnings |")
+    print("|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory(prefix="commstep-") as workdir:
+        loop = _Loop(workdir)
+        for w in BANDWIDTHS:
+            r = run(loop, 1e-3, 1e-3, controller={"w_ref": w})
+            print(f"| {w:g} | {w * 1e-3:g} | {r.mae * 1e3:.3f} | {r.max_e * 1e3:.2f} | {len(r.warnings)} |")
     print(f"done in {time.perf_counter() - t0:.1f} s")
     return 0
 
