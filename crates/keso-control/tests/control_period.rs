@@ -146,3 +146,29 @@ fn an_interval_the_low_pass_cannot_take_is_refused_and_changes_nothing() {
     assert_eq!(c.period(), 1e-3);
     assert!(c.set_period(0.0).is_err() && c.set_period(f64::NAN).is_err());
 }
+
+#[test]
+fn every_observer_can_be_re_discretized_for_tiny_and_long_intervals() {
+    // A jittering master can leave a sample very close to the next communication point, so
+    // the interval it closes may be tiny; a long step makes it long.
+    for observer in [
+        ObserverKind::Keso,
+        ObserverKind::KesoDiscrete,
+        ObserverKind::LesoModelBased,
+        ObserverKind::LesoIntegratorChain,
+    ] {
+        let mut cfg = ControllerConfig::default();
+        cfg.observer.kind = observer;
+        let mut c = Controller::new(&cfg).unwrap();
+        for dt in [1e-9, 1e-6, 1e-4, 0.05, 1.0] {
+            c.set_period(dt)
+                .unwrap_or_else(|e| panic!("{observer:?} at {dt} s: {e}"));
+            let u = c.step(&Measurement {
+                y: 0.01,
+                reference: trapezoidal_reference(0.1),
+                known_state: None,
+            });
+            assert!(u.is_finite(), "{observer:?} at {dt} s");
+        }
+    }
+}
