@@ -65,6 +65,14 @@ def test_ts_0_follows_the_step_bitwise_like_ts_at_a_step_of_several_ts(runs):
     assert "`w_ref` = 500" in w and "lowered to 200" in w
 
 
+def test_a_ts_shorter_than_h_that_is_no_divisor_samples_at_h(runs):
+    """Ts = 0.7 ms at h = 1 ms: one sample per step, discretized for 1 ms: bitwise the
+    h = Ts = 1 ms run (only the warning differs)."""
+    a, b = runs[(1e-3, 0.7e-3)], runs[(1e-3, 1e-3)]
+    assert np.array_equal(a.u, b.u) and np.array_equal(a.x, b.x)
+    assert "not a whole multiple" in a.warnings[0]
+
+
 def test_ts_equal_to_h_does_not_warn(loop):
     r = commstep.run(loop, 2e-3, 2e-3)
     assert r.warnings == []
