@@ -53,7 +53,7 @@ const KESO_ASMC: &[Case] = &[
     ("C_t", Rule::NonNegative, &[]),
     ("V_c", Rule::Positive, &[]),
     ("K_a", Rule::Positive, &[]),
-    ("Ts", Rule::Positive, &[]),
+    ("Ts", Rule::NonNegative, &[]), // 0 = follow the communication step (issue 11)
     ("Q", Rule::NonNegative, &[]),
     ("R", Rule::Positive, &[]),
     ("w0", Rule::Positive, LESO),
