@@ -234,6 +234,17 @@ fn build(
     r
 }
 
+/// Removes the cdylib `file` that a build of the other FMI version left in `release_dir`
+/// (and its copy in `deps/`). Cargo names a cdylib without a hash of its features, so the
+/// fmi3 and fmi2 builds of one crate write the same file, and a build that cargo finds fresh
+/// (its fingerprint is per feature set) would otherwise hand back the other version's
+/// binary. With the file gone cargo links it again.
+pub fn forget_linked_cdylib(release_dir: &Path, file: &str) {
+    for path in [release_dir.join(file), release_dir.join("deps").join(file)] {
+        let _ = fs::remove_file(path);
+    }
+}
+
 fn run_cross_build(
     platform: &Platform,
     target: &str,
@@ -256,6 +267,10 @@ fn run_cross_build(
         platform.include
     );
     let dir = cross_target_dir().join(target);
+    forget_linked_cdylib(
+        &dir.join(target).join("release"),
+        &platform.cargo_file(&package.replace('-', "_")),
+    );
     let start = std::time::Instant::now();
     let out = Command::new(&cargo)
         .current_dir(root())

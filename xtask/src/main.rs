@@ -129,6 +129,10 @@ fn exported_symbols(lib: &Path) -> Result<Vec<String>, String> {
 
 fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
     let root = root();
+    let target = std::env::var("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| root.join("target"));
+    cross::forget_linked_cdylib(&target.join("release"), &fmu.lib_file());
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .current_dir(&root)
         .args(["rustc", "--release", "-p", fmu.package, "--lib", "--crate-type", "cdylib"])
@@ -138,9 +142,6 @@ fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
     if !status.success() {
         return Err(format!("building {} failed", fmu.package));
     }
-    let target = std::env::var("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| root.join("target"));
     let lib = target.join("release").join(fmu.lib_file());
     let syms = exported_symbols(&lib)?;
     let (prefix, count, allowed) = match version {
