@@ -1,0 +1,323 @@
+"""The study file (TOML): the loop, the signals, the parameters to tune with their ranges, the
+fixed start values, the cost and its constraints; and the plant-variation file of the robust
+mode and of the Monte-Carlo command. Everything is checked on the client before the first task.
+"""
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import loop as L
+from .engines import choose_engine, read_reference_csv
+
+
+class StudyError(ValueError):
+    """A bad study or variation file: the message says which entry and why."""
+
+
+@dataclass
+class Range:
+    name: str  # controller parameter
+    low: float
+    high: float
+    log: bool = False
+
+    def check(self):
+        if not (math.isfinite(self.low) and math.isfinite(self.high)):
+            raise StudyError(f"parameter {self.name!r}: the range [{self.low}, {self.high}] is not finite")
+        if not self.low < self.high:
+            raise StudyError(f"parameter {self.name!r}: the range [{self.low}, {self.high}] is empty "
+                             "(low must be below high)")
+        if self.log and self.low <= 0:
+            raise StudyError(f"parameter {self.name!r}: a log-scale range needs low > 0 (got {self.low})")
+
+
+@dataclass
+class Cost:
+    activity_weight: float = 0.1  # [mm s per V/s]: cost = IAE [mm s] + w * mean |du/dt| [V/s]
+    position_limits: tuple = (-0.1, 1.1)  # [m] the end stops: contact = x beyond them
+    max_saturated_fraction: float = 0.05  # |u| >= u_max at most this fraction of samples
+    max_pinned_fraction: float = 0.01  # k_s at k_max at most this fraction of samples
+    penalty: float = 1000.0  # added per violated constraint
+    robust: str = "mean_std"  # or "worst"
+    kappa: float = 1.0  # cost = mean + kappa std over the variations
+
+
+@dataclass
+class Study:
+    loop: L.Loop
+    engine: str
+    stop_time: float
+    controller: str
+    plant: str
+    signals: dict  # role -> dotted name (position, reference, command, switching_gain)
+    tune: list  # [Range]
+    start: dict = field(default_factory=dict)  # comp -> {name: value}
+    cost: Cost = field(default_factory=Cost)
+    reference: dict | None = None  # CSV table
+    sampler: str = "tpe"
+    seed: int = 0
+    trials: int = 40
+    batch: int = 0  # trials asked at a time; 0: the number of worker threads
+    timeout: float = 120.0  # per evaluation [s]
+    test_hooks: dict = field(default_factory=dict)  # [_test] section, for the tuner's own tests
+    path: str = ""
+
+    def start_for(self, params: dict, plant: dict | None = None) -> dict:
+        starts = {c: dict(v) for c, v in self.start.items()}
+        starts.setdefault(self.controller, {}).update(params)
+        if plant:
+            starts.setdefault(self.plant, {}).update(plant)
+        return starts
+
+    def value_of(self, comp: str, name: str, params: dict | None = None):
+        """The value a parameter will have: tuned, else a start value, else the SSP's, else the
+        FMU's start."""
+        if params and comp == self.controller and name in params:
+            return params[name]
+        if name in self.start.get(comp, {}):
+            return self.start[comp][name]
+        if name in self.loop.ssp_parameters.get(comp, {}):
+            return self.loop.ssp_parameters[comp][name]
+        m = self.loop.models[comp]
+        var = m.variables.get(name)
+        return None if var is None else var.start
+
+
+def _resolve(base_dir, p):
+    return p if os.path.isabs(p) else os.path.normpath(os.path.join(base_dir, p))
+
+
+def load_toml(path: str) -> dict:
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise StudyError(f"{path}: no such file") from None
+    except tomllib.TOMLDecodeError as e:
+        raise StudyError(f"{path}: not valid TOML ({e})") from None
+
+
+def parse_range(name: str, spec) -> Range:
+    if isinstance(spec, dict):
+        try:
+            r = Range(name, float(spec["low"]), float(spec["high"]), bool(spec.get("log", False)))
+        except KeyError as e:
+            raise StudyError(f"parameter {name!r}: missing {e.args[0]!r} (give low and high)") from None
+    elif isinstance(spec, (list, tuple)) and len(spec) in (2, 3):
+        r = Range(name, float(spec[0]), float(spec[1]), len(spec) == 3 and spec[2] == "log")
+    elif isinstance(spec, str):  # CLI: low:high[:log]
+        parts = spec.split(":")
+        if len(parts) not in (2, 3):
+            raise StudyError(f"parameter {name!r}: give the range as LOW:HIGH[:log], not {spec!r}")
+        try:
+            r = Range(name, float(parts[0]), float(parts[1]), len(parts) == 3 and parts[2] == "log")
+        except ValueError:
+            raise StudyError(f"parameter {name!r}: {spec!r} is not LOW:HIGH[:log] with numbers") from None
+    else:
+        raise StudyError(f"parameter {name!r}: a range is {{low, high, log}} or [low, high, 'log']")
+    r.check()
+    return r
+
+
+def load_study(path: str | None, overrides: dict | None = None) -> Study:
+    """Reads the study TOML (or none: the example loop dist/KesoAsmcLoop.ssp) and applies the
+    command-line overrides: ssp, fmus, reference_csv, tune {name: 'low:high[:log]'},
+    stop_time, engine, trials, seed, sampler, timeout, batch."""
+    o = overrides or {}
+    cfg = load_toml(path) if path else {}
+    base = os.path.dirname(os.path.abspath(path)) if path else os.getcwd()
+    lc = dict(cfg.get("loop", {}))
+    if o.get("ssp"):
+        lc = {k: v for k, v in lc.items() if k != "fmus"}
+        lc["ssp"] = os.path.abspath(o["ssp"])
+    if o.get("fmus"):
+        lc.pop("ssp", None)
+        lc["fmus"] = {k: os.path.abspath(v) for k, v in o["fmus"].items()}
+    if o.get("reference_csv"):
+        lc["reference_csv"] = os.path.abspath(o["reference_csv"])
+    if "ssp" not in lc and "fmus" not in lc:
+        default = os.environ.get("KESO_ASMC_DIST", os.path.join(os.path.dirname(__file__), "..", "dist"))
+        lc["ssp"] = os.path.join(default, "KesoAsmcLoop.ssp")
+    try:
+        if "ssp" in lc:
+            loop = L.from_ssp(_resolve(base, lc["ssp"]))
+        else:
+            fmus = {k: _resolve(base, v) for k, v in lc["fmus"].items()}
+            conns = lc.get("connections", L.DEFAULT_CONNECTIONS)
+            conns = [tuple(c) for c in conns if (c[0].split(".")[0] in fmus and c[1].split(".")[0] in fmus)]
+            loop = L.from_fmus(fmus, conns, float(lc.get("step_size", 1e-3)))
+    except L.LoopError as e:
+        raise StudyError(str(e)) from None
+    reference = None
+    if lc.get("reference_csv"):
+        try:
+            reference = read_reference_csv(_resolve(base, lc["reference_csv"]))
+        except L.LoopError as e:
+            raise StudyError(str(e)) from None
+    controller = lc.get("controller", "controller")
+    plant = lc.get("plant", "plant")
+    for comp in (controller, plant):
+        if comp not in loop.models:
+            raise StudyError(f"the loop has no component {comp!r} (components: {', '.join(sorted(loop.models))}); "
+                             "name them with loop.controller / loop.plant")
+    sig = {"position": f"{plant}.x", "reference": "reference.x_ref", "command": f"{controller}.u",
+           "switching_gain": f"{controller}.k_s"}
+    if reference is not None or "reference" not in loop.models:
+        sig["reference"] = f"{controller}.x_ref"
+    sig.update(cfg.get("signals", {}))
+    if sig["position"] == f"{plant}.x" and "x" not in loop.models[plant].variables:
+        sig["position"] = f"{plant}.y"
+    if sig.get("switching_gain") and sig["switching_gain"].split(".", 1)[1] not in loop.models[controller].variables:
+        sig["switching_gain"] = ""
+    for role, dotted in sig.items():
+        if dotted:
+            try:
+                loop.variable(dotted, f"signal {role}")
+            except L.LoopError as e:
+                raise StudyError(str(e)) from None
+    tune_cfg = dict(cfg.get("tune", {}))
+    tune_cfg.update(o.get("tune") or {})
+    if not tune_cfg:
+        tune_cfg = {"lambda": {"low": 10.0, "high": 150.0, "log": True},
+                    "R": {"low": 1e-11, "high": 1e-7, "log": True}}
+    tune = [parse_range(n, s) for n, s in tune_cfg.items()]
+    cm = loop.models[controller]
+    for r in tune:
+        try:
+            var = cm.require(r.name, "tuned parameter")
+        except L.LoopError as e:
+            raise StudyError(str(e)) from None
+        if var.causality != "parameter" or var.type != "Real":
+            raise StudyError(f"tuned parameter {r.name!r}: {controller}.{r.name} is a {var.causality} "
+                             f"{var.type}, not a Real parameter")
+    start = {c: dict(v) for c, v in cfg.get("start", {}).items()}
+    for comp, values in start.items():
+        for name in values:
+            try:
+                loop.variable(f"{comp}.{name}", "start value")
+            except L.LoopError as e:
+                raise StudyError(str(e)) from None
+    cc = cfg.get("cost", {})
+    cost = Cost(**{k: (tuple(v) if k == "position_limits" else v) for k, v in cc.items()})
+    if cost.robust not in ("mean_std", "worst"):
+        raise StudyError(f"cost.robust is 'mean_std' or 'worst', not {cost.robust!r}")
+    oc = dict(cfg.get("optimizer", {}))
+    for k in ("trials", "seed", "sampler", "timeout", "batch"):
+        if o.get(k) is not None:
+            oc[k] = o[k]
+    stop_time = float(o.get("stop_time") or lc.get("stop_time", 10.0))
+    if not stop_time > 0:
+        raise StudyError(f"stop_time must be > 0 (got {stop_time})")
+    try:
+        engine = choose_engine(loop, o.get("engine") or lc.get("engine", "auto"), reference is not None)
+    except L.LoopError as e:
+        raise StudyError(str(e)) from None
+    sampler = oc.get("sampler", "tpe")
+    if sampler not in ("tpe", "cmaes", "random"):
+        raise StudyError(f"optimizer.sampler is tpe, cmaes or random, not {sampler!r}")
+    return Study(loop=loop, engine=engine, stop_time=stop_time, controller=controller, plant=plant, signals=sig,
+                 tune=tune, start=start, cost=cost, reference=reference, sampler=sampler,
+                 seed=int(oc.get("seed", 0)), trials=int(oc.get("trials", 40)), batch=int(oc.get("batch", 0)),
+                 timeout=float(oc.get("timeout", 120.0)), test_hooks=dict(cfg.get("_test", {})),
+                 path=path or "")
+
+
+# ------------------------------------------------------------------------------------------
+# Plant variations
+# ------------------------------------------------------------------------------------------
+
+DISTS = ("uniform", "loguniform", "normal", "lognormal", "integers")
+
+
+@dataclass
+class Factor:
+    name: str
+    dist: str
+    args: dict
+    targets: list  # plant parameters it sets (scale: multiplies them)
+    scale: bool
+
+    def sample(self, rng):
+        a = self.args
+        if self.dist == "uniform":
+            return float(rng.uniform(a["low"], a["high"]))
+        if self.dist == "loguniform":
+            return float(math.exp(rng.uniform(math.log(a["low"]), math.log(a["high"]))))
+        if self.dist == "normal":
+            return float(rng.normal(a["mean"], a["std"]))
+        if self.dist == "lognormal":
+            return float(a["median"] * math.exp(rng.normal(0.0, a["sigma"])))
+        return int(rng.integers(int(a["low"]), int(a["high"])))
+
+    def bounds(self):
+        a = self.args
+        if self.dist in ("uniform", "loguniform", "integers"):
+            return float(a["low"]), float(a["high"])
+        if self.dist == "normal":
+            return a["mean"] - 3 * a["std"], a["mean"] + 3 * a["std"]
+        return a["median"] * math.exp(-3 * a["sigma"]), a["median"] * math.exp(3 * a["sigma"])
+
+
+@dataclass
+class Variations:
+    factors: list
+    seed: int = 1
+    samples: int = 8
+    fixed: dict = field(default_factory=dict)  # plant start values of every variation (e.g. noiseEnabled)
+
+    def draw(self, study: Study, n: int | None = None, offset: int = 0):
+        """n variations [(factor values, plant start values)], sample i drawn from its own
+        generator (seed, i): the same i gives the same plant whatever n is."""
+        out = []
+        for i in range(offset, offset + (n or self.samples)):
+            rng = np.random.default_rng([self.seed, i])
+            values, plant = {}, dict(self.fixed)
+            for f in self.factors:
+                x = f.sample(rng)
+                values[f.name] = x
+                for t in f.targets:
+                    if f.scale:
+                        base = study.value_of(study.plant, t)
+                        plant[t] = float(base) * x
+                    else:
+                        plant[t] = x
+            out.append((values, plant))
+        return out
+
+
+def load_variations(path: str, study: Study) -> Variations:
+    cfg = load_toml(path)
+    pm = study.loop.models[study.plant]
+    factors = []
+    for name, spec in cfg.get("vary", {}).items():
+        dist = spec.get("dist", "uniform")
+        if dist not in DISTS:
+            raise StudyError(f"{path}: vary.{name}: dist is one of {', '.join(DISTS)}, not {dist!r}")
+        need = {"uniform": ("low", "high"), "loguniform": ("low", "high"), "integers": ("low", "high"),
+                "normal": ("mean", "std"), "lognormal": ("median", "sigma")}[dist]
+        missing = [k for k in need if k not in spec]
+        if missing:
+            raise StudyError(f"{path}: vary.{name}: a {dist} needs {', '.join(need)} (missing {', '.join(missing)})")
+        args = {k: spec[k] for k in need}
+        if dist in ("uniform", "loguniform", "integers") and not args["low"] < args["high"]:
+            raise StudyError(f"{path}: vary.{name}: the range [{args['low']}, {args['high']}] is empty")
+        if dist == "loguniform" and args["low"] <= 0:
+            raise StudyError(f"{path}: vary.{name}: loguniform needs low > 0")
+        scale = "scale" in spec
+        targets = list(spec["scale"]) if scale else [spec.get("parameter", name)]
+        for t in targets:
+            if t not in pm.variables:
+                raise StudyError(f"{path}: vary.{name}: the plant {study.plant!r} has no parameter {t!r}")
+            if scale and study.value_of(study.plant, t) is None:
+                raise StudyError(f"{path}: vary.{name}: {t!r} has no start value to scale")
+        factors.append(Factor(name, dist, args, targets, scale))
+    fixed = dict(cfg.get("plant", {}))
+    for t in fixed:
+        if t not in pm.variables:
+            raise StudyError(f"{path}: plant.{t}: the plant {study.plant!r} has no parameter {t!r}")
+    return Variations(factors, seed=int(cfg.get("seed", 1)), samples=int(cfg.get("samples", 8)), fixed=fixed)
