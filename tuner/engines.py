@@ -23,17 +23,20 @@ ENGINES = ("auto", "ecos", "libcosim", "fmpy")
 
 
 def choose_engine(loop: Loop, engine: str, reference_csv: bool) -> str:
-    """auto: ecos for FMI 3.0, for a mixed loop, for an SSP and for a CSV reference; libcosim
-    for FMI 2.0 FMUs given as files."""
+    """auto: ecos for FMI 3.0, for a mixed loop and for an SSP; libcosim for FMI 2.0 FMUs given
+    as files; fmpy (a Python master) for a CSV reference, which neither native engine feeds:
+    ecospy 0.7.2's scenario actions do not reach the FMU inputs, libcosimpy has no table input."""
     if engine not in ENGINES:
         raise LoopError(f"unknown engine {engine!r} (one of {', '.join(ENGINES)})")
     if engine != "auto":
         if engine == "libcosim" and (loop.fmi_version != 2):
             raise LoopError("libcosim runs FMI 2.0 FMUs only; use --engine ecos for FMI 3.0")
-        if engine == "libcosim" and reference_csv:
-            raise LoopError("a CSV reference runs in ecos or fmpy, not libcosim")
+        if engine != "fmpy" and reference_csv:
+            raise LoopError("a CSV reference runs in fmpy only (--engine fmpy or auto)")
         return engine
-    if loop.ssp is not None or reference_csv or loop.fmi_version != 2:
+    if reference_csv:
+        return "fmpy"
+    if loop.ssp is not None or loop.fmi_version != 2:
         return "ecos"
     return "libcosim"
 
@@ -100,6 +103,8 @@ def _start_items(loop: Loop, starts: dict, engine: str):
 
 
 def run_ecos(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: list, reference=None):
+    if reference is not None:
+        raise LoopError("a CSV reference runs in fmpy (ecospy 0.7.2's scenario actions do not reach the FMU inputs)")
     EcosSimulation, EcosSimulationStructure = _ecos()
     n = int(round(stop_time / loop.step_size))
     ss = None
@@ -117,15 +122,6 @@ def run_ecos(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: l
             ident = f"{comp}::{var.name}"
             {"Real": sim.set_real, "Boolean": sim.set_bool, "Integer": sim.set_integer,
              "String": sim.set_string}[var.type](ident, value)
-        if reference is not None:
-            controller = next(iter(c for c in loop.models if c == "controller"), None) or list(loop.models)[0]
-            values = _reference_values(reference, controller, n, loop.step_size)
-            actions = []
-            for dotted, col in values.items():
-                loop.variable(dotted, "reference CSV column")
-                ident = dotted.replace(".", "::", 1)
-                actions += [(k * loop.step_size, ident, float(x)) for k, x in enumerate(col)]
-            sim.add_scenario(real_actions=actions)
         fd, out = tempfile.mkstemp(suffix=".csv", prefix="ecos-")
         os.close(fd)
         try:
@@ -162,7 +158,7 @@ def _read_ecos_csv(path, n):
 
 def run_libcosim(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: list, reference=None):
     if reference is not None:
-        raise LoopError("a CSV reference runs in ecos or fmpy, not libcosim")
+        raise LoopError("a CSV reference runs in fmpy only")
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
     log_output_level(CosimLogLevel.ERROR)
@@ -269,9 +265,9 @@ def run_fmpy(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: l
             f.exitInitializationMode()
         out = np.empty((n, len(signals)))
         for k in range(n):
-            out[k] = [g() for g in rec]
             for p, col in ref_put:
                 p(float(col[k]))
+            out[k] = [g() for g in rec]
             for f in fmus.values():
                 f.doStep(k * h, h)
             exchange()
