@@ -7,7 +7,9 @@ tuner/requirements.txt).
 Failure handling, all without stopping the study:
 - an evaluation raising (an FMU failing, a bad value): its result is that exception;
 - a worker lost mid-task (crash, killed): the scheduler retries the task on another worker
-  (dask's allowed-failures) and `retries` more times; after that the result is the exception;
+  (dask's allowed-failures: 2 on the LocalCluster, the scheduler's setting otherwise); after
+  that the result is a KilledWorker exception; a loop lost with its workers is scattered again
+  and the tasks that needed it resubmitted;
 - a hanging evaluation: after `timeout` seconds from its start on a worker slot (at most one
   task per worker thread is in flight, so that is its run time) its future is cancelled, the
   worker is restarted by its nanny and the result is an EvaluationTimeout.
@@ -81,11 +83,12 @@ class Runner:
         self._loop = loop
         self._loop_future = self.client.scatter(loop, broadcast=True, hash=False)
 
-    def run(self, tasks, timeout: float, retries: int = 1, on_result=None):
+    def run(self, tasks, timeout: float, retries: int = 0, on_result=None):
         """Runs the tasks, at most slots() at a time; calls on_result(task, result) as each
         finishes (result: the task's dict or an Exception); returns [(task, result)] in the
         tasks' order."""
         from distributed import wait
+        from distributed.client import FuturesCancelledError
 
         queue = deque(enumerate(tasks))
         results = [None] * len(tasks)
@@ -99,8 +102,8 @@ class Runner:
                 running[f] = (i, t, time.monotonic() + timeout)
             try:
                 done, _ = wait(list(running), timeout=0.5, return_when="FIRST_COMPLETED")
-            except TimeoutError:
-                done = set()
+            except (TimeoutError, FuturesCancelledError):
+                done = {f for f in running if f.done()}
             now = time.monotonic()
             for f in list(running):
                 i, t, deadline = running[f]
@@ -110,7 +113,7 @@ class Runner:
                         res = f.result()
                     else:
                         res = f.exception() if f.status == "error" else RuntimeError(f"task {f.status}")
-                        if self._lost_loop(res) and rescattered < 3:
+                        if (f.status == "cancelled" or self._lost_loop(res)) and rescattered < 5:
                             rescattered += 1  # every worker holding the loop was lost: send it again
                             self.set_loop(self._loop)
                             queue.appendleft((i, t))
