@@ -57,7 +57,7 @@ class Runner:
         self.cluster = None
         if scheduler:
             try:
-                self.client = Client(scheduler, timeout="30s")
+                self.client = Client(scheduler, timeout="10s")
             except OSError as e:
                 raise RuntimeError(f"cannot reach the dask scheduler at {scheduler}: {e}") from None
             self.client.upload_file(_package_zip())
@@ -81,7 +81,8 @@ class Runner:
 
     def set_loop(self, loop):
         self._loop = loop
-        self._loop_future = self.client.scatter(loop, broadcast=True, hash=False)
+        self._loop_future = self.client.scatter(loop, broadcast=True, hash=False,
+                                                workers=list(self.client.nthreads()))
 
     def run(self, tasks, timeout: float, retries: int = 0, on_result=None):
         """Runs the tasks, at most slots() at a time; calls on_result(task, result) as each
