@@ -183,7 +183,8 @@ def cmd_bench(a):
             raise SystemExit(f"benchmark runs failed: {bad[0]}")
         rows.append((f"{native} on dask, {runner.slots()} workers", n, dt, 60 * n / dt))
     text = [f"Measured {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC on {cpu_model()} "
-            f"({os.cpu_count()} cores), `python -m tuner bench --evals {a.evals}`: the "
+            f"({os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the end), "
+            f"`python -m tuner bench --evals {a.evals}`: the "
             f"{o['stop_time']:g} s closed loop ({cfg.loop.source}).", "",
             "| engine | evaluations | wall time [s] | evaluations per minute |", "|---|---|---|---|"]
     text += [f"| {r[0]} | {r[1]} | {r[2]:.1f} | {r[3]:.0f} |" for r in rows]

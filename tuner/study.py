@@ -142,7 +142,7 @@ def load_study(path: str | None, overrides: dict | None = None) -> Study:
         lc["reference_csv"] = os.path.abspath(o["reference_csv"])
     if "ssp" not in lc and "fmus" not in lc:
         default = os.environ.get("KESO_ASMC_DIST", os.path.join(os.path.dirname(__file__), "..", "dist"))
-        lc["ssp"] = os.path.join(default, "KesoAsmcLoop.ssp")
+        lc["ssp"] = os.path.normpath(os.path.join(default, "KesoAsmcLoop.ssp"))
     try:
         if "ssp" in lc:
             loop = L.from_ssp(_resolve(base, lc["ssp"]))
