@@ -121,3 +121,16 @@ def test_a_csv_reference_replaces_the_reference_fmu(dist, tmp_path):
     with_fmu = run_task(ref.loop, Task("b", "ecos", {}, 2.0, ref.signals, lim))["metrics"]
     assert with_csv["MAE"] == pytest.approx(with_fmu["MAE"], rel=0.05)
     assert with_csv["MAE"] > 0.01
+
+
+def test_the_cli_reports_bad_input_in_one_line_before_starting_a_cluster(dist, tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    r = subprocess.run([sys.executable, "-m", "tuner", "tune", "--param", "k_max=9000:100", "--out", str(tmp_path)],
+                       cwd=root, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    assert r.stderr.strip() == "error: parameter 'k_max': the range [9000.0, 100.0] is empty (low must be below high)"
+    assert not (tmp_path / "study.db").exists()

@@ -81,6 +81,12 @@ def test_the_cli_runs_the_study_on_an_existing_scheduler(cluster, small_study, t
         ran = c.run(lambda dask_worker: dask_worker.state.executed_count)
     assert len(ran) == 2 and sum(ran.values()) >= 8, ran
     assert all(p.poll() is None for p in procs)  # nothing crashed
+    # `report` rebuilds the outputs from the stored study alone
+    r = subprocess.run([sys.executable, "-m", "tuner", "report", small_study(), "--storage", res["storage"],
+                        "--out", str(tmp_path / "again")], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-3000:]
+    outputs.validate_ssv(str(tmp_path / "again" / "best.ssv"))
+    assert (tmp_path / "again" / "best.json").read_text() == (out / "best.json").read_text()
 
 
 def test_an_unreachable_scheduler_is_a_clear_error(small_study, tmp_path):

@@ -110,3 +110,14 @@ def test_robust_mode_scores_each_candidate_over_the_plant_variations(small_study
             import numpy as np
             want = max(costs) if robust == "worst" else np.mean(costs) + cfg.cost.kappa * np.std(costs)
             assert t.value == pytest.approx(want)
+
+
+def test_the_cma_es_sampler_searches_too(small_study, runner):
+    cfg = study.load_study(small_study())
+    cfg.sampler = "cmaes"
+    runner.set_loop(cfg.loop)
+    st = tune.tune(cfg, runner, None, "cma", progress=False, trials=6)
+    done = st.get_trials(states=(TrialState.COMPLETE,))
+    assert len(done) == 6 and len({t.params["lambda"] for t in done}) == 6
+    # past its startup trials the CMA-ES sampler (not the independent fallback) proposes
+    assert any(k.startswith("cma:") for t in done for k in t.system_attrs), [t.system_attrs for t in done]
