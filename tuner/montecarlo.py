@@ -26,6 +26,22 @@ def load_params(path: str | None, controller: str) -> dict:
 def run(study_cfg, variations, runner, params: dict, n: int, out_dir: str, progress=True) -> dict:
     os.makedirs(out_dir, exist_ok=True)
     path = os.path.join(out_dir, "results.jsonl")
+    meta = {"params": params, "stop_time": study_cfg.stop_time, "engine": study_cfg.engine,
+            "loop": study_cfg.loop.digest(), "start": study_cfg.start, "variations_seed": variations.seed,
+            "factors": [[f.name, f.dist, f.args, f.targets] for f in variations.factors], "fixed": variations.fixed}
+    meta = json.loads(json.dumps(meta))
+    meta_path = os.path.join(out_dir, "meta.json")
+    if os.path.exists(path) and os.path.exists(meta_path):
+        with open(meta_path) as f:
+            old = json.load(f)
+        if old != meta:
+            from .study import StudyError
+
+            diff = sorted(k for k in meta if old.get(k) != meta[k])
+            raise StudyError(f"{out_dir} holds runs of another set-up ({', '.join(diff)} differ): "
+                             "use another --out or delete it")
+    with open(meta_path, "w") as f:
+        json.dump(meta, f, indent=2)
     done = {}
     if os.path.exists(path):
         with open(path) as f:

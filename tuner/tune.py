@@ -73,6 +73,19 @@ def tune(study_cfg, runner, storage: str | None, name: str, variations=None, pro
     optuna study."""
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     st = open_study(storage, name)
+    setup = json.loads(json.dumps({
+        "tune": [[r.name, r.low, r.high, r.log] for r in study_cfg.tune], "stop_time": study_cfg.stop_time,
+        "engine": study_cfg.engine, "loop": study_cfg.loop.digest(), "start": study_cfg.start,
+        "cost": vars(study_cfg.cost), "sampler": study_cfg.sampler, "seed": study_cfg.seed,
+        "variations": [p for _v, p in (variations or [({}, {})])]}))
+    old = st.user_attrs.get("setup")
+    if old is not None and old != setup:
+        from .study import StudyError
+
+        diff = sorted(k for k in setup if old.get(k) != setup[k])
+        raise StudyError(f"study {name!r} in {storage} was run with another set-up ({', '.join(diff)} differ): "
+                         "resume it with the same study file, or give another --study-name")
+    st.set_user_attr("setup", setup)
     st.set_user_attr("tuned", [r.name for r in study_cfg.tune])
     st.set_user_attr("seed", study_cfg.seed)
     st.set_user_attr("sampler", study_cfg.sampler)

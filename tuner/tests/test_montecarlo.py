@@ -61,6 +61,9 @@ def test_montecarlo_tables_plots_importances_and_resume(small_study, runner, tmp
     again = montecarlo.run(cfg, var, runner, {"lambda": 45.0}, 8, str(out), progress=False)
     assert len((out / "results.jsonl").read_text().splitlines()) == 8
     assert again["metrics"] == s["metrics"]
+    # other parameters into the same directory would mix two set-ups: refused
+    with pytest.raises(study.StudyError, match="holds runs of another set-up \\(params differ\\)"):
+        montecarlo.run(cfg, var, runner, {"lambda": 60.0}, 8, str(out), progress=False)
 
 
 def test_the_family_command_at_a_small_size(small_study, tmp_path, dist):

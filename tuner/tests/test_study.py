@@ -54,6 +54,10 @@ def test_the_study_is_reproducible_and_resumes_where_it_stopped(small_study, run
     assert len(resumed.trials) == 8
     assert {t.number: t.datetime_complete for t in resumed.trials[:4]} == before
     assert _params(resumed) == _params(whole)
+    cfg.stop_time = 2.0  # resuming with another set-up would mix two studies: refused
+    with pytest.raises(study.StudyError, match=r"was run with another set-up \(stop_time differ\)"):
+        tune.tune(cfg, runner, storage, "s", progress=False, trials=10)
+    cfg.stop_time = 1.0
     other = study.load_study(small_study(extra="", name="other.toml"))
     other.seed = 8
     diff = tune.tune(other, runner, None, "o", progress=False, trials=2)
