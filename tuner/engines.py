@@ -92,6 +92,29 @@ def _ecos():
     return EcosSimulation, EcosSimulationStructure
 
 
+class _QuietStdout:
+    """ecos prints its loading messages from C to file descriptor 1: they go to /dev/null, so
+    the tuner's own output (JSON, tables) stays clean."""
+
+    def __enter__(self):
+        import sys
+
+        try:
+            sys.stdout.flush()
+            self.saved = os.dup(1)
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, 1)
+            os.close(null)
+        except OSError:
+            self.saved = None
+        return self
+
+    def __exit__(self, *exc):
+        if self.saved is not None:
+            os.dup2(self.saved, 1)
+            os.close(self.saved)
+
+
 def _start_items(loop: Loop, starts: dict, engine: str):
     for comp, values in starts.items():
         for name, value in values.items():
@@ -108,15 +131,16 @@ def run_ecos(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: l
     EcosSimulation, EcosSimulationStructure = _ecos()
     n = int(round(stop_time / loop.step_size))
     ss = None
-    if paths["__ssp__"] is not None:
-        sim = EcosSimulation(ssp_path=paths["__ssp__"], step_size=loop.step_size)
-    else:
-        ss = EcosSimulationStructure()
-        for comp in loop.models:
-            ss.add_model(comp, paths[comp])
-        for a, b in loop.connections:
-            ss.make_real_connection(a.replace(".", "::", 1), b.replace(".", "::", 1))
-        sim = EcosSimulation(structure=ss, step_size=loop.step_size)
+    with _QuietStdout():
+        if paths["__ssp__"] is not None:
+            sim = EcosSimulation(ssp_path=paths["__ssp__"], step_size=loop.step_size)
+        else:
+            ss = EcosSimulationStructure()
+            for comp in loop.models:
+                ss.add_model(comp, paths[comp])
+            for a, b in loop.connections:
+                ss.make_real_connection(a.replace(".", "::", 1), b.replace(".", "::", 1))
+            sim = EcosSimulation(structure=ss, step_size=loop.step_size)
     try:
         for comp, _m, var, value in _start_items(loop, starts, "ecos"):
             ident = f"{comp}::{var.name}"
@@ -129,7 +153,9 @@ def run_ecos(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: l
             for s in signals:
                 loop.variable(s, "recorded signal")
             sim.add_csv_writer(out, identifiers=idents)
-            if not sim.init():
+            with _QuietStdout():
+                ok = sim.init()
+            if not ok:
                 raise RuntimeError("ecos: initialization failed")
             sim.step(n)
             got = sim.get_time()
