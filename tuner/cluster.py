@@ -62,8 +62,7 @@ class Runner:
                 raise RuntimeError(f"cannot reach the dask scheduler at {scheduler}: {e}") from None
             self.client.upload_file(_package_zip())
         else:
-            with dask.config.set({"distributed.scheduler.allowed-failures": 2,
-                                  "distributed.worker.daemon": False}):
+            with dask.config.set({"distributed.scheduler.allowed-failures": 2}):
                 self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                             host="127.0.0.1", dashboard_address=None,
                                             silence_logs=logging.ERROR if quiet else logging.WARNING)
