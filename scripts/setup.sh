@@ -4,7 +4,7 @@
 #   setup_system [cross] [test]  Debian packages, installed with apt-get when missing (as
 #                                root; otherwise prints the exact command and stops);
 #   setup_venv                   the Python venv ($VENV, default .venv) with the pinned
-#                                fmu-tests/requirements.txt;
+#                                fmu-tests/requirements.txt and tuner/requirements.txt;
 #   setup_cargo_fuzz             cargo-fuzz (the fuzz smoke of scripts/hardening.sh).
 # mdBook is installed by scripts/docs.sh (pinned, into target/tools).
 
@@ -45,8 +45,10 @@ setup_venv() {
   if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
   fi
-  # Pinned versions; a no-op when an existing venv already has them.
-  "$venv/bin/pip" install --quiet --disable-pip-version-check -r fmu-tests/requirements.txt
+  # Pinned versions (the FMU tests and the main job; the tuner); a no-op when an existing
+  # venv already has them.
+  "$venv/bin/pip" install --quiet --disable-pip-version-check -r fmu-tests/requirements.txt \
+    -r tuner/requirements.txt
 }
 
 setup_cargo_fuzz() {

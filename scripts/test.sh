@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every test of the project: the Rust tests of the whole workspace (unit, integration,
 # benchmarks run once as tests), the docs book (links, mdBook build), the FMU tests with
-# fmpy, and the hardening checks. Installs what it needs when missing (scripts/setup.sh:
+# fmpy, the tuner's tests, and the hardening checks. Installs what it needs when missing (scripts/setup.sh:
 # Debian packages, the venv, cargo-fuzz; scripts/docs.sh: mdBook).
 # The FMUs carry Windows and aarch64 binaries too (cross builds, smoke tests under wine and
 # qemu). NATIVE_ONLY=1 skips both, HARDENING=0 the hardening checks, for quick local runs.
@@ -18,6 +18,8 @@ cargo test --workspace --all-targets
 setup_venv
 cargo run --quiet --release -p xtask -- fmu
 "$venv/bin/python" -m pytest fmu-tests -q
+# The tuner (docs: Guides / the tuner): small studies on dask, the --scheduler path, the .ssv.
+"$venv/bin/python" -m pytest tuner/tests -q
 
 # Bad input, memory, threads, soak, fuzz smoke (docs: Developer / Hardening); needs valgrind
 # and cargo-fuzz. HARDENING=0 skips it for quick local runs.
