@@ -234,14 +234,17 @@ fn build(
     r
 }
 
-/// Removes the cdylib `file` that a build of the other FMI version left in `release_dir`
-/// (and its copy in `deps/`). Cargo names a cdylib without a hash of its features, so the
-/// fmi3 and fmi2 builds of one crate write the same file, and a build that cargo finds fresh
-/// (its fingerprint is per feature set) would otherwise hand back the other version's
-/// binary. With the file gone cargo links it again.
-pub fn forget_linked_cdylib(release_dir: &Path, file: &str) {
-    for path in [release_dir.join(file), release_dir.join("deps").join(file)] {
-        let _ = fs::remove_file(path);
+/// The target dir of one FMI version's builds: `name` for fmi3, `name-fmi2` for fmi2. Cargo
+/// names a cdylib without a hash of its features, so the fmi3 and fmi2 builds of one crate in
+/// one target dir write the same file, and a build that cargo finds fresh (its fingerprint is
+/// per feature set) would hand back the other version's binary (seen: a Windows fmi3 DLL
+/// exporting the fmi2 functions). One dir per version costs one more build of the
+/// dependencies (and of std, for a cross target) the first time.
+pub fn feature_target_dir(name: &str, feature: &str) -> String {
+    if feature == "fmi2" {
+        format!("{name}-fmi2")
+    } else {
+        name.to_owned()
     }
 }
 
@@ -266,11 +269,7 @@ fn run_cross_build(
         clang_resource_include()?.display(),
         platform.include
     );
-    let dir = cross_target_dir().join(target);
-    forget_linked_cdylib(
-        &dir.join(target).join("release"),
-        &platform.cargo_file(&package.replace('-', "_")),
-    );
+    let dir = cross_target_dir().join(feature_target_dir(target, feature));
     let start = std::time::Instant::now();
     let out = Command::new(&cargo)
         .current_dir(root())

@@ -129,14 +129,28 @@ fn exported_symbols(lib: &Path) -> Result<Vec<String>, String> {
 
 fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
     let root = root();
-    let target = std::env::var("CARGO_TARGET_DIR")
+    let workspace_target = std::env::var("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|_| root.join("target"));
-    cross::forget_linked_cdylib(&target.join("release"), &fmu.lib_file());
+    // The fmi2 builds in target/fmi2: see cross::feature_target_dir.
+    let target = match version {
+        Version::Fmi3 => workspace_target,
+        Version::Fmi2 => workspace_target.join("fmi2"),
+    };
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .current_dir(&root)
-        .args(["rustc", "--release", "-p", fmu.package, "--lib", "--crate-type", "cdylib"])
+        .args([
+            "rustc",
+            "--release",
+            "-p",
+            fmu.package,
+            "--lib",
+            "--crate-type",
+            "cdylib",
+        ])
         .args(["--features", version.feature()])
+        .arg("--target-dir")
+        .arg(&target)
         .status()
         .map_err(|e| format!("cargo: {e}"))?;
     if !status.success() {
