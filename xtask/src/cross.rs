@@ -288,7 +288,7 @@ fn run_cross_build(
             bindgen_args,
         )
         .args([
-            "build",
+            "rustc",
             "--quiet",
             "--release",
             "-p",
@@ -296,6 +296,8 @@ fn run_cross_build(
             "--features",
             feature,
         ])
+        // The lib as a cdylib only (the crate declares an rlib, see fmus/*/Cargo.toml).
+        .args(["--lib", "--crate-type", "cdylib"])
         .args(["-Zbuild-std=std,panic_unwind", "--target", target])
         .arg("--target-dir")
         .arg(&dir)
