@@ -323,21 +323,30 @@ def test_illegal_call_sequences_get_errors_in_fmi2_terms_and_the_logger_gets_its
     vr = both("KesoAsmc").vr
     log = Logged(environment=4711)
     f = slave("KesoAsmc", callbacks=log.callbacks, instance="ctl")
+    # Every fmi2Error takes the slave to the error state (FMI 2.0 4.2.4): fmi2Reset recovers.
     with pytest.raises(FMICallException):
         f.doStep(0.0, TS)
+    f.reset()
     with pytest.raises(FMICallException):
         f.exitInitializationMode()
+    f.reset()
     f.setupExperiment(startTime=0.0)
     f.enterInitializationMode()
     with pytest.raises(FMICallException):
         f.setupExperiment(startTime=0.0)  # only in instantiated
-    f.exitInitializationMode()
+    f.reset()
+    start(f)
     with pytest.raises(FMICallException):
         f.setReal([vr["Ts"]], [2e-3])  # fixed parameter after initialization
+    with pytest.raises(FMICallException):
+        f.doStep(0.0, TS)  # in the error state
+    f.reset()
+    start(f)
     with pytest.raises(FMICallException):
         f.doStep(0.5, TS)  # not the FMU's time
     text = "\n".join(log.messages())
     assert "illegal call sequence: fmi2DoStep is not allowed in instantiated" in text
+    assert "illegal call sequence: fmi2DoStep is not allowed in error" in text
     assert "fmi2ExitInitializationMode is not allowed in instantiated" in text
     assert "fmi2SetupExperiment is not allowed in initializationMode" in text
     assert "`Ts` is a fixed parameter and can only be set before fmi2ExitInitializationMode" in text
@@ -350,18 +359,24 @@ def test_wrong_types_and_bad_values_are_refused_naming_the_variable(slave, both)
     vr = both("KesoAsmc").vr
     log = Logged()
     f = slave("KesoAsmc", callbacks=log.callbacks)
-    with pytest.raises(FMICallException):
-        f.getInteger([vr["u"]])
+    # A value the variable cannot take: fmi2Discard, the slave goes on.
     with pytest.raises(FMICallException):
         f.setInteger([vr["controllerKind"]], [7])
     with pytest.raises(FMICallException):
         f.setReal([vr["Ts"]], [-1.0])
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()
+    with pytest.raises(FMICallException):
+        f.getInteger([vr["u"]])  # an fmi2Error: the error state
+    f.reset()
     text = "\n".join(log.messages())
     assert "variable `u` (value reference 10) is of type Real" in text
     assert "7 is not an item of enumeration ControllerKind" in text
     assert "`Ts` = -1 is below its minimum 0" in text
     f.setInteger([vr["controllerKind"]], [3])
     f.setBoolean([vr["useKnownState"]], [True])
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()  # FMI 2.0 has no getter in instantiated
     assert f.getInteger([vr["controllerKind"]]) == [3]
     assert f.getBoolean([vr["useKnownState"]]) == [True]
 
@@ -370,6 +385,8 @@ def test_the_64_bit_noise_seed_is_an_fmi2_string_with_the_fmi3_default(slave, bo
     b = both("EhaPlant")
     seed = next(v for v in b.md3.modelVariables if v.name == "noiseSeed")
     p = slave("EhaPlant")
+    p.setupExperiment(startTime=0.0)
+    p.enterInitializationMode()  # FMI 2.0 has no getter in instantiated
     assert p.getString([b.vr["noiseSeed"]]) == [str(seed.start).encode()]
     p.setString([b.vr["noiseSeed"]], ["-9000000000000000000"])
     assert p.getString([b.vr["noiseSeed"]]) == [b"-9000000000000000000"]

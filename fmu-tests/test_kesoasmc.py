@@ -350,17 +350,28 @@ def collecting_logger(lines):
 def test_illegal_call_sequences_get_errors_with_a_message(new_instance, vr):
     lines = []
     f = new_instance(logMessage=collecting_logger(lines))
+    # Every fmi3Error takes the instance to Terminated (FMI 3.0 2.3.1): fmi3Reset recovers.
     with pytest.raises(FMICallException):
         f.doStep(0.0, TS)  # before initialization
+    f.reset()
     with pytest.raises(FMICallException):
         f.exitInitializationMode()  # before enterInitializationMode
+    f.reset()
     start(f)
     with pytest.raises(FMICallException):
         f.enterInitializationMode()  # twice
     with pytest.raises(FMICallException):
+        f.doStep(0.0, TS)  # after an Error: Terminated
+    f.reset()
+    start(f)
+    with pytest.raises(FMICallException):
         f.setFloat64([vr["Ts"]], [2e-3])  # fixed parameter while running
+    f.reset()
+    start(f)
     with pytest.raises(FMICallException):
         f.setFloat64([vr["u"]], [1.0])  # an output
+    f.reset()
+    start(f)
     f.terminate()
     with pytest.raises(FMICallException):
         f.doStep(0.0, TS)  # after terminate
@@ -378,6 +389,7 @@ def test_bad_values_get_errors_naming_the_variable(new_instance, vr):
         f.setFloat64([vr["Ts"]], [-1.0])
     with pytest.raises(FMICallException):
         f.doStep(0.0, -1.0)
+    f.reset()  # the Error took it to Terminated
     f.setFloat64([vr["k_max"]], [100.0])  # below k_b = 200: caught at initialization
     f.enterInitializationMode()
     with pytest.raises(FMICallException):

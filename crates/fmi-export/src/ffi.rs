@@ -162,7 +162,13 @@ pub unsafe fn with_instance<M: Model, S: Sink>(
         return S::ERROR;
     }
     match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
-        Ok(outcome) => inst.report(call, outcome),
+        Ok(outcome) => {
+            if let Err(f) = &outcome {
+                // An Error takes the instance to the version's error state.
+                inst.inner.failed(f);
+            }
+            inst.report(call, outcome)
+        }
         Err(payload) => {
             inst.poisoned = true;
             inst.log(

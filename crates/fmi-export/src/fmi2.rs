@@ -32,12 +32,50 @@ pub use fmi_sys::fmi2 as sys;
 use sys::*;
 
 use super::ffi::{self, c_message, panic_text, put, slice, slice_mut, string, Handle, Sink};
-use super::instance::{Api, Instance};
+use super::instance::{Instance, Mode, Vocabulary};
 use super::log::{self, LogSettings};
 use super::model::{Model, VarType};
 use super::status::{Failure, Outcome, Success};
 use super::uri;
 use super::xml2;
+
+/// The FMI 2.0 names of the calls, types and modes the instance logic names in its
+/// messages, and its rules where FMI 3.0 differs (§4.2.4 state table): no getter in
+/// instantiated, an Error leads to the `error` state, a doStep Discard to `stepFailed`.
+pub static VOCABULARY: Vocabulary = Vocabulary {
+    setup_experiment: "fmi2SetupExperiment",
+    enter_initialization_mode: "fmi2EnterInitializationMode",
+    exit_initialization_mode: "fmi2ExitInitializationMode",
+    enter_event_mode: "fmi2EnterEventMode",
+    enter_step_mode: "fmi2EnterStepMode",
+    do_step: "fmi2DoStep",
+    terminate: "fmi2Terminate",
+    get_float64: "fmi2GetReal",
+    get_int64: "fmi2GetInteger",
+    get_boolean: "fmi2GetBoolean",
+    set_float64: "fmi2SetReal",
+    set_int64: "fmi2SetInteger",
+    set_boolean: "fmi2SetBoolean",
+    no_event_mode: "illegal call sequence: fmi2EnterEventMode is for Model Exchange",
+    type_name: xml2::type_name,
+    mode_name,
+    getters_in_instantiated: false,
+    after_error: Mode::Error,
+    step_failed: true,
+};
+
+/// The FMI 2.0 name of a mode (its co-simulation state names).
+pub fn mode_name(m: Mode) -> &'static str {
+    match m {
+        Mode::Instantiated => "instantiated",
+        Mode::InitializationMode => "initializationMode",
+        Mode::StepMode => "stepComplete",
+        Mode::EventMode => "Event Mode",
+        Mode::Terminated => "terminated",
+        Mode::StepFailed => "stepFailed",
+        Mode::Error => "error",
+    }
+}
 
 /// The importer's fmi2CallbackLogger with what it needs passed back.
 pub struct Logger2 {
@@ -181,7 +219,7 @@ pub unsafe fn instantiate<M: Model>(
             Some(s) if s.is_empty() => None,
             Some(s) => Some(uri::file_uri_to_path(&s).map_err(|e| fail(Failure::error(e)))?),
         };
-        let inner = Instance::<M>::with_api(Api::Fmi2, &name, resources, false).map_err(&fail)?;
+        let inner = Instance::<M>::with_vocabulary(&VOCABULARY, &name, resources, false).map_err(&fail)?;
         let handle = Handle::into_raw(logger, LogSettings::new(logging_on != 0), inner);
         // SAFETY: just created by `Handle::into_raw` for this `M`.
         let h = unsafe { &*handle.cast::<H<M>>() };
@@ -627,6 +665,18 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 
 const NO_PENDING: &str = "fmi2DoStep never returns fmi2Pending (canRunAsynchronuously=\"false\")";
 
+/// The status functions are allowed in stepComplete, stepFailed and terminated (FMI 2.0
+/// §4.2.4 state table; stepInProgress and stepCanceled are never reached).
+fn status_allowed<M: Model>(h: &H<M>, call: &str) -> Result<(), Failure> {
+    match h.inner.mode() {
+        Mode::StepMode | Mode::StepFailed | Mode::Terminated => Ok(()),
+        m => Err(Failure::error(format!(
+            "illegal call sequence: {call} is not allowed in {}",
+            mode_name(m)
+        ))),
+    }
+}
+
 /// # Safety
 /// FMI 2.0 contract of fmi2GetRealStatus.
 pub unsafe fn get_real_status<M: Model>(
@@ -637,6 +687,7 @@ pub unsafe fn get_real_status<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, "fmi2GetRealStatus", |h| {
+            status_allowed(h, "fmi2GetRealStatus")?;
             if kind != fmi2StatusKind_fmi2LastSuccessfulTime {
                 return Err(Failure::discard(format!(
                     "status kind {kind} has no Real value (only fmi2LastSuccessfulTime)"
@@ -657,7 +708,8 @@ pub unsafe fn get_boolean_status<M: Model>(
 ) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
-        with::<M>(c, "fmi2GetBooleanStatus", |_| {
+        with::<M>(c, "fmi2GetBooleanStatus", |h| {
+            status_allowed(h, "fmi2GetBooleanStatus")?;
             if kind != fmi2StatusKind_fmi2Terminated {
                 return Err(Failure::discard(format!(
                     "status kind {kind} has no Boolean value (only fmi2Terminated)"
@@ -676,7 +728,12 @@ pub unsafe fn get_boolean_status<M: Model>(
 /// `c` as in every FMI 2.0 function.
 pub unsafe fn no_status<M: Model>(c: fmi2Component, call: &'static str) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe { with::<M>(c, call, |_| Err(Failure::discard(NO_PENDING))) }
+    unsafe {
+        with::<M>(c, call, |h| {
+            status_allowed(h, call)?;
+            Err(Failure::discard(NO_PENDING))
+        })
+    }
 }
 
 /// # Safety

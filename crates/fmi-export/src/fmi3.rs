@@ -23,10 +23,60 @@ pub use fmi_sys::fmi3 as sys;
 use sys::*;
 
 use super::ffi::{self, c_message, panic_text, put, slice, slice_mut, string, Handle, Sink};
-use super::instance::Instance;
+use super::instance::{Instance, Mode, Vocabulary};
 use super::log::{self, LogSettings};
-use super::model::Model;
+use super::model::{Model, VarType};
 use super::status::{Failure, Outcome, Success};
+
+/// The FMI 3.0 names of the calls, types and modes the instance logic names in its
+/// messages, and its rules where FMI 2.0 differs: getters are allowed in Instantiated
+/// (§2.3.2), an Error leads to Terminated (§2.3.1), a doStep Discard leaves the instance in
+/// Step Mode (§4.2: there is no stepFailed state).
+pub static VOCABULARY: Vocabulary = Vocabulary {
+    setup_experiment: "fmi2SetupExperiment (FMI 2.0 only)",
+    enter_initialization_mode: "fmi3EnterInitializationMode",
+    exit_initialization_mode: "fmi3ExitInitializationMode",
+    enter_event_mode: "fmi3EnterEventMode",
+    enter_step_mode: "fmi3EnterStepMode",
+    do_step: "fmi3DoStep",
+    terminate: "fmi3Terminate",
+    get_float64: "fmi3GetFloat64",
+    get_int64: "fmi3GetInt64",
+    get_boolean: "fmi3GetBoolean",
+    set_float64: "fmi3SetFloat64",
+    set_int64: "fmi3SetInt64",
+    set_boolean: "fmi3SetBoolean",
+    no_event_mode: "illegal call sequence: fmi3EnterEventMode needs an instance created with eventModeUsed = true",
+    type_name: VarType::fmi3_name,
+    mode_name,
+    getters_in_instantiated: true,
+    after_error: Mode::Terminated,
+    step_failed: false,
+};
+
+/// The FMI 3.0 name of a mode.
+pub fn mode_name(m: Mode) -> &'static str {
+    match m {
+        Mode::Instantiated => "Instantiated",
+        Mode::InitializationMode => "Initialization Mode",
+        Mode::StepMode => "Step Mode",
+        Mode::EventMode => "Event Mode",
+        Mode::Terminated | Mode::Error => "Terminated",
+        Mode::StepFailed => "Step Mode",
+    }
+}
+
+impl<M: Model> Instance<M> {
+    /// A new instance for the FMI 3.0 front end ([`VOCABULARY`]) in mode Instantiated with
+    /// every variable at its start value.
+    pub fn new(
+        name: &str,
+        resource_dir: Option<String>,
+        event_mode_used: bool,
+    ) -> Result<Self, Failure> {
+        Self::with_vocabulary(&VOCABULARY, name, resource_dir, event_mode_used)
+    }
+}
 
 /// The FMI 3.0 status of an outcome.
 pub fn status_of(o: &Outcome) -> fmi3Status {

@@ -1,34 +1,48 @@
 //! The instance logic shared by every FMU of the project and by every FMI front end: the
 //! state machine, the checks on every get and set, time keeping and FMU states. No FMI
-//! version's C types appear here; the front ends ([`super::fmi3`], and `super::fmi2` with the
-//! `fmi2` feature) map C calls onto these methods and the
-//! [`Outcome`]s back onto status codes.
+//! version's C types, call names, type names or mode names appear here: the front ends
+//! ([`super::fmi3`], and `super::fmi2` with the `fmi2` feature) pass a [`Vocabulary`] with
+//! the names and the few rules in which their state tables differ, map C calls onto these
+//! methods and the [`Outcome`]s back onto status codes.
 //!
 //! # State machine (co-simulation)
 //!
 //! ```text
 //!  Instantiated --enterInitializationMode--> InitializationMode --exitInitializationMode--> StepMode
 //!  StepMode --doStep--> StepMode          StepMode --terminate--> Terminated
-//!  StepMode --enterEventMode--> EventMode --enterStepMode--> StepMode   (only with eventModeUsed)
+//!  StepMode --doStep returns Discard--> StepFailed   (FMI 2.0; --terminate--> Terminated)
+//!  any state --a call returns Error--> Terminated (FMI 3.0) / Error (FMI 2.0)
 //!  any state --reset--> Instantiated (start values)
+//!  any state --set FMU state--> the mode of that state
 //! ```
 //!
+//! Event Mode is not reachable: the layer does not implement it (eventModeUsed is refused,
+//! a model with hasEventMode = true is refused by its build script).
+//!
 //! A call in a state that does not allow it fails with an error whose message starts with
-//! `illegal call sequence` and leaves the instance unchanged.
+//! `illegal call sequence` and leaves the instance unchanged (but for the error transition,
+//! which every Error takes).
 #![forbid(unsafe_code)]
 
-use super::model::{Causality, Model, ModelInfo, Values, VarType, Variability, Variable};
+use super::model::{Causality, Initial, Model, ModelInfo, Values, VarType, Variability, Variable};
 use super::state::{self, StateReader, StateWriter};
-use super::status::{worse, Failure, Outcome, Success, OK};
+use super::status::{worse, Failure, Outcome, Severity, Success, OK};
 
-/// The modes of the FMI 3.0 co-simulation state machine this layer implements.
+/// The modes of the co-simulation state machine this layer implements. An FMU state holds
+/// one of the first five; [`Mode::StepFailed`] and [`Mode::Error`] are what
+/// [`Instance::mode`] reports while the instance is halted (see [`Vocabulary::after_error`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
     Instantiated,
     InitializationMode,
     StepMode,
+    /// Not reachable (see the module documentation); kept for the serialized-state codes.
     EventMode,
     Terminated,
+    /// FMI 2.0 `stepFailed`: the last doStep returned Discard.
+    StepFailed,
+    /// FMI 2.0 `error`: a call returned Error.
+    Error,
 }
 
 impl Mode {
@@ -39,6 +53,8 @@ impl Mode {
             Self::StepMode => 2,
             Self::EventMode => 3,
             Self::Terminated => 4,
+            // Never stored (the stored mode of a halted instance is the one it halted in).
+            Self::StepFailed | Self::Error => 2,
         }
     }
 
@@ -52,97 +68,48 @@ impl Mode {
             _ => return None,
         })
     }
-
-    /// Human-readable name for messages.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Instantiated => "Instantiated",
-            Self::InitializationMode => "Initialization Mode",
-            Self::StepMode => "Step Mode",
-            Self::EventMode => "Event Mode",
-            Self::Terminated => "Terminated",
-        }
-    }
 }
 
-/// Which FMI version's front end drives an instance. The logic is the same; only the names
-/// of calls, types and modes in messages differ (an FMI 2.0 importer reads `fmi2DoStep`,
-/// `Real` and `stepComplete`, never `fmi3DoStep`, `Float64` and `Step Mode`).
+/// What a front end tells the instance logic about its FMI version: the names of calls,
+/// types and modes the logic uses in its messages (an FMI 2.0 importer reads `fmi2DoStep`,
+/// `Real` and `stepComplete`, never `fmi3DoStep`, `Float64` and `Step Mode`), and the few
+/// rules in which the two versions' state tables differ.
+#[derive(Debug)]
+pub struct Vocabulary {
+    pub setup_experiment: &'static str,
+    pub enter_initialization_mode: &'static str,
+    pub exit_initialization_mode: &'static str,
+    pub enter_event_mode: &'static str,
+    pub enter_step_mode: &'static str,
+    pub do_step: &'static str,
+    pub terminate: &'static str,
+    pub get_float64: &'static str,
+    pub get_int64: &'static str,
+    pub get_boolean: &'static str,
+    pub set_float64: &'static str,
+    pub set_int64: &'static str,
+    pub set_boolean: &'static str,
+    /// The message refusing the enter-Event-Mode call (this layer has no Event Mode).
+    pub no_event_mode: &'static str,
+    /// The name of a variable type in this version (FMI 2.0: Real, Integer, ...).
+    pub type_name: fn(VarType) -> &'static str,
+    /// The name of a mode in this version's state machine (FMI 2.0: its state names).
+    pub mode_name: fn(Mode) -> &'static str,
+    /// Rule: are getters allowed in Instantiated (FMI 3.0 yes, FMI 2.0 no)?
+    pub getters_in_instantiated: bool,
+    /// Rule: the mode after a call returned Error (FMI 3.0: Terminated, FMI 2.0: Error).
+    pub after_error: Mode,
+    /// Rule: does a doStep returning Discard lead to [`Mode::StepFailed`] (FMI 2.0)?
+    pub step_failed: bool,
+}
+
+/// Why an instance stopped taking the normal calls (until a reset or an FMU state is set).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Api {
-    Fmi2,
-    Fmi3,
-}
-
-/// The calls the instance logic names in its messages.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Call {
-    SetupExperiment,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    EnterEventMode,
-    EnterStepMode,
-    DoStep,
-    Terminate,
-    GetFloat64,
-    GetInt64,
-    GetBoolean,
-    SetFloat64,
-    SetInt64,
-    SetBoolean,
-}
-
-impl Api {
-    fn call(self, c: Call) -> &'static str {
-        match (self, c) {
-            (Self::Fmi2, Call::SetupExperiment) => "fmi2SetupExperiment",
-            (Self::Fmi2, Call::EnterInitializationMode) => "fmi2EnterInitializationMode",
-            (Self::Fmi2, Call::ExitInitializationMode) => "fmi2ExitInitializationMode",
-            (Self::Fmi2, Call::EnterEventMode) => "fmi2EnterEventMode",
-            (Self::Fmi2, Call::EnterStepMode) => "fmi2EnterStepMode",
-            (Self::Fmi2, Call::DoStep) => "fmi2DoStep",
-            (Self::Fmi2, Call::Terminate) => "fmi2Terminate",
-            (Self::Fmi2, Call::GetFloat64) => "fmi2GetReal",
-            (Self::Fmi2, Call::GetInt64) => "fmi2GetInteger",
-            (Self::Fmi2, Call::GetBoolean) => "fmi2GetBoolean",
-            (Self::Fmi2, Call::SetFloat64) => "fmi2SetReal",
-            (Self::Fmi2, Call::SetInt64) => "fmi2SetInteger",
-            (Self::Fmi2, Call::SetBoolean) => "fmi2SetBoolean",
-            (Self::Fmi3, Call::SetupExperiment) => "fmi2SetupExperiment (FMI 2.0 only)",
-            (Self::Fmi3, Call::EnterInitializationMode) => "fmi3EnterInitializationMode",
-            (Self::Fmi3, Call::ExitInitializationMode) => "fmi3ExitInitializationMode",
-            (Self::Fmi3, Call::EnterEventMode) => "fmi3EnterEventMode",
-            (Self::Fmi3, Call::EnterStepMode) => "fmi3EnterStepMode",
-            (Self::Fmi3, Call::DoStep) => "fmi3DoStep",
-            (Self::Fmi3, Call::Terminate) => "fmi3Terminate",
-            (Self::Fmi3, Call::GetFloat64) => "fmi3GetFloat64",
-            (Self::Fmi3, Call::GetInt64) => "fmi3GetInt64",
-            (Self::Fmi3, Call::GetBoolean) => "fmi3GetBoolean",
-            (Self::Fmi3, Call::SetFloat64) => "fmi3SetFloat64",
-            (Self::Fmi3, Call::SetInt64) => "fmi3SetInt64",
-            (Self::Fmi3, Call::SetBoolean) => "fmi3SetBoolean",
-        }
-    }
-
-    /// The name of a variable type in this FMI version (FMI 2.0: Real, Integer, ...).
-    pub fn type_name(self, t: VarType) -> &'static str {
-        match self {
-            Self::Fmi2 => super::xml2::type_name(t),
-            Self::Fmi3 => t.fmi3_name(),
-        }
-    }
-
-    /// The name of a mode in this FMI version's state machine (FMI 2.0: its state names).
-    pub fn mode_name(self, m: Mode) -> &'static str {
-        match (self, m) {
-            (Self::Fmi3, m) => m.name(),
-            (Self::Fmi2, Mode::Instantiated) => "instantiated",
-            (Self::Fmi2, Mode::InitializationMode) => "initializationMode",
-            (Self::Fmi2, Mode::StepMode) => "stepComplete",
-            (Self::Fmi2, Mode::EventMode) => "Event Mode",
-            (Self::Fmi2, Mode::Terminated) => "terminated",
-        }
-    }
+enum Halt {
+    /// A doStep returned Discard (FMI 2.0 stepFailed).
+    StepFailed,
+    /// A call returned Error.
+    Error,
 }
 
 /// What fmi2SetupExperiment set up for fmi2EnterInitializationMode.
@@ -181,7 +148,8 @@ fn check_experiment(
 }
 
 /// Relative tolerance used to compare communication points (the importer's
-/// `currentCommunicationPoint` against the instance's time).
+/// `currentCommunicationPoint` against the instance's time, and a step's end against
+/// stopTime).
 pub const TIME_TOLERANCE: f64 = 1e-9;
 
 /// Everything an FMU state holds: the mode, the time, every variable value and the model.
@@ -221,10 +189,13 @@ impl<M: Model> Core<M> {
 pub struct Instance<M: Model> {
     name: String,
     resource_dir: Option<String>,
-    event_mode_used: bool,
-    api: Api,
+    voc: &'static Vocabulary,
     /// FMI 2.0: set by fmi2SetupExperiment, used by fmi2EnterInitializationMode.
     experiment: Option<Experiment>,
+    /// The stopTime of the experiment (an experiment setting, not part of an FMU state).
+    stop_time: Option<f64>,
+    /// Set by a Discard of doStep (FMI 2.0) or an Error; cleared by reset and set-FMU-state.
+    halt: Option<Halt>,
     core: Core<M>,
 }
 
@@ -234,24 +205,60 @@ fn illegal(call: &str, mode: &str) -> Failure {
     ))
 }
 
+/// A set refused by the model's check of the new parameters keeps the previous values: it
+/// is a Discard ("the call was not successful and the FMU is in the same state as before
+/// the call", FMI 3.0 §2.2.4), not an Error that would end the run (see
+/// docs/src/dev/conformance.md).
+fn kept_on_refusal(o: Outcome) -> Outcome {
+    o.map_err(|f| match f.severity {
+        Severity::Error => Failure {
+            severity: Severity::Discard,
+            message: f.message,
+        },
+        _ => f,
+    })
+}
+
 fn store_name(v: &Variable) -> &'static str {
     v.name
 }
 
-impl<M: Model> Instance<M> {
-    /// A new instance (for the FMI 3.0 front end) in mode Instantiated with every variable at
-    /// its start value.
-    pub fn new(
-        name: &str,
-        resource_dir: Option<String>,
-        event_mode_used: bool,
-    ) -> Result<Self, Failure> {
-        Self::with_api(Api::Fmi3, name, resource_dir, event_mode_used)
-    }
+/// May `var` be set in the (stored) `mode` by the standard's rules? FMI 3.0 §2.3.2 /
+/// FMI 2.0 §4.2.4: in Instantiated every non-constant variable with `initial` = exact or
+/// approx (parameters, and outputs or locals that declare one) and the inputs; in
+/// Initialization Mode those with `initial` = exact and the inputs; in Step Mode the inputs
+/// and the tunable parameters. `None`: never settable (message by causality).
+fn settable_in(var: &Variable, mode: Mode) -> Option<bool> {
+    let before_run = matches!(mode, Mode::Instantiated | Mode::InitializationMode);
+    let running = matches!(mode, Mode::StepMode | Mode::EventMode);
+    let initial_ok = |allowed: &[Initial]| var.initial.is_some_and(|i| allowed.contains(&i));
+    Some(match var.causality {
+        Causality::Parameter => match var.variability {
+            Variability::Tunable => before_run || running,
+            Variability::Fixed => before_run,
+            _ => false,
+        },
+        Causality::Input => before_run || running,
+        Causality::Output | Causality::Local | Causality::CalculatedParameter
+            if var.variability != Variability::Constant
+                && initial_ok(&[Initial::Exact, Initial::Approx]) =>
+        {
+            match mode {
+                Mode::Instantiated => true,
+                Mode::InitializationMode => initial_ok(&[Initial::Exact]),
+                _ => false,
+            }
+        }
+        _ => return None,
+    })
+}
 
-    /// A new instance for the front end of `api`.
-    pub fn with_api(
-        api: Api,
+impl<M: Model> Instance<M> {
+    /// A new instance for the front end whose names and rules `voc` holds, in mode
+    /// Instantiated with every variable at its start value. `event_mode_used` must be false:
+    /// the layer has no Event Mode.
+    pub fn with_vocabulary(
+        voc: &'static Vocabulary,
         name: &str,
         resource_dir: Option<String>,
         event_mode_used: bool,
@@ -259,7 +266,7 @@ impl<M: Model> Instance<M> {
         if name.trim().is_empty() {
             return Err(Failure::error("instanceName must not be empty"));
         }
-        if event_mode_used && !M::info().has_event_mode {
+        if event_mode_used {
             return Err(Failure::error(format!(
                 "{} has no Event Mode (hasEventMode=\"false\"): instantiate with eventModeUsed = false",
                 M::info().model_name
@@ -268,9 +275,10 @@ impl<M: Model> Instance<M> {
         Ok(Self {
             name: name.to_owned(),
             resource_dir,
-            event_mode_used,
-            api,
+            voc,
             experiment: None,
+            stop_time: None,
+            halt: None,
             core: Core::start(),
         })
     }
@@ -281,14 +289,20 @@ impl<M: Model> Instance<M> {
     pub fn name(&self) -> &str {
         &self.name
     }
-    pub fn api(&self) -> Api {
-        self.api
+    pub fn vocabulary(&self) -> &'static Vocabulary {
+        self.voc
     }
     pub fn resource_dir(&self) -> Option<&str> {
         self.resource_dir.as_deref()
     }
+    /// The mode of the state machine: the stored mode, or, while halted,
+    /// [`Mode::StepFailed`] / [`Vocabulary::after_error`].
     pub fn mode(&self) -> Mode {
-        self.core.mode
+        match self.halt {
+            None => self.core.mode,
+            Some(Halt::StepFailed) => Mode::StepFailed,
+            Some(Halt::Error) => self.voc.after_error,
+        }
     }
     pub fn time(&self) -> f64 {
         self.core.time
@@ -300,14 +314,26 @@ impl<M: Model> Instance<M> {
         &self.core.model
     }
 
-    fn expect(&self, call: Call, allowed: &[Mode]) -> Result<(), Failure> {
-        if allowed.contains(&self.core.mode) {
+    fn mode_name(&self) -> &'static str {
+        (self.voc.mode_name)(self.mode())
+    }
+
+    fn expect(&self, call: &str, allowed: &[Mode]) -> Result<(), Failure> {
+        if allowed.contains(&self.mode()) {
             Ok(())
         } else {
-            Err(illegal(
-                self.api.call(call),
-                self.api.mode_name(self.core.mode),
-            ))
+            Err(illegal(call, self.mode_name()))
+        }
+    }
+
+    /// A call returned `failure`: an Error takes the instance to the version's error state
+    /// (FMI 3.0 §2.3.1: "If any function called in super state FMU State Settable returns
+    /// fmi3Error, the FMU enters state Terminated"; FMI 2.0 §4.2.4: state `error`). From
+    /// there only getters (for debugging), the FMU-state functions, reset and free are
+    /// allowed. The front ends call this after every call that failed.
+    pub fn failed(&mut self, failure: &Failure) {
+        if failure.severity == Severity::Error {
+            self.halt = Some(Halt::Error);
         }
     }
 
@@ -319,7 +345,7 @@ impl<M: Model> Instance<M> {
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Outcome {
-        self.expect(Call::SetupExperiment, &[Mode::Instantiated])?;
+        self.expect(self.voc.setup_experiment, &[Mode::Instantiated])?;
         check_experiment(tolerance, start_time, stop_time)?;
         self.experiment = Some(Experiment {
             tolerance,
@@ -339,7 +365,11 @@ impl<M: Model> Instance<M> {
                 let t0 = M::info().default_start_time.unwrap_or(0.0);
                 self.enter_initialization_mode(None, t0, None)?;
                 Ok(Success::Warning(
-                    format!("fmi2SetupExperiment was not called: starting at t = {t0}").into(),
+                    format!(
+                        "{} was not called: starting at t = {t0}",
+                        self.voc.setup_experiment
+                    )
+                    .into(),
                 ))
             }
         }
@@ -351,8 +381,9 @@ impl<M: Model> Instance<M> {
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Outcome {
-        self.expect(Call::EnterInitializationMode, &[Mode::Instantiated])?;
+        self.expect(self.voc.enter_initialization_mode, &[Mode::Instantiated])?;
         check_experiment(tolerance, start_time, stop_time)?;
+        self.stop_time = stop_time;
         let c = &mut self.core;
         c.time = start_time;
         c.start_time = start_time;
@@ -363,41 +394,38 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn exit_initialization_mode(&mut self) -> Outcome {
-        self.expect(Call::ExitInitializationMode, &[Mode::InitializationMode])?;
+        self.expect(
+            self.voc.exit_initialization_mode,
+            &[Mode::InitializationMode],
+        )?;
         let c = &mut self.core;
         let s = c
             .model
             .exit_initialization_mode(&mut c.values, c.start_time)?;
         c.dirty = false;
-        c.mode = if self.event_mode_used {
-            Mode::EventMode
-        } else {
-            Mode::StepMode
-        };
+        c.mode = Mode::StepMode;
         Ok(s)
     }
 
+    /// Always refused: the layer has no Event Mode (eventModeUsed is refused at
+    /// instantiation), so Event Mode is never entered and no call needs
+    /// fmi3UpdateDiscreteStates.
     pub fn enter_event_mode(&mut self) -> Outcome {
-        if !self.event_mode_used {
-            return Err(Failure::error(
-                "illegal call sequence: fmi3EnterEventMode needs an instance created with eventModeUsed = true",
-            ));
-        }
-        self.expect(Call::EnterEventMode, &[Mode::StepMode])?;
-        self.core.mode = Mode::EventMode;
-        OK
+        Err(Failure::error(self.voc.no_event_mode))
     }
 
+    /// Refused in every reachable mode (Event Mode is not reachable).
     pub fn enter_step_mode(&mut self) -> Outcome {
-        self.expect(Call::EnterStepMode, &[Mode::EventMode])?;
+        self.expect(self.voc.enter_step_mode, &[Mode::EventMode])?;
         self.core.mode = Mode::StepMode;
         OK
     }
 
     /// One communication step from `t` (which must match the instance's time within
-    /// [`TIME_TOLERANCE`], relative) to `t + h`. On success the instance's time is `t + h`.
+    /// [`TIME_TOLERANCE`], relative) to `t + h`, not past stopTime. On success the instance's
+    /// time is `t + h`; a Discard of the model takes an FMI 2.0 instance to stepFailed.
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
-        self.expect(Call::DoStep, &[Mode::StepMode])?;
+        self.expect(self.voc.do_step, &[Mode::StepMode])?;
         if !(h > 0.0 && h.is_finite()) {
             return Err(Failure::error(format!(
                 "communicationStepSize must be > 0 and finite (got {h})"
@@ -413,7 +441,22 @@ impl<M: Model> Instance<M> {
             )));
         }
         let end = t + h;
-        let s = c.model.do_step(&mut c.values, t, h)?;
+        if let Some(stop) = self.stop_time {
+            if end > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
+                return Err(Failure::error(format!(
+                    "a step from {t} by {h} to {end} would compute past stopTime = {stop}"
+                )));
+            }
+        }
+        let s = match c.model.do_step(&mut c.values, t, h) {
+            Ok(s) => s,
+            Err(f) => {
+                if f.severity == Severity::Discard && self.voc.step_failed {
+                    self.halt = Some(Halt::StepFailed);
+                }
+                return Err(f);
+            }
+        };
         // The step took pending tunable parameters into account (Model::do_step's contract).
         c.dirty = false;
         c.time = end;
@@ -421,7 +464,11 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn terminate(&mut self) -> Outcome {
-        self.expect(Call::Terminate, &[Mode::StepMode, Mode::EventMode])?;
+        self.expect(
+            self.voc.terminate,
+            &[Mode::StepMode, Mode::EventMode, Mode::StepFailed],
+        )?;
+        self.halt = None;
         self.core.mode = Mode::Terminated;
         OK
     }
@@ -430,6 +477,8 @@ impl<M: Model> Instance<M> {
     pub fn reset(&mut self) -> Outcome {
         self.core = Core::start();
         self.experiment = None;
+        self.stop_time = None;
+        self.halt = None;
         OK
     }
 
@@ -447,7 +496,7 @@ impl<M: Model> Instance<M> {
             return Err(Failure::error(format!(
                 "{call}: variable `{}` (value reference {vr}) is of type {}",
                 var.name,
-                self.api.type_name(var.ty)
+                (self.voc.type_name)(var.ty)
             )));
         }
         Ok(var)
@@ -462,7 +511,7 @@ impl<M: Model> Instance<M> {
                 Some(v) => Failure::error(format!(
                     "{call}: variable `{}` (value reference {vr}) is of type {}, not {type_name}",
                     v.name,
-                    self.api.type_name(v.ty)
+                    (self.voc.type_name)(v.ty)
                 )),
             },
         }
@@ -507,6 +556,11 @@ impl<M: Model> Instance<M> {
         read: impl Fn(&Values, &Variable, f64) -> T,
     ) -> Outcome {
         Self::check_counts(vrs.len(), out.len(), call)?;
+        // (A call with no value references reads nothing and passes in every state.)
+        if !vrs.is_empty() && self.mode() == Mode::Instantiated && !self.voc.getters_in_instantiated
+        {
+            return Err(illegal(call, self.mode_name()));
+        }
         let mut status = Success::Ok;
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
             let var = self.lookup(vr, ty, call)?;
@@ -517,7 +571,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
-        let call = self.api.call(Call::GetFloat64);
+        let call = self.voc.get_float64;
         self.get_with(vrs, out, VarType::Float64, call, |v, var, t| {
             if var.causality == Causality::Independent {
                 t
@@ -528,55 +582,46 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_int64(&mut self, vrs: &[u32], out: &mut [i64]) -> Outcome {
-        let call = self.api.call(Call::GetInt64);
+        let call = self.voc.get_int64;
         self.get_with(vrs, out, VarType::Int64, call, |v, var, _| {
             v.int64[var.slot]
         })
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Outcome {
-        let call = self.api.call(Call::GetBoolean);
+        let call = self.voc.get_boolean;
         self.get_with(vrs, out, VarType::Boolean, call, |v, var, _| {
             v.boolean[var.slot]
         })
     }
 
-    /// May `var` be set now?
+    /// May `var` be set now? (See [`settable_in`]; a halted instance takes no set.)
     fn check_settable(&self, var: &Variable, call: &str) -> Result<(), Failure> {
-        let mode = self.core.mode;
-        let before_run = matches!(mode, Mode::Instantiated | Mode::InitializationMode);
-        let running = matches!(mode, Mode::StepMode | Mode::EventMode);
-        let ok = match var.causality {
-            Causality::Parameter => match var.variability {
-                Variability::Tunable => before_run || running,
-                Variability::Fixed => {
-                    if running {
-                        return Err(Failure::error(format!(
-                            "illegal call sequence: {call}: `{}` is a fixed parameter and can only be set before {}",
-                            var.name,
-                            self.api.call(Call::ExitInitializationMode)
-                        )));
-                    }
-                    before_run
-                }
-                _ => false,
-            },
-            Causality::Input => before_run || running,
-            other => {
-                return Err(Failure::error(format!(
-                    "{call}: variable `{}` has causality {} and cannot be set",
-                    store_name(var),
-                    other.as_str()
-                )))
-            }
+        let mode = self.mode();
+        let Some(ok) = settable_in(var, mode) else {
+            return Err(Failure::error(format!(
+                "{call}: variable `{}` has causality {} and cannot be set",
+                store_name(var),
+                var.causality.as_str()
+            )));
         };
+        if !ok
+            && var.causality == Causality::Parameter
+            && var.variability == Variability::Fixed
+            && matches!(mode, Mode::StepMode | Mode::EventMode)
+        {
+            return Err(Failure::error(format!(
+                "illegal call sequence: {call}: `{}` is a fixed parameter and can only be set before {}",
+                var.name, self.voc.exit_initialization_mode
+            )));
+        }
         if ok {
             Ok(())
         } else {
             Err(Failure::error(format!(
                 "illegal call sequence: {call}: `{}` cannot be set in {}",
                 var.name,
-                self.api.mode_name(mode)
+                self.mode_name()
             )))
         }
     }
@@ -635,7 +680,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
-        let call = self.api.call(Call::SetFloat64);
+        let call = self.voc.set_float64;
         Self::check_counts(vrs.len(), values.len(), call)?;
         let mut param = false;
         for (&vr, &x) in vrs.iter().zip(values) {
@@ -644,7 +689,7 @@ impl<M: Model> Instance<M> {
             if var.causality == Causality::Parameter {
                 param = true;
                 if !x.is_finite() {
-                    return Err(Failure::error(format!(
+                    return Err(Failure::discard(format!(
                         "{call}: parameter `{}` must be finite (got {x})",
                         var.name
                     )));
@@ -653,7 +698,7 @@ impl<M: Model> Instance<M> {
             // NaN inputs pass: the model treats them as a faulty signal.
             if let Some(min) = var.min {
                 if x < min {
-                    return Err(Failure::error(format!(
+                    return Err(Failure::discard(format!(
                         "{call}: `{}` = {x} is below its minimum {min}",
                         var.name
                     )));
@@ -661,24 +706,24 @@ impl<M: Model> Instance<M> {
             }
             if let Some(max) = var.max {
                 if x > max {
-                    return Err(Failure::error(format!(
+                    return Err(Failure::discard(format!(
                         "{call}: `{}` = {x} is above its maximum {max}",
                         var.name
                     )));
                 }
             }
         }
-        self.commit(call, vrs, param, |store| {
+        kept_on_refusal(self.commit(call, vrs, param, |store| {
             for (&vr, &x) in vrs.iter().zip(values) {
                 if let Some(var) = M::info().variable(vr) {
                     store.float64[var.slot] = x;
                 }
             }
-        })
+        }))
     }
 
     pub fn set_int64(&mut self, vrs: &[u32], values: &[i64]) -> Outcome {
-        let call = self.api.call(Call::SetInt64);
+        let call = self.voc.set_int64;
         Self::check_counts(vrs.len(), values.len(), call)?;
         let mut param = false;
         for (&vr, &x) in vrs.iter().zip(values) {
@@ -692,7 +737,7 @@ impl<M: Model> Instance<M> {
                         .iter()
                         .map(|i| format!("{} = {}", i.value, i.name))
                         .collect();
-                    return Err(Failure::error(format!(
+                    return Err(Failure::discard(format!(
                         "{call}: {x} is not an item of enumeration {} for `{}` ({})",
                         t.name,
                         var.name,
@@ -702,23 +747,23 @@ impl<M: Model> Instance<M> {
             }
             let xf = x as f64;
             if var.min.is_some_and(|m| xf < m) || var.max.is_some_and(|m| xf > m) {
-                return Err(Failure::error(format!(
+                return Err(Failure::discard(format!(
                     "{call}: `{}` = {x} is out of its range",
                     var.name
                 )));
             }
         }
-        self.commit(call, vrs, param, |store| {
+        kept_on_refusal(self.commit(call, vrs, param, |store| {
             for (&vr, &x) in vrs.iter().zip(values) {
                 if let Some(var) = M::info().variable(vr) {
                     store.int64[var.slot] = x;
                 }
             }
-        })
+        }))
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Outcome {
-        let call = self.api.call(Call::SetBoolean);
+        let call = self.voc.set_boolean;
         Self::check_counts(vrs.len(), values.len(), call)?;
         let mut param = false;
         for &vr in vrs {
@@ -726,13 +771,13 @@ impl<M: Model> Instance<M> {
             self.check_settable(var, call)?;
             param |= var.causality == Causality::Parameter;
         }
-        self.commit(call, vrs, param, |store| {
+        kept_on_refusal(self.commit(call, vrs, param, |store| {
             for (&vr, &x) in vrs.iter().zip(values) {
                 if let Some(var) = M::info().variable(vr) {
                     store.boolean[var.slot] = x;
                 }
             }
-        })
+        }))
     }
 
     /// Apply pending tunable-parameter changes now (they would take effect at the next step;
@@ -763,6 +808,7 @@ impl<M: Model> Instance<M> {
     /// Restore a state taken by [`Self::snapshot`] or [`Self::deserialize`].
     pub fn restore(&mut self, state: &Core<M>) {
         self.core.clone_from(state);
+        self.halt = None;
     }
 
     /// The portable encoding of `state` (see [`super::state`]).
@@ -800,5 +846,99 @@ impl<M: Model> Instance<M> {
             values,
             model,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn var(causality: Causality, variability: Variability, initial: Option<Initial>) -> Variable {
+        Variable {
+            name: "v",
+            vr: 1,
+            ty: VarType::Float64,
+            slot: 0,
+            causality,
+            variability,
+            initial,
+            start: Some(crate::model::Start::Float64(0.0)),
+            min: None,
+            max: None,
+            unit: None,
+            declared_type: None,
+            description: "",
+            field: None,
+            output_dependencies: None,
+            initial_dependencies: None,
+        }
+    }
+
+    /// FMI 3.0 §2.3.2/§2.3.3, FMI 2.0 §4.2.4 notes 1 and 3 (issue 16, point 9): settable by
+    /// `initial`, not only by causality.
+    #[test]
+    fn outputs_locals_and_calculated_parameters_with_initial_exact_or_approx_are_settable_before_the_run(
+    ) {
+        use Causality::*;
+        use Mode::*;
+        let modes = [Instantiated, InitializationMode, StepMode, Terminated];
+        for (v, want) in [
+            // (variable, settable in [Instantiated, Initialization Mode, Step Mode, Terminated])
+            (
+                var(Output, Variability::Continuous, Some(Initial::Exact)),
+                [true, true, false, false],
+            ),
+            (
+                var(Output, Variability::Discrete, Some(Initial::Approx)),
+                [true, false, false, false],
+            ),
+            (
+                var(Local, Variability::Continuous, Some(Initial::Exact)),
+                [true, true, false, false],
+            ),
+            (
+                var(Local, Variability::Continuous, Some(Initial::Approx)),
+                [true, false, false, false],
+            ),
+            (
+                var(
+                    CalculatedParameter,
+                    Variability::Fixed,
+                    Some(Initial::Approx),
+                ),
+                [true, false, false, false],
+            ),
+            (
+                var(Input, Variability::Continuous, None),
+                [true, true, true, false],
+            ),
+            (
+                var(Parameter, Variability::Tunable, None),
+                [true, true, true, false],
+            ),
+            (
+                var(Parameter, Variability::Fixed, None),
+                [true, true, false, false],
+            ),
+        ] {
+            for (m, w) in modes.iter().zip(want) {
+                assert_eq!(settable_in(&v, *m), Some(w), "{v:?} in {m:?}");
+            }
+        }
+        for v in [
+            var(Output, Variability::Continuous, Some(Initial::Calculated)),
+            var(Output, Variability::Continuous, None),
+            var(Local, Variability::Constant, Some(Initial::Exact)),
+            var(
+                CalculatedParameter,
+                Variability::Fixed,
+                Some(Initial::Calculated),
+            ),
+            var(Independent, Variability::Continuous, None),
+        ] {
+            for m in modes {
+                assert_eq!(settable_in(&v, m), None, "{v:?} in {m:?}");
+            }
+        }
     }
 }

@@ -12,6 +12,7 @@ use super::model::Model;
 
 const OK: fmi3Status = fmi3Status_fmi3OK;
 const ERROR: fmi3Status = fmi3Status_fmi3Error;
+const DISCARD: fmi3Status = fmi3Status_fmi3Discard;
 const FATAL: fmi3Status = fmi3Status_fmi3Fatal;
 
 #[derive(Default, Debug)]
@@ -96,6 +97,11 @@ impl Fixture {
             OK
         );
         x
+    }
+
+    /// fmi3Reset (after an Error, which leads to Terminated, FMI 3.0 §2.3.1).
+    fn reset(&self) {
+        assert_eq!(unsafe { f::reset::<Lag>(self.p) }, OK);
     }
 
     fn last_message(&self) -> String {
@@ -310,15 +316,22 @@ fn calls_in_the_wrong_state_get_error_with_illegal_call_sequence_and_change_noth
             "{what}: {}",
             x.last_message()
         );
+        // The Error took the instance to Terminated: a reset brings it back.
+        x.reset();
     }
     assert_eq!(x.enter_init(0.0), OK);
     assert_eq!(x.enter_init(0.0), ERROR, "enterInit twice");
+    x.reset();
+    assert_eq!(x.enter_init(0.0), OK);
     assert_eq!(unsafe { f::exit_initialization_mode::<Lag>(x.p) }, OK);
     assert_eq!(
         unsafe { f::exit_initialization_mode::<Lag>(x.p) },
         ERROR,
         "exitInit twice"
     );
+    x.reset();
+    assert_eq!(x.enter_init(0.0), OK);
+    assert_eq!(unsafe { f::exit_initialization_mode::<Lag>(x.p) }, OK);
     assert_eq!(
         x.set(fixture::vr::TS, 0.2),
         ERROR,
@@ -328,8 +341,21 @@ fn calls_in_the_wrong_state_get_error_with_illegal_call_sequence_and_change_noth
     assert_eq!(
         x.get(fixture::vr::TS),
         0.1,
-        "the refused set changed nothing"
+        "the refused set changed nothing (getters stay allowed in Terminated)"
     );
+    assert_eq!(
+        x.step(0.0, 0.1),
+        ERROR,
+        "doStep after an Error (Terminated)"
+    );
+    assert!(
+        x.last_message().contains("not allowed in Terminated"),
+        "{}",
+        x.last_message()
+    );
+    x.reset();
+    assert_eq!(x.enter_init(0.0), OK);
+    assert_eq!(unsafe { f::exit_initialization_mode::<Lag>(x.p) }, OK);
     assert_eq!(unsafe { f::terminate::<Lag>(x.p) }, OK);
     assert_eq!(x.step(0.0, 0.1), ERROR, "doStep after terminate");
     assert_eq!(x.set(fixture::vr::U, 1.0), ERROR, "set after terminate");
@@ -351,13 +377,17 @@ fn null_arrays_and_wrong_counts_get_error() {
     let mut out = [0.0; 2];
     unsafe {
         assert_eq!(f::set_float64::<Lag>(x.p, ptr::null(), 1, &v, 1), ERROR);
+        x.reset();
         assert_eq!(f::set_float64::<Lag>(x.p, &vr, 1, ptr::null(), 1), ERROR);
+        x.reset();
         assert_eq!(f::set_float64::<Lag>(x.p, &vr, 1, &v, 2), ERROR);
         assert!(x.last_message().contains("nValues"), "{}", x.last_message());
+        x.reset();
         assert_eq!(
             f::get_float64::<Lag>(x.p, &vr, 1, out.as_mut_ptr(), 2),
             ERROR
         );
+        x.reset();
         assert_eq!(
             f::get_float64::<Lag>(x.p, ptr::null(), 0, ptr::null_mut(), 0),
             OK
@@ -405,7 +435,8 @@ fn unknown_value_references_and_wrong_types_get_error_naming_them() {
 fn an_enumeration_value_that_is_no_item_is_refused() {
     let x = Fixture::new();
     let vr = fixture::vr::SIGN;
-    assert_eq!(unsafe { f::set_int64::<Lag>(x.p, &vr, 1, &3, 1) }, ERROR);
+    // A value the variable cannot take: Discard (the previous value is kept).
+    assert_eq!(unsafe { f::set_int64::<Lag>(x.p, &vr, 1, &3, 1) }, DISCARD);
     assert!(
         x.last_message().contains("enumeration"),
         "{}",
@@ -415,11 +446,15 @@ fn an_enumeration_value_that_is_no_item_is_refused() {
 }
 
 #[test]
-fn parameter_below_its_minimum_or_non_finite_is_refused() {
+fn parameter_below_its_minimum_or_non_finite_is_discarded_keeping_the_old_value() {
     let x = Fixture::new();
-    assert_eq!(x.set(fixture::vr::T, 0.0), ERROR);
-    assert_eq!(x.set(fixture::vr::K, f64::NAN), ERROR);
+    // Out of [min, max]: Discard, the previous value is kept and the run may go on.
+    assert_eq!(x.set(fixture::vr::T, 0.0), DISCARD);
     assert_eq!(x.get(fixture::vr::T), 1.0);
+    assert_eq!(x.set(fixture::vr::T, 0.5), OK);
+    // So is a non-finite parameter.
+    assert_eq!(x.set(fixture::vr::K, f64::NAN), DISCARD);
+    assert_eq!(x.get(fixture::vr::K), 1.0);
 }
 
 #[test]
@@ -443,10 +478,11 @@ fn an_inconsistent_tunable_set_while_running_is_refused_at_the_set_keeping_the_o
         assert_eq!(f.step(0.0, 0.1), OK);
     }
     let lines_before = x.env.lines.borrow().len();
-    assert_eq!(x.set(fixture::vr::T, 0.05), ERROR);
+    // A Discard: the call did not go through and the FMU is as before (the run goes on).
+    assert_eq!(x.set(fixture::vr::T, 0.05), DISCARD);
     let lines = x.env.lines.borrow()[lines_before..].to_vec();
     assert_eq!(lines.len(), 1, "{lines:?}");
-    assert_eq!(lines[0].0, ERROR);
+    assert_eq!(lines[0].0, DISCARD);
     assert!(lines[0].2.contains("fmi3SetFloat64"), "{}", lines[0].2);
     assert!(lines[0].2.contains("`T`"), "{}", lines[0].2);
     // The previous value is kept, the calculated parameter too, and the run goes on as if
@@ -471,13 +507,24 @@ fn an_inconsistent_tunable_set_while_running_is_refused_at_the_set_keeping_the_o
 fn a_communication_point_that_does_not_match_the_fmu_time_is_refused() {
     let x = Fixture::running();
     assert_eq!(x.step(0.0, 0.1), OK);
+    let mut s: fmi3FMUState = ptr::null_mut();
+    assert_eq!(unsafe { f::get_fmu_state::<Lag>(x.p, &mut s) }, OK);
     assert_eq!(x.step(0.05, 0.1), ERROR);
     assert!(x.last_message().contains("currentCommunicationPoint"));
+    // After the Error (Terminated) restoring an FMU state continues (FMI 3.0 §2.2.4).
+    assert_eq!(unsafe { f::set_fmu_state::<Lag>(x.p, s) }, OK);
     // Within the tolerance (1e-9 relative) passes: 0.1 + 1e-12.
     assert_eq!(x.step(0.1 + 1e-12, 0.1), OK);
-    assert_eq!(x.step(0.2, 0.0), ERROR, "zero step");
-    assert_eq!(x.step(0.2, -0.1), ERROR, "negative step");
-    assert_eq!(x.step(0.2, f64::NAN), ERROR, "NaN step");
+    assert_eq!(unsafe { f::get_fmu_state::<Lag>(x.p, &mut s) }, OK);
+    for (h, what) in [
+        (0.0, "zero step"),
+        (-0.1, "negative step"),
+        (f64::NAN, "NaN step"),
+    ] {
+        assert_eq!(x.step(0.2, h), ERROR, "{what}");
+        assert_eq!(unsafe { f::set_fmu_state::<Lag>(x.p, s) }, OK);
+    }
+    assert_eq!(unsafe { f::free_fmu_state::<Lag>(x.p, &mut s) }, OK);
 }
 
 #[test]
@@ -599,6 +646,7 @@ fn a_corrupted_or_truncated_serialized_state_gets_error() {
         "{}",
         x.last_message()
     );
+    // The FMU-state functions stay allowed in Terminated (after the Error).
     assert_eq!(
         unsafe { f::deserialize_fmu_state::<Lag>(x.p, bytes.as_ptr(), bytes.len() - 1, &mut t) },
         ERROR
@@ -641,6 +689,7 @@ fn set_debug_logging_turns_event_lines_on_and_refuses_unknown_categories() {
         unsafe { f::set_debug_logging::<Lag>(x.p, true, 1, bad.as_ptr()) },
         ERROR
     );
+    x.reset();
     let null = [ptr::null::<c_char>()];
     assert_eq!(
         unsafe { f::set_debug_logging::<Lag>(x.p, true, 1, null.as_ptr()) },

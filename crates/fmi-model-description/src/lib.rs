@@ -187,6 +187,13 @@ fn generate(path: &Path) -> (String, String) {
     let desc: Description =
         toml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let m = &desc.model;
+    // fmi-export implements no Event Mode (eventModeUsed is refused, fmi3UpdateDiscreteStates
+    // returns Error): a model must not declare one.
+    assert!(
+        !m.has_event_mode,
+        "{}: has_event_mode = true, but the FMI layer has no Event Mode",
+        path.display()
+    );
 
     let mut vars: Vec<&VarSpec> = desc.variables.iter().collect();
     vars.sort_by_key(|v| v.vr);

@@ -11,6 +11,7 @@ use std::ptr;
 use fmi_export::model::{Causality, Model, VarType};
 
 pub const OK: u32 = 0;
+pub const DISCARD: u32 = 2;
 pub const ERROR: u32 = 3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -127,6 +128,27 @@ impl<M: Model> Abi<M> {
             Front::Fmi2 => unsafe {
                 use fmi_export::fmi2 as f;
                 assert_eq!(f::setup_experiment::<M>(self.p, 0, 0.0, 0.0, 0, 0.0), OK);
+                f::enter_initialization_mode::<M>(self.p)
+            },
+        }
+    }
+
+    /// Enter Initialization Mode at t = 0 with stopTime defined (FMI 2.0: through
+    /// fmi2SetupExperiment).
+    pub fn enter_init_until(&self, stop_time: f64) -> u32 {
+        match self.front {
+            Front::Fmi3 => unsafe {
+                fmi_export::fmi3::enter_initialization_mode::<M>(
+                    self.p, false, 0.0, 0.0, true, stop_time,
+                )
+            },
+            #[cfg(feature = "fmi2")]
+            Front::Fmi2 => unsafe {
+                use fmi_export::fmi2 as f;
+                assert_eq!(
+                    f::setup_experiment::<M>(self.p, 0, 0.0, 0.0, 1, stop_time),
+                    OK
+                );
                 f::enter_initialization_mode::<M>(self.p)
             },
         }

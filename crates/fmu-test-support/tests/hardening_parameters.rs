@@ -10,12 +10,12 @@
 //!   it) and the next doStep gives bitwise the outputs of an instance that never saw the set.
 #![allow(clippy::undocumented_unsafe_blocks)] // test code: every call follows the FMI contract
 
-use fmi_export::model::{Causality, Model, Start, VarType, Variability, Variable};
 use eha_plant_fmu::EhaPlantModel;
+use fmi_export::model::{Causality, Model, Start, VarType, Variability, Variable};
 use keso_asmc_fmu::KesoAsmcModel;
 
+use common_abi::{Abi, Front, DISCARD, ERROR, FRONTS, OK};
 use fmu_test_support::abi as common_abi;
-use common_abi::{Abi, Front, ERROR, FRONTS, OK};
 
 /// What the physics (and the control core's definitions) require of a parameter. Each rule
 /// names its invalid values; with the declared min and the non-finite values they are the
@@ -183,7 +183,7 @@ fn names(lines: &[(u32, String)], name: &str) -> bool {
     let quoted = format!("`{name}`");
     lines
         .iter()
-        .any(|(s, m)| *s == ERROR && m.contains(&quoted))
+        .any(|(s, m)| (*s == ERROR || *s == DISCARD) && m.contains(&quoted))
 }
 
 /// Returns (cases, refused at the set, refused at exitInitializationMode).
@@ -199,12 +199,15 @@ fn before_the_run<M: Model>(front: Front, table: &[Case]) -> (usize, usize, usiz
                 assert_eq!(i.set_enum(var::<M>(e).vr, item), OK);
             }
             let what = format!("{front:?} {}: `{name}` = {x}", M::info().model_name);
-            if i.set(vr, x) == ERROR {
+            // A value the parameter cannot take is a Discard (the old value is kept).
+            if i.set(vr, x) == DISCARD {
                 assert!(
                     names(&i.lines_since(0), name),
                     "{what}: {:?}",
                     i.lines_since(0)
                 );
+                // FMI 2.0 allows no getter in instantiated: read it in Initialization Mode.
+                assert_eq!(i.enter_init(), OK, "{what}");
                 assert_eq!(i.get(vr).to_bits(), start::<M>(name).to_bits(), "{what}");
                 at_set += 1;
                 continue;
@@ -256,7 +259,9 @@ fn during_the_run<M: Model>(front: Front, table: &[Case], input: &str, level: f6
             }
             let [x_run, reference] = &runs;
             let n = x_run.n_lines();
-            assert_eq!(x_run.set(v.vr, x), ERROR, "{what}: accepted at the set");
+            // Discard, not Error: the run goes on with the previous value (an Error would
+            // end it, FMI 3.0 §2.3.1).
+            assert_eq!(x_run.set(v.vr, x), DISCARD, "{what}: accepted at the set");
             let lines = x_run.lines_since(n);
             assert!(names(&lines, name), "{what}: {lines:?}");
             assert_eq!(

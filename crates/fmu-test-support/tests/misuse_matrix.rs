@@ -1,11 +1,19 @@
-//! The misuse matrix (README "Bad input", issue 7): every exported function of both front ends
-//! (the generic functions behind `export_fmi3!` / `export_fmi2!`), called in every state of
-//! the state machine, with a valid call and the invalid arguments that apply to it (NULL
-//! arrays, wrong counts, unknown value references, wrong types, a fixed parameter set in Step
-//! Mode, an output set, step sizes 0, < 0, NaN, ±Inf, doStep at a wrong communication point).
-//! Each call must give the status of the expectation table ([`only`], [`settable`], the
-//! standard's state tables, or the layer's documented behaviour where the standard leaves it
-//! open), a non-OK status must come with a log line, and the process must survive. The
+//! The misuse matrix (README "Bad input", issues 7 and 16): every exported function of both
+//! front ends (the generic functions behind `export_fmi3!` / `export_fmi2!`), called in every
+//! state of the state machine, with a valid call and the invalid arguments that apply to it
+//! (NULL arrays, wrong counts, unknown value references, wrong types, a fixed parameter set in
+//! Step Mode, an output set, step sizes 0, < 0, NaN, ±Inf, doStep at a wrong communication
+//! point, the FMU state itself passed to free-FMU-state, resource locations that are no file
+//! URI). Each call must give the status of the expectation table ([`only`], [`settable`]:
+//! the standard's co-simulation state tables, FMI 3.0 §2.3 (common states) and §4.2
+//! (co-simulation), FMI 2.0 §4.2.4; or the layer's documented behaviour where the standard
+//! leaves it open, docs/src/dev/conformance.md), a non-OK status must come with a log line,
+//! and the process must survive.
+//!
+//! The states (columns): Instantiated, Initialization Mode, Step Mode, Step Mode at
+//! stopTime (every doStep would compute past it: Error, FMI 3.0 §2.3.2 / FMI 2.0 §2.1.6),
+//! stepFailed (FMI 2.0 only: after a doStep returned Discard), the state after an Error
+//! (FMI 3.0: Terminated, §2.3.1; FMI 2.0: error), Terminated, and Poisoned (after a Fatal). The
 //! matrix it ran is printed (`cargo test --features fmi2 --test misuse_matrix -- --nocapture`)
 //! and written to `target/misuse-matrix-fmi3.txt` / `-fmi2.txt`; every cell must be exercised.
 //!
@@ -27,7 +35,6 @@ use fmi_export::model::{Causality, Model, Start, VarType, Variability, Variable}
 use keso_asmc_fmu::KesoAsmcModel;
 
 const WARNING: u32 = 1;
-#[cfg_attr(not(feature = "fmi2"), allow(dead_code))]
 const DISCARD: u32 = 2;
 const FATAL: u32 = 4;
 
@@ -36,17 +43,31 @@ enum St {
     Instantiated,
     Init,
     Step,
+    /// Step Mode at stopTime (startTime = stopTime = 0).
+    AtStop,
+    /// FMI 2.0 stepFailed (not reached through FMI 3.0: a Discard keeps Step Mode).
+    StepFailed,
+    /// After a call returned Error (a doStep with h = 0 in Step Mode).
+    AfterError,
     Terminated,
     Poisoned,
 }
 
-const STATES: [St; 5] = [
+const STATES: [St; 8] = [
     St::Instantiated,
     St::Init,
     St::Step,
+    St::AtStop,
+    St::StepFailed,
+    St::AfterError,
     St::Terminated,
     St::Poisoned,
 ];
+
+/// Does `front` reach `st` (FMI 3.0 has no stepFailed)?
+fn reaches(front: Front, st: St) -> bool {
+    !(front == Front::Fmi3 && st == St::StepFailed)
+}
 
 impl St {
     fn name(self, front: Front) -> &'static str {
@@ -57,6 +78,11 @@ impl St {
             (Front::Fmi2, St::Init) => "InitializationMode",
             #[cfg(feature = "fmi2")]
             (Front::Fmi2, St::Step) => "SlaveInitialized",
+            (Front::Fmi3, St::AfterError) => "Terminated(Error)",
+            #[cfg(feature = "fmi2")]
+            (Front::Fmi2, St::AfterError) => "error",
+            (_, St::AtStop) => "Step@stopTime",
+            (_, St::StepFailed) => "stepFailed",
             (_, St::Instantiated) => "Instantiated",
             (_, St::Terminated) => "Terminated",
             (_, St::Poisoned) => "Poisoned",
@@ -76,12 +102,36 @@ fn status_name(s: u32) -> &'static str {
 }
 
 /// OK in `states`, Error elsewhere (in Poisoned too: after a Fatal only free is allowed).
+/// Step Mode at stopTime counts as Step Mode (only a doStep differs: [`strictly`]).
 fn only(states: &'static [St]) -> Box<dyn Fn(St) -> u32> {
+    Box::new(move |s| {
+        let s = if s == St::AtStop { St::Step } else { s };
+        if states.contains(&s) {
+            OK
+        } else {
+            ERROR
+        }
+    })
+}
+/// OK in `states` only (Step Mode at stopTime is not Step Mode here).
+fn strictly(states: &'static [St]) -> Box<dyn Fn(St) -> u32> {
     Box::new(move |s| if states.contains(&s) { OK } else { ERROR })
 }
 /// OK in every live state.
 fn live() -> Box<dyn Fn(St) -> u32> {
-    only(&[St::Instantiated, St::Init, St::Step, St::Terminated])
+    only(&[
+        St::Instantiated,
+        St::Init,
+        St::Step,
+        St::StepFailed,
+        St::AfterError,
+        St::Terminated,
+    ])
+}
+/// `status` where `allowed` gives OK, Error elsewhere (a value the variable cannot take is a
+/// Discard where the set is allowed; where it is not, the state check comes first).
+fn where_ok(allowed: Box<dyn Fn(St) -> u32>, status: u32) -> Box<dyn Fn(St) -> u32> {
+    Box::new(move |s| if allowed(s) == OK { status } else { ERROR })
 }
 /// Error everywhere.
 fn never() -> Box<dyn Fn(St) -> u32> {
@@ -92,7 +142,8 @@ fn live_as(status: u32) -> Box<dyn Fn(St) -> u32> {
     Box::new(move |s| if s == St::Poisoned { ERROR } else { status })
 }
 
-/// The standard's rule (FMI 3.0 §3.2 state table, FMI 2.0 §4.2.4): when a variable may be set.
+/// The standard's rule (FMI 3.0 §2.3.2-§2.3.3 and §4.2, FMI 2.0 §4.2.4): when a variable
+/// may be set (never in stepFailed, after an Error or in Terminated).
 fn settable(v: &Variable) -> Box<dyn Fn(St) -> u32> {
     match (v.causality, v.variability) {
         (Causality::Input, _) | (Causality::Parameter, Variability::Tunable) => {
@@ -212,8 +263,17 @@ fn reach<M: Model>(front: Front, st: St, h: f64) -> Option<Abi<M>> {
     if st == St::Poisoned && panic_vr.is_none() {
         return None;
     }
+    if !reaches(front, st) {
+        return None;
+    }
     let a = Abi::<M>::new(front);
     if st == St::Instantiated {
+        return Some(a);
+    }
+    if st == St::AtStop {
+        // startTime = stopTime = 0: every doStep would compute past stopTime.
+        assert_eq!(a.enter_init_until(0.0), OK, "{front:?}: enter init");
+        assert!(a.exit_init() <= WARNING, "{front:?}: exit init");
         return Some(a);
     }
     assert!(a.enter_init() <= WARNING, "{front:?}: enter init");
@@ -223,6 +283,8 @@ fn reach<M: Model>(front: Front, st: St, h: f64) -> Option<Abi<M>> {
     assert!(a.exit_init() <= WARNING, "{front:?}: exit init");
     match st {
         St::Step => {}
+        St::StepFailed => assert_eq!(a.step(0.0, 1e12), DISCARD, "{front:?}: a huge step"),
+        St::AfterError => assert_eq!(a.step(0.0, 0.0), ERROR, "{front:?}: h = 0"),
         St::Terminated => assert_eq!(terminate(&a), OK),
         St::Poisoned => {
             assert_eq!(set_bool(&a, panic_vr.unwrap(), true), OK);
@@ -381,9 +443,9 @@ fn misuse_matrix() {
         let mut m2 = Matrix::new();
         let mut order2 = Vec::new();
         let n2 = run::<KesoAsmcModel>(front, &ka, false, &mut m2, &mut order2);
-        // Every cell exercised: each function in each state (the fixture reaches all five).
+        // Every cell exercised: each function in each state the front end reaches.
         for ((_, f), cells) in &m1 {
-            for st in STATES {
+            for st in STATES.into_iter().filter(|&s| reaches(front, s)) {
                 assert!(
                     cells.get(&st).is_some_and(|v| !v.is_empty()),
                     "{front:?} {f} not run in {st:?}"
@@ -391,7 +453,10 @@ fn misuse_matrix() {
             }
         }
         for ((_, f), cells) in &m2 {
-            for st in &STATES[..4] {
+            for st in STATES
+                .iter()
+                .filter(|&&s| reaches(front, s) && s != St::Poisoned)
+            {
                 assert!(
                     cells.get(st).is_some_and(|v| !v.is_empty()),
                     "KesoAsmc {front:?} {f} not run in {st:?}"

@@ -7,9 +7,26 @@ use fmi_export::model::{Model, VarType};
 
 use super::common_abi::{fmi2_callbacks, Abi, Env};
 use super::{
-    case, live, live_as, never, only, settable, start_f64, start_i64, vars, Case, St, DISCARD,
-    ERROR, OK, WARNING,
+    case, live, live_as, never, only, settable, start_f64, start_i64, strictly, vars, where_ok,
+    Case, St, DISCARD, ERROR, OK, WARNING,
 };
+
+/// FMI 2.0 §4.2.4: the getters are not allowed in instantiated (issue 16, point 3); in
+/// stepFailed, error and terminated they are (values for debugging).
+fn gettable() -> Box<dyn Fn(St) -> u32> {
+    only(&[
+        St::Init,
+        St::Step,
+        St::StepFailed,
+        St::AfterError,
+        St::Terminated,
+    ])
+}
+
+/// The status functions: in stepComplete, stepFailed and terminated only (§4.2.4).
+fn status_as(status: u32) -> Box<dyn Fn(St) -> u32> {
+    where_ok(only(&[St::Step, St::StepFailed, St::Terminated]), status)
+}
 
 fn envp<M: Model>(a: &Abi<M>) -> *mut c_void {
     (&*a.env as *const Env).cast_mut().cast()
@@ -159,7 +176,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         "valid",
         false,
         |a| unsafe { f::terminate::<M>(a.p) },
-        only(&[St::Step]),
+        only(&[St::Step, St::StepFailed]),
     ));
     c.push(case(
         "fmi2Reset",
@@ -174,7 +191,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         "valid",
         true,
         move |a| unsafe { f::do_step::<M>(a.p, 0.0, h, 0) },
-        only(&[St::Step]),
+        strictly(&[St::Step]),
     ));
     for (what, t, hh) in [
         ("h = 0", 0.0, 0.0),
@@ -202,7 +219,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
             let mut x = 0.0;
             unsafe { f::get_real::<M>(a.p, &out, 1, &mut x) }
         },
-        live(),
+        gettable(),
     ));
     c.push(case(
         "fmi2GetReal",
@@ -300,7 +317,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 let x = f64::NAN;
                 unsafe { f::set_real::<M>(a.p, &vr, 1, &x) }
             },
-            never(),
+            where_ok(settable(p), DISCARD),
         ));
     }
     if let Some(p) = v.fixed {
@@ -324,7 +341,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 let mut x = ptr::null();
                 unsafe { f::get_string::<M>(a.p, &vr, 1, &mut x) }
             },
-            live(),
+            gettable(),
         ));
     }
     if let Some(i) = v.int_set.filter(|i| i.ty == VarType::Enumeration) {
@@ -337,7 +354,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 let mut x = 0;
                 unsafe { f::get_integer::<M>(a.p, &vr, 1, &mut x) }
             },
-            live(),
+            gettable(),
         ));
         c.push(case(
             "fmi2SetReal",
@@ -388,7 +405,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                     let x = i32::MIN;
                     unsafe { f::set_integer::<M>(a.p, &vr, 1, &x) }
                 },
-                never(),
+                where_ok(settable(i), DISCARD),
             ));
         }
     }
@@ -419,7 +436,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 let mut x = 0;
                 unsafe { f::get_boolean::<M>(a.p, &vr, 1, &mut x) }
             },
-            live(),
+            gettable(),
         ));
         c.push(case(
             "fmi2SetBoolean",
@@ -629,21 +646,21 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         "fmi2DoStepStatus (nothing pending)",
         false,
         |a| unsafe { f::no_status::<M>(a.p, "fmi2GetStatus") },
-        live_as(DISCARD),
+        status_as(DISCARD),
     ));
     c.push(case(
         "fmi2GetIntegerStatus",
         "any kind (none has an Integer)",
         false,
         |a| unsafe { f::no_status::<M>(a.p, "fmi2GetIntegerStatus") },
-        live_as(DISCARD),
+        status_as(DISCARD),
     ));
     c.push(case(
         "fmi2GetStringStatus",
         "fmi2PendingStatus (nothing pending)",
         false,
         |a| unsafe { f::no_status::<M>(a.p, "fmi2GetStringStatus") },
-        live_as(DISCARD),
+        status_as(DISCARD),
     ));
     c.push(case(
         "fmi2GetRealStatus",
@@ -655,7 +672,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 f::get_real_status::<M>(a.p, sys::fmi2StatusKind_fmi2LastSuccessfulTime, &mut x)
             }
         },
-        live(),
+        status_as(OK),
     ));
     c.push(case(
         "fmi2GetRealStatus",
@@ -665,7 +682,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
             let mut x = 0.0;
             unsafe { f::get_real_status::<M>(a.p, sys::fmi2StatusKind_fmi2Terminated, &mut x) }
         },
-        live_as(DISCARD),
+        status_as(DISCARD),
     ));
     c.push(case(
         "fmi2GetRealStatus",
@@ -688,7 +705,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
             let mut x = 0;
             unsafe { f::get_boolean_status::<M>(a.p, sys::fmi2StatusKind_fmi2Terminated, &mut x) }
         },
-        live(),
+        status_as(OK),
     ));
     c.push(case(
         "fmi2GetBooleanStatus",
@@ -700,7 +717,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 f::get_boolean_status::<M>(a.p, sys::fmi2StatusKind_fmi2LastSuccessfulTime, &mut x)
             }
         },
-        live_as(DISCARD),
+        status_as(DISCARD),
     ));
 
     for name in [

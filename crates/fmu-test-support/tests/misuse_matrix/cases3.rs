@@ -7,7 +7,8 @@ use fmi_export::model::Model;
 
 use super::common_abi::{log3, Abi};
 use super::{
-    case, live, live_as, never, only, settable, start_f64, start_i64, vars, Case, St, ERROR, OK,
+    case, live, live_as, never, only, settable, start_f64, start_i64, strictly, vars, where_ok,
+    Case, St, DISCARD, ERROR, OK, WARNING,
 };
 
 fn envp<M: Model>(a: &Abi<M>) -> *mut c_void {
@@ -358,7 +359,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         "valid",
         true,
         move |a| do_step(a, 0.0, h, false),
-        only(&[St::Step]),
+        strictly(&[St::Step]),
     ));
     for (what, t, hh) in [
         ("h = 0", 0.0, 0.0),
@@ -512,7 +513,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 let x = f64::NAN;
                 unsafe { f::set_float64::<M>(a.p, &vr, 1, &x, 1) }
             },
-            never(),
+            where_ok(settable(p), DISCARD),
         ));
     }
     if let Some(p) = v.fixed {
@@ -601,7 +602,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                     let x = i64::MIN;
                     unsafe { f::set_int64::<M>(a.p, &vr, 1, &x, 1) }
                 },
-                never(),
+                where_ok(settable(i), DISCARD),
             ));
         }
     }
