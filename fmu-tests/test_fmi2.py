@@ -415,7 +415,7 @@ def raw_instantiate(lib, guid, location, log):
     return bool(c)
 
 
-def test_the_resource_location_is_a_file_uri_with_one_or_three_slashes_or_absent(both, tmp_path):
+def test_the_resource_location_is_a_file_uri_or_anything_else_with_a_warning(both, tmp_path):
     b = both("KesoAsmc")
     lib = ctypes.CDLL(str(pathlib.Path(b.dir2) / "binaries" / "linux64" / "KesoAsmc.so"))
     res = tmp_path / "my resources" / "ü"
@@ -425,8 +425,13 @@ def test_the_resource_location_is_a_file_uri_with_one_or_three_slashes_or_absent
     log = Logged()
     for ok in (uri.encode(), uri.replace("file:///", "file:/").encode(), None, b""):
         assert raw_instantiate(lib, b.md2.guid, ok, log), ok
-    for bad in (b"http://example.org/resources", b"file://elsewhere/res", b"file:///a%zz"):
-        assert not raw_instantiate(lib, b.md2.guid, bad, log), bad
+    n = len(log.lines)
+    # FMI 2.0 2.1.5 allows http/https/ftp; importers pass plain paths and file://C:/...:
+    # the FMUs read no resources, so a warning and an instance (issue 16, point 2).
+    for other in (b"http://example.org/resources", b"file://elsewhere/res", b"file:///a%zz",
+                  b"/plain/path", b"file://C:/fmu/resources"):
+        assert raw_instantiate(lib, b.md2.guid, other, log), other
+    assert {s for (_, _, s, _, _) in log.lines[n:]} == {1}  # fmi2Warning
     assert not raw_instantiate(lib, "{not-the-guid}", uri.encode(), log)
     text = "\n".join(log.messages())
     assert "scheme `http`" in text and "remote host `elsewhere`" in text and "percent-encoding" in text

@@ -214,12 +214,28 @@ pub unsafe fn instantiate<M: Model>(
             ))));
         }
         // SAFETY: as above (the location may be NULL).
+        // FMI 2.0 §2.1.5 allows any URI scheme (http, ftp, ...); importers also pass plain
+        // paths and `file://C:/...`. These FMUs read no resources: a location that is no
+        // local file URI gets a warning, never a NULL instance.
         let resources = match unsafe { string(fmu_resource_location) } {
             None => None,
             Some(s) if s.is_empty() => None,
-            Some(s) => Some(uri::file_uri_to_path(&s).map_err(|e| fail(Failure::error(e)))?),
+            Some(s) => match uri::file_uri_to_path(&s) {
+                Ok(path) => Some(path),
+                Err(e) => {
+                    logger.send(
+                        fmi2Status_fmi2Warning,
+                        log::CATEGORIES[log::WARNING].c_name,
+                        &format!(
+                            "fmi2Instantiate: {e}; {model} reads no resources: instantiated without a resource directory"
+                        ),
+                    );
+                    None
+                }
+            },
         };
-        let inner = Instance::<M>::with_vocabulary(&VOCABULARY, &name, resources, false).map_err(&fail)?;
+        let inner =
+            Instance::<M>::with_vocabulary(&VOCABULARY, &name, resources, false).map_err(&fail)?;
         let handle = Handle::into_raw(logger, LogSettings::new(logging_on != 0), inner);
         // SAFETY: just created by `Handle::into_raw` for this `M`.
         let h = unsafe { &*handle.cast::<H<M>>() };

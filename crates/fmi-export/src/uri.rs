@@ -1,7 +1,8 @@
 //! The FMI 2.0 `fmuResourceLocation`: a `file` URI (RFC 8089) of the FMU's resources
 //! directory, turned into a local path. Accepted: `file:///abs/path` (empty authority),
 //! `file://localhost/abs/path` and `file:/abs/path` (no authority), with percent-encoding;
-//! anything else is refused with a message saying what was expected.
+//! anything else is an error with a message saying what was expected, which fmi2Instantiate
+//! logs as a warning (these FMUs read no resources).
 #![forbid(unsafe_code)]
 
 /// The local directory a resource-location URI names.

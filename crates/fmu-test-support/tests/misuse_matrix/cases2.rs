@@ -33,16 +33,33 @@ fn envp<M: Model>(a: &Abi<M>) -> *mut c_void {
 }
 
 fn instantiate<M: Model>(a: &Abi<M>, ty: sys::fmi2Type, guid: &str) -> u32 {
+    instantiate_at(a, ty, guid, None)
+}
+
+/// Instantiate with `location` as fmuResourceLocation: Error if NULL came back, Warning if an
+/// instance came back with a warning, else OK.
+fn instantiate_at<M: Model>(
+    a: &Abi<M>,
+    ty: sys::fmi2Type,
+    guid: &str,
+    location: Option<&str>,
+) -> u32 {
     let name = CString::new("second").unwrap();
     let guid = CString::new(guid).unwrap();
+    let location = location.map(|l| CString::new(l).unwrap());
+    let lp = location.as_ref().map_or(ptr::null(), |l| l.as_ptr());
     let cb = fmi2_callbacks(envp(a));
-    let p =
-        unsafe { f::instantiate::<M>(name.as_ptr(), ty, guid.as_ptr(), ptr::null(), &cb, 0, 0) };
+    let before = a.n_lines();
+    let p = unsafe { f::instantiate::<M>(name.as_ptr(), ty, guid.as_ptr(), lp, &cb, 0, 0) };
     if p.is_null() {
         ERROR
     } else {
         unsafe { f::free_instance::<M>(p) };
-        OK
+        if a.lines_since(before).iter().any(|(s, _)| *s == WARNING) {
+            WARNING
+        } else {
+            OK
+        }
     }
 }
 
@@ -117,6 +134,29 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         move |a| instantiate(a, sys::fmi2Type_fmi2ModelExchange, &g),
         Box::new(|_| ERROR),
     ));
+    // Issue 16, point 2: any URI scheme is allowed by FMI 2.0 (§2.1.5); sloppy importers pass
+    // plain paths or `file://C:/...`. These FMUs read no resources: a warning, an instance.
+    for (what, location, status) in [
+        ("file:///tmp (a file URI)", "file:///tmp/resources", OK),
+        ("file://localhost/tmp", "file://localhost/tmp/resources", OK),
+        ("https URI", "https://example.org/fmu/resources/", WARNING),
+        ("ftp URI", "ftp://example.org/resources", WARNING),
+        ("a plain path", "/tmp/resources", WARNING),
+        (
+            "file://C:/ (sloppy Windows)",
+            "file://C:/fmu/resources",
+            WARNING,
+        ),
+    ] {
+        let g = guid.clone();
+        c.push(case(
+            "fmi2Instantiate",
+            what,
+            false,
+            move |a| instantiate_at(a, sys::fmi2Type_fmi2CoSimulation, &g, Some(location)),
+            Box::new(move |_| status),
+        ));
+    }
     c.push(case(
         "fmi2FreeInstance",
         "valid (allowed after a Fatal too)",
