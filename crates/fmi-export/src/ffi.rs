@@ -57,6 +57,20 @@ pub struct Handle<M: Model, S: Sink> {
     pub inner: Instance<M>,
     /// Strings handed to the importer (FMI 2.0 fmi2GetString), valid until the next get.
     pub strings: Vec<CString>,
+    /// The FMU states this instance handed out and did not free yet (boxes of
+    /// `StateBox<M>`): a state pointer is dereferenced only if it is one of them.
+    states: Vec<*mut c_void>,
+}
+
+impl<M: Model, S: Sink> Drop for Handle<M, S> {
+    /// FMU states not freed by the importer are freed with their instance.
+    fn drop(&mut self) {
+        for p in self.states.drain(..) {
+            // SAFETY: every pointer in `states` came from `Box::into_raw` of a
+            // `StateBox<M>` in this module and was not freed (it would have been removed).
+            drop(unsafe { Box::from_raw(p.cast::<StateBox<M>>()) });
+        }
+    }
 }
 
 impl<M: Model, S: Sink> Handle<M, S> {
@@ -69,6 +83,7 @@ impl<M: Model, S: Sink> Handle<M, S> {
             settings,
             inner,
             strings: Vec::new(),
+            states: Vec::new(),
         }))
         .cast()
     }
@@ -322,49 +337,90 @@ pub unsafe fn unsupported<M: Model, S: Sink>(
 /// Marks a live FMU state.
 const STATE_TAG: u64 = 0x4B45_534F_5354_4154; // "KESOSTAT"
 
-/// What an `fmi2FMUstate` / `fmi3FMUState` points to.
+/// What an `fmi2FMUstate` / `fmi3FMUState` points to. `#[repr(C)]` with the tag first, so
+/// that the first word of a live state is never a pointer this module handed out.
+#[repr(C)]
 struct StateBox<M: Model> {
     tag: u64,
     core: Core<M>,
 }
 
-/// # Safety
-/// A non-NULL `p` was returned by this module for the same `M` and not freed.
-unsafe fn state_ref<'a, M: Model>(p: *mut c_void) -> Result<&'a mut StateBox<M>, Failure> {
+impl<M: Model, S: Sink> Handle<M, S> {
+    /// Is `p` a state of this instance that is not freed yet?
+    fn is_live_state(&self, p: *mut c_void) -> bool {
+        !p.is_null() && self.states.contains(&p)
+    }
+
+    /// The state behind `p`, which must be a live state of this instance.
+    fn state_ref(&self, p: *mut c_void) -> Result<&mut StateBox<M>, Failure> {
+        live_state::<M>(&self.states, p)
+    }
+
+    /// A new state holding `core`, registered as live.
+    fn new_state(&mut self, core: Core<M>) -> *mut c_void {
+        let p: *mut c_void = Box::into_raw(Box::new(StateBox {
+            tag: STATE_TAG,
+            core,
+        }))
+        .cast();
+        self.states.push(p);
+        p
+    }
+
+    /// Free the live state `p` (unregistered first).
+    fn drop_state(&mut self, p: *mut c_void) {
+        if let Some(k) = self.states.iter().position(|&q| q == p) {
+            self.states.swap_remove(k);
+            // SAFETY: `p` was registered: allocated by `new_state`, freed only here, once
+            // (it is no longer registered).
+            let mut b = unsafe { Box::from_raw(p.cast::<StateBox<M>>()) };
+            b.tag = 0;
+            drop(b);
+        }
+    }
+}
+
+/// The state behind `p`, which must be one of `states` (checked before any dereference: a
+/// foreign or freed pointer is an error, never read). Its lifetime is not tied to `states`,
+/// so the caller can use the instance next to it; it must not outlive the state.
+#[allow(clippy::mut_from_ref)]
+fn live_state<'a, M: Model>(
+    states: &[*mut c_void],
+    p: *mut c_void,
+) -> Result<&'a mut StateBox<M>, Failure> {
     if p.is_null() {
         return Err(Failure::error("FMUState is NULL"));
     }
-    // SAFETY: by contract a live StateBox<M> allocated by this module.
-    let s = unsafe { &mut *p.cast::<StateBox<M>>() };
-    if s.tag != STATE_TAG {
+    if !states.contains(&p) {
         return Err(Failure::error(
-            "FMUState is not a live FMU state of this FMU",
+            "FMUState is not a live FMU state of this instance",
         ));
     }
+    // SAFETY: `p` is registered: a live `StateBox<M>` allocated by `Handle::new_state`,
+    // owned by the instance and used by one call at a time (one thread per instance).
+    let s = unsafe { &mut *p.cast::<StateBox<M>>() };
+    debug_assert_eq!(s.tag, STATE_TAG);
     Ok(s)
 }
 
 /// Get-FMU-state: a new state in `*out` if it is NULL, else overwrite the state it holds.
 ///
 /// # Safety
-/// `out` is NULL or valid for reads and writes; `*out` is NULL or a live state of this model.
-pub unsafe fn get_state<M: Model>(inst: &mut Instance<M>, out: *mut *mut c_void) -> Outcome {
-    if out.is_null() {
+/// `out` is NULL or valid for reads and writes of a pointer.
+pub unsafe fn get_state<M: Model, S: Sink>(h: &mut Handle<M, S>, out: *mut *mut c_void) -> Outcome {
+    if out.is_null() || !out.is_aligned() {
         return Err(Failure::error("FMUState is NULL"));
     }
-    // SAFETY: non-NULL and valid by contract.
+    // SAFETY: non-NULL, aligned and valid by contract.
     let existing = unsafe { *out };
     if existing.is_null() {
-        let b = Box::new(StateBox {
-            tag: STATE_TAG,
-            core: inst.snapshot()?,
-        });
+        let core = h.inner.snapshot()?;
+        let p = h.new_state(core);
         // SAFETY: as above.
-        unsafe { *out = Box::into_raw(b).cast() };
+        unsafe { *out = p };
     } else {
-        // SAFETY: by contract a live state of this model.
-        let s = unsafe { state_ref::<M>(existing) }?;
-        inst.snapshot_into(&mut s.core)?;
+        let s = live_state::<M>(&h.states, existing)?;
+        h.inner.snapshot_into(&mut s.core)?;
     }
     Ok(Success::Ok)
 }
@@ -372,32 +428,52 @@ pub unsafe fn get_state<M: Model>(inst: &mut Instance<M>, out: *mut *mut c_void)
 /// Set-FMU-state.
 ///
 /// # Safety
-/// `state` is NULL or a live state of this model.
-pub unsafe fn set_state<M: Model>(inst: &mut Instance<M>, state: *mut c_void) -> Outcome {
-    // SAFETY: forwarded contract.
-    let s = unsafe { state_ref::<M>(state) }?;
-    inst.restore(&s.core);
+/// None beyond the handle's: `state` is checked against the live states before use.
+pub unsafe fn set_state<M: Model, S: Sink>(h: &mut Handle<M, S>, state: *mut c_void) -> Outcome {
+    let s = live_state::<M>(&h.states, state)?;
+    h.inner.restore(&s.core);
     Ok(Success::Ok)
 }
 
 /// Free-FMU-state (`*state` NULL does nothing); sets `*state` to NULL.
 ///
+/// A known importer bug (fmusim of the Reference FMUs up to #682, with
+/// `--final-fmu-state-file`) passes the state itself instead of a pointer to it: `state` is
+/// then one of this instance's live states. It is recognised before anything is read
+/// through it, freed, and answered with a warning (nothing can be set to NULL).
+///
 /// # Safety
-/// `state` is NULL or valid for reads and writes; `*state` is NULL or a live state of `M`.
-pub unsafe fn free_state<M: Model>(state: *mut *mut c_void) -> Outcome {
+/// `state` is NULL, a live state of this instance, or valid for reads and writes of a
+/// pointer.
+pub unsafe fn free_state<M: Model, S: Sink>(
+    h: &mut Handle<M, S>,
+    state: *mut *mut c_void,
+) -> Outcome {
     if state.is_null() {
         return Err(Failure::error("FMUState is NULL"));
     }
-    // SAFETY: non-NULL and valid by contract.
+    let as_state: *mut c_void = state.cast();
+    if h.is_live_state(as_state) {
+        h.drop_state(as_state);
+        return Ok(Success::Warning(
+            "got the FMU state itself instead of a pointer to it (an importer bug):              freed it; the importer's variable still holds the freed pointer"
+                .into(),
+        ));
+    }
+    if !state.is_aligned() {
+        return Err(Failure::error("FMUState is not aligned"));
+    }
+    // SAFETY: not a state of ours, so by contract a pointer to the importer's variable.
     let p = unsafe { *state };
     if p.is_null() {
         return Ok(Success::Ok);
     }
-    // SAFETY: by contract a live state of this model.
-    let s = unsafe { state_ref::<M>(p) }?;
-    s.tag = 0;
-    // SAFETY: allocated by `Box::into_raw` in this module, freed once (its tag is cleared).
-    drop(unsafe { Box::from_raw(p.cast::<StateBox<M>>()) });
+    if !h.is_live_state(p) {
+        return Err(Failure::error(
+            "FMUState is not a live FMU state of this instance",
+        ));
+    }
+    h.drop_state(p);
     // SAFETY: as above.
     unsafe { *state = ptr::null_mut() };
     Ok(Success::Ok)
@@ -406,11 +482,13 @@ pub unsafe fn free_state<M: Model>(state: *mut *mut c_void) -> Outcome {
 /// Serialized-FMU-state-size.
 ///
 /// # Safety
-/// `state` is NULL or a live state of `M`; `size` is NULL or writable.
-pub unsafe fn state_size<M: Model>(state: *mut c_void, size: *mut usize) -> Outcome {
-    // SAFETY: forwarded contract.
-    let s = unsafe { state_ref::<M>(state) }?;
-    let n = Instance::<M>::serialize(&s.core).len();
+/// `size` is NULL or writable; `state` is checked against the live states.
+pub unsafe fn state_size<M: Model, S: Sink>(
+    h: &mut Handle<M, S>,
+    state: *mut c_void,
+    size: *mut usize,
+) -> Outcome {
+    let n = Instance::<M>::serialize(&h.state_ref(state)?.core).len();
     // SAFETY: forwarded contract.
     unsafe { put(size, n, "size") }?;
     Ok(Success::Ok)
@@ -419,16 +497,15 @@ pub unsafe fn state_size<M: Model>(state: *mut c_void, size: *mut usize) -> Outc
 /// Serialize-FMU-state into `size` bytes at `out` (the size the size function gave).
 ///
 /// # Safety
-/// `state` is NULL or a live state of `M`; `out` is NULL or holds `size` writable bytes.
-pub unsafe fn serialize_state<M: Model>(
+/// `out` is NULL or holds `size` writable bytes; `state` is checked against the live states.
+pub unsafe fn serialize_state<M: Model, S: Sink>(
+    h: &mut Handle<M, S>,
     state: *mut c_void,
     out: *mut u8,
     size: usize,
     size_call: &str,
 ) -> Outcome {
-    // SAFETY: forwarded contract.
-    let s = unsafe { state_ref::<M>(state) }?;
-    let bytes = Instance::<M>::serialize(&s.core);
+    let bytes = Instance::<M>::serialize(&h.state_ref(state)?.core);
     if size != bytes.len() {
         return Err(Failure::error(format!(
             "size is {size}, {size_call} said {}",
@@ -446,29 +523,26 @@ pub unsafe fn serialize_state<M: Model>(
 ///
 /// # Safety
 /// `bytes` is NULL or holds `size` readable bytes; `state` as in [`get_state`].
-pub unsafe fn deserialize_state<M: Model>(
+pub unsafe fn deserialize_state<M: Model, S: Sink>(
+    h: &mut Handle<M, S>,
     bytes: *const u8,
     size: usize,
     state: *mut *mut c_void,
 ) -> Outcome {
-    if state.is_null() {
+    if state.is_null() || !state.is_aligned() {
         return Err(Failure::error("FMUState is NULL"));
     }
     // SAFETY: forwarded contract.
     let bytes = unsafe { slice(bytes, size, "serializedState") }?;
     let core = Instance::<M>::deserialize(bytes)?;
-    // SAFETY: non-NULL and valid by contract.
+    // SAFETY: non-NULL, aligned and valid by contract.
     let existing = unsafe { *state };
     if existing.is_null() {
-        let b = Box::new(StateBox {
-            tag: STATE_TAG,
-            core,
-        });
+        let p = h.new_state(core);
         // SAFETY: as above.
-        unsafe { *state = Box::into_raw(b).cast() };
+        unsafe { *state = p };
     } else {
-        // SAFETY: by contract a live state of this model.
-        unsafe { state_ref::<M>(existing) }?.core = core;
+        h.state_ref(existing)?.core = core;
     }
     Ok(Success::Ok)
 }

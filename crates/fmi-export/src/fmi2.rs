@@ -598,29 +598,21 @@ pub unsafe fn set_string<M: Model>(
 /// FMI 2.0 contract of fmi2GetFMUstate.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe {
-        with::<M>(c, "fmi2GetFMUstate", |h| {
-            ffi::get_state(&mut h.inner, state)
-        })
-    }
+    unsafe { with::<M>(c, "fmi2GetFMUstate", |h| ffi::get_state(h, state)) }
 }
 
 /// # Safety
 /// FMI 2.0 contract of fmi2SetFMUstate.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe {
-        with::<M>(c, "fmi2SetFMUstate", |h| {
-            ffi::set_state(&mut h.inner, state)
-        })
-    }
+    unsafe { with::<M>(c, "fmi2SetFMUstate", |h| ffi::set_state(h, state)) }
 }
 
 /// # Safety
 /// FMI 2.0 contract of fmi2FreeFMUstate.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe { with::<M>(c, "fmi2FreeFMUstate", |_| ffi::free_state::<M>(state)) }
+    unsafe { with::<M>(c, "fmi2FreeFMUstate", |h| ffi::free_state(h, state)) }
 }
 
 /// # Safety
@@ -632,8 +624,8 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 ) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
-        with::<M>(c, "fmi2SerializedFMUstateSize", |_| {
-            ffi::state_size::<M>(state, size)
+        with::<M>(c, "fmi2SerializedFMUstateSize", |h| {
+            ffi::state_size(h, state, size)
         })
     }
 }
@@ -648,8 +640,9 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     // SAFETY: forwarded contract (fmi2Byte is a C char: the same bytes as u8).
     unsafe {
-        with::<M>(c, "fmi2SerializeFMUstate", |_| {
-            ffi::serialize_state::<M>(
+        with::<M>(c, "fmi2SerializeFMUstate", |h| {
+            ffi::serialize_state(
+                h,
                 state,
                 serialized_state.cast(),
                 size,
@@ -669,8 +662,8 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     // SAFETY: forwarded contract (fmi2Byte is a C char: the same bytes as u8).
     unsafe {
-        with::<M>(c, "fmi2DeSerializeFMUstate", |_| {
-            ffi::deserialize_state::<M>(serialized_state.cast(), size, state)
+        with::<M>(c, "fmi2DeSerializeFMUstate", |h| {
+            ffi::deserialize_state(h, serialized_state.cast(), size, state)
         })
     }
 }

@@ -688,7 +688,7 @@ pub unsafe fn get_fmu_state<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(instance, "fmi3GetFMUState", |i| {
-            ffi::get_state(&mut i.inner, fmu_state)
+            ffi::get_state(i, fmu_state)
         })
     }
 }
@@ -702,7 +702,7 @@ pub unsafe fn set_fmu_state<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(instance, "fmi3SetFMUState", |i| {
-            ffi::set_state(&mut i.inner, fmu_state)
+            ffi::set_state(i, fmu_state)
         })
     }
 }
@@ -715,8 +715,8 @@ pub unsafe fn free_fmu_state<M: Model>(
 ) -> fmi3Status {
     // SAFETY: forwarded contract.
     unsafe {
-        with_instance::<M>(instance, "fmi3FreeFMUState", |_| {
-            ffi::free_state::<M>(fmu_state)
+        with_instance::<M>(instance, "fmi3FreeFMUState", |h| {
+            ffi::free_state(h, fmu_state)
         })
     }
 }
@@ -730,8 +730,8 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 ) -> fmi3Status {
     // SAFETY: forwarded contract.
     unsafe {
-        with_instance::<M>(instance, "fmi3SerializedFMUStateSize", |_| {
-            ffi::state_size::<M>(fmu_state, size)
+        with_instance::<M>(instance, "fmi3SerializedFMUStateSize", |h| {
+            ffi::state_size(h, fmu_state, size)
         })
     }
 }
@@ -746,8 +746,9 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ) -> fmi3Status {
     // SAFETY: forwarded contract.
     unsafe {
-        with_instance::<M>(instance, "fmi3SerializeFMUState", |_| {
-            ffi::serialize_state::<M>(
+        with_instance::<M>(instance, "fmi3SerializeFMUState", |h| {
+            ffi::serialize_state(
+                h,
                 fmu_state,
                 serialized_state,
                 size,
@@ -767,8 +768,8 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 ) -> fmi3Status {
     // SAFETY: forwarded contract.
     unsafe {
-        with_instance::<M>(instance, "fmi3DeserializeFMUState", |_| {
-            ffi::deserialize_state::<M>(serialized_state, size, fmu_state)
+        with_instance::<M>(instance, "fmi3DeserializeFMUState", |h| {
+            ffi::deserialize_state(h, serialized_state, size, fmu_state)
         })
     }
 }

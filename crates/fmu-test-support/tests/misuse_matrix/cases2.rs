@@ -599,6 +599,31 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         |a| unsafe { f::set_fmu_state::<M>(a.p, ptr::null_mut()) },
         never(),
     ));
+    // Issue 16, point 8: fmusim (Reference FMUs before #682, --final-fmu-state-file) passes
+    // the state itself instead of a pointer to it. Recognised as a live state of the instance
+    // before anything is read through it: freed, a warning, no crash.
+    c.push(case(
+        "fmi2FreeFMUstate",
+        "the FMU state itself (fmusim bug)",
+        false,
+        |a| {
+            let s = take(a);
+            unsafe { f::free_fmu_state::<M>(a.p, s.cast()) }
+        },
+        live_as(WARNING),
+    ));
+    // A pointer to a variable holding something that is no state of this instance.
+    c.push(case(
+        "fmi2FreeFMUstate",
+        "*FMUState is no state of this instance",
+        false,
+        |a| {
+            let mut x = 0u64;
+            let mut s: *mut c_void = (&mut x as *mut u64).cast();
+            unsafe { f::free_fmu_state::<M>(a.p, &mut s) }
+        },
+        never(),
+    ));
     c.push(case(
         "fmi2FreeFMUstate",
         "its own state",
