@@ -149,8 +149,8 @@ def test_the_archive_has_binaries_linux64_and_the_binary_exports_the_44_fmi2_fun
     syms = sorted(line.split()[-1] for line in out.stdout.splitlines() if line.strip())
     fmi2 = [s for s in syms if s.startswith("fmi2")]
     assert len(fmi2) == 44, fmi2
-    # fmi-sys's FMI 2.0 feature adds its importer-side logger sink; nothing else.
-    assert sorted(set(syms) - set(fmi2)) == ["callback_log"]
+    # Exactly the standard's functions (issue 16, point 7: no fmi-sys `callback_log`).
+    assert sorted(set(syms) - set(fmi2)) == []
 
 
 @pytest.mark.parametrize("name", MODELS)

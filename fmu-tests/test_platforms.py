@@ -48,7 +48,7 @@ WINDOWS_SYSTEM_DLLS = {
     "kernel32.dll", "ntdll.dll", "msvcrt.dll", "ucrtbase.dll", "advapi32.dll", "bcrypt.dll",
     "bcryptprimitives.dll", "userenv.dll", "ws2_32.dll",
 }
-EXPORTS = {"fmi3": ("fmi3", 75, set()), "fmi2": ("fmi2", 44, {"callback_log"})}
+EXPORTS = {"fmi3": ("fmi3", 75, set()), "fmi2": ("fmi2", 44, set())}
 
 
 def archive(model, version):

@@ -363,9 +363,8 @@ pub fn check_binary(
 fn expected_exports(version: FmiVersion) -> (&'static str, usize, &'static [&'static str]) {
     match version {
         FmiVersion::V3 => ("fmi3", 75, &[]),
-        // fmi-sys's `fmi2` feature defines `callback_log` (a logger for Rust FMI 2.0
-        // importers); the FMI 2.0 packaging allows it in the native binary as well.
-        FmiVersion::V2 => ("fmi2", 44, &["callback_log"]),
+        // Exactly the 44 functions (no fmi-sys `callback_log`, issue 16 point 7).
+        FmiVersion::V2 => ("fmi2", 44, &[]),
     }
 }
 

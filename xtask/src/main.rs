@@ -72,11 +72,6 @@ impl Version {
     }
 }
 
-/// The one symbol besides the fmi2 functions an FMI 2.0 binary exports: fmi-sys's `fmi2`
-/// feature (whose bindgen types the exports are checked against) defines it, for the logger
-/// of Rust FMI 2.0 importers; nothing in the FMU calls it.
-const FMI_SYS_FMI2_SYMBOL: &str = "callback_log";
-
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
@@ -130,14 +125,13 @@ fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
         .unwrap_or_else(|_| root.join("target"));
     let lib = target.join("release").join(fmu.lib_file());
     let syms = exported_symbols(&lib)?;
-    let (prefix, count, allowed) = match version {
-        Version::Fmi3 => ("fmi3", 75, None),
-        Version::Fmi2 => ("fmi2", 44, Some(FMI_SYS_FMI2_SYMBOL)),
+    // Exactly the standard's functions: nothing else (fmi-export's FMI 2.0 front end does
+    // not use fmi-sys's `fmi2` feature, whose `callback_log` used to be exported too).
+    let (prefix, count) = match version {
+        Version::Fmi3 => ("fmi3", 75),
+        Version::Fmi2 => ("fmi2", 44),
     };
-    let extra: Vec<&String> = syms
-        .iter()
-        .filter(|s| !s.starts_with(prefix) && Some(s.as_str()) != allowed)
-        .collect();
+    let extra: Vec<&String> = syms.iter().filter(|s| !s.starts_with(prefix)).collect();
     let n = syms.iter().filter(|s| s.starts_with(prefix)).count();
     if !extra.is_empty() || n != count {
         return Err(format!(

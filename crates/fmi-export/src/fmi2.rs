@@ -28,7 +28,8 @@ use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
-pub use fmi_sys::fmi2 as sys;
+#[path = "fmi2_sys.rs"]
+pub mod sys;
 use sys::*;
 
 use super::ffi::{self, c_message, panic_text, put, slice, slice_mut, string, Handle, Sink};
