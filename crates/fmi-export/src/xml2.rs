@@ -275,11 +275,22 @@ pub fn model_description(
         for v in initial {
             match v.initial_dependencies {
                 Some(d) => {
+                    // The independent variable is not listed in FMI 2.0 (see above): a
+                    // dependency on the start time is left out (fmi2SetupExperiment sets it
+                    // before any value is exchanged, so it closes no loop).
+                    let d: Vec<u32> = d
+                        .iter()
+                        .copied()
+                        .filter(|&vr| {
+                            info.variable(vr)
+                                .is_some_and(|k| k.causality != Causality::Independent)
+                        })
+                        .collect();
                     let _ = writeln!(
                         out,
                         "      <Unknown index=\"{}\" dependencies=\"{}\"/>",
                         index_of(v.vr)?,
-                        index_list(d)?
+                        index_list(&d)?
                     );
                 }
                 None => {
