@@ -273,7 +273,15 @@ fn run_cross_build(
             format!("BINDGEN_EXTRA_CLANG_ARGS_{target_env}"),
             bindgen_args,
         )
-        .args(["build", "--quiet", "--release", "-p", package, "--features", feature])
+        .args([
+            "build",
+            "--quiet",
+            "--release",
+            "-p",
+            package,
+            "--features",
+            feature,
+        ])
         .args(["-Zbuild-std=std,panic_unwind", "--target", target])
         .arg("--target-dir")
         .arg(&dir)

@@ -38,9 +38,18 @@ struct Fmu {
 
 /// Every FMU of the project, one line each (the folder is `fmus/<model name>/`).
 const FMUS: &[Fmu] = &[
-    Fmu { info: &keso_asmc_fmu::MODEL_INFO, package: "keso-asmc-fmu" },
-    Fmu { info: &eha_plant_fmu::MODEL_INFO, package: "eha-plant-fmu" },
-    Fmu { info: &trapezoid_reference_fmu::MODEL_INFO, package: "trapezoid-reference-fmu" },
+    Fmu {
+        info: &keso_asmc_fmu::MODEL_INFO,
+        package: "keso-asmc-fmu",
+    },
+    Fmu {
+        info: &eha_plant_fmu::MODEL_INFO,
+        package: "eha-plant-fmu",
+    },
+    Fmu {
+        info: &trapezoid_reference_fmu::MODEL_INFO,
+        package: "trapezoid-reference-fmu",
+    },
 ];
 
 impl Fmu {
@@ -175,7 +184,10 @@ fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
         let path = fmu.folder().join(name);
         fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))
     };
-    add("documentation/index.html", &read("documentation/index.html")?)?;
+    add(
+        "documentation/index.html",
+        &read("documentation/index.html")?,
+    )?;
     let license = read("LICENSE.txt")?;
     add("licenses/LICENSE.txt", &license)?;
     z.finish().map_err(|e| e.to_string())?;
@@ -282,8 +294,17 @@ mod tests {
         registered.sort();
         assert_eq!(folders, registered);
         for f in FMUS {
-            for file in ["Cargo.toml", "build.rs", "LICENSE.txt", "documentation/index.html"] {
-                assert!(f.folder().join(file).is_file(), "{}: {file}", f.info.model_name);
+            for file in [
+                "Cargo.toml",
+                "build.rs",
+                "LICENSE.txt",
+                "documentation/index.html",
+            ] {
+                assert!(
+                    f.folder().join(file).is_file(),
+                    "{}: {file}",
+                    f.info.model_name
+                );
             }
             let toml = format!("{}.toml", f.info.model_name);
             assert!(f.folder().join(&toml).is_file(), "{toml}");

@@ -4,9 +4,9 @@
 //!
 //! `cargo run --release --example paper_closed_loop -- [report.md]`
 
-use keso_control::{Controller, ControllerConfig, ControllerKind, Measurement, Reference};
 use eha_plant::reference::ReferenceTrajectory;
 use eha_plant::{Plant, PlantParameters};
+use keso_control::{Controller, ControllerConfig, ControllerKind, Measurement, Reference};
 use std::fmt::Write as _;
 
 /// Table 3 of the paper: (controller, MAAE, MAE, IAE).

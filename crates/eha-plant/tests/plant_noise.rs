@@ -4,9 +4,7 @@
 
 use core::f64::consts::PI;
 use eha_plant::noise::splitmix64;
-use eha_plant::{
-    MeasurementNoise, NoiseParameters, Plant, PlantParameters, Xoshiro256PlusPlus,
-};
+use eha_plant::{MeasurementNoise, NoiseParameters, Plant, PlantParameters, Xoshiro256PlusPlus};
 
 fn white_only() -> NoiseParameters {
     NoiseParameters {

@@ -22,7 +22,15 @@ fn library() -> Library {
             let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
             let status = Command::new(env!("CARGO"))
                 .current_dir(&root)
-                .args(["build", "--quiet", "--release", "-p", "keso-asmc-fmu", "--features", "fmi3"])
+                .args([
+                    "build",
+                    "--quiet",
+                    "--release",
+                    "-p",
+                    "keso-asmc-fmu",
+                    "--features",
+                    "fmi3",
+                ])
                 .status()
                 .expect("cargo");
             assert!(status.success(), "building the FMU binary failed");

@@ -26,9 +26,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::ptr;
 
+use eha_plant_fmu::MODEL_INFO as PLANT;
 use fmi_export::fmi3::sys::*;
 use fmi_export::model::ModelInfo;
-use eha_plant_fmu::MODEL_INFO as PLANT;
 use keso_asmc_fmu::MODEL_INFO as CONTROLLER;
 use trapezoid_reference_fmu::MODEL_INFO as REFERENCE;
 

@@ -32,6 +32,8 @@ pub struct Env {
     pub lines: RefCell<Vec<(u32, String)>>,
 }
 
+/// The C string at `p` (test code: only called with strings an FMU passed to a logger).
+#[allow(clippy::not_unsafe_ptr_arg_deref)]
 pub fn text(p: *const c_char) -> String {
     unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
 }
@@ -199,9 +201,7 @@ impl<M: Model> Abi<M> {
     pub fn get(&self, vr: u32) -> f64 {
         let mut x = f64::NAN;
         let s = match self.front {
-            Front::Fmi3 => unsafe {
-                fmi_export::fmi3::get_float64::<M>(self.p, &vr, 1, &mut x, 1)
-            },
+            Front::Fmi3 => unsafe { fmi_export::fmi3::get_float64::<M>(self.p, &vr, 1, &mut x, 1) },
             #[cfg(feature = "fmi2")]
             Front::Fmi2 => unsafe { fmi_export::fmi2::get_real::<M>(self.p, &vr, 1, &mut x) },
         };

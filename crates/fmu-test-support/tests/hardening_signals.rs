@@ -6,10 +6,10 @@
 //! one warning per fault episode (at its first step, naming the input), none at the other
 //! samples; `fault` cleared at the first good sample and the tracking back to that of a run
 //! without the fault; no Float64 output of any of the three FMUs ever NaN.
+use eha_plant_fmu::EhaPlantModel;
 use fmi_export::instance::Instance;
 use fmi_export::model::{Causality, Model, VarType};
 use fmi_export::status::{Outcome, Success};
-use eha_plant_fmu::EhaPlantModel;
 use keso_asmc_fmu::KesoAsmcModel;
 use trapezoid_reference_fmu::TrapezoidReferenceModel;
 

@@ -389,7 +389,7 @@ fn render(front: Front, title: &str, m: &Matrix) -> String {
 
 fn write_out(name: &str, text: &str) {
     let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../target"));
-    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(dir).unwrap();
     std::fs::write(dir.join(name), text).unwrap();
     println!("{text}");
 }

@@ -2,9 +2,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use keso_control::observer::keso_gain;
-use keso_control::{
-    Controller, ControllerConfig, Measurement, PhysicalParameters, Reference,
-};
+use keso_control::{Controller, ControllerConfig, Measurement, PhysicalParameters, Reference};
 use std::hint::black_box;
 
 fn one_sample(c: &mut Criterion) {

@@ -36,10 +36,10 @@
 //! continues bitwise like the original.
 #![forbid(unsafe_code)]
 
+use eha_plant::{NoiseParameters, Plant, PlantError, PlantParameters};
 use fmi_export::model::{Model, ModelInfo, Values};
 use fmi_export::state::{StateReader, StateWriter};
 use fmi_export::status::{Failure, Outcome, OK};
-use eha_plant::{NoiseParameters, Plant, PlantError, PlantParameters};
 
 include!(concat!(env!("OUT_DIR"), "/EhaPlant.rs"));
 

@@ -35,15 +35,15 @@
 //! the same y and u while one controller drives the plant).
 #![forbid(unsafe_code)]
 
+use fmi_export::clock::SampleClock;
+use fmi_export::model::{Model, ModelInfo, Values};
+use fmi_export::state::{StateReader, StateWriter};
+use fmi_export::status::{Failure, Outcome, Success, OK};
 use keso_control::{
     ActuatorLimits, AdaptationConfig, Controller, ControllerConfig, ControllerKind, Diagnostics,
     Measurement, ObserverConfig, ObserverKind, PhysicalParameters, PidConfig, PlantModel,
     Reference, ReferenceDerivatives, SwitchingFunction, STATE_LEN,
 };
-use fmi_export::clock::SampleClock;
-use fmi_export::model::{Model, ModelInfo, Values};
-use fmi_export::state::{StateReader, StateWriter};
-use fmi_export::status::{Failure, Outcome, Success, OK};
 
 include!(concat!(env!("OUT_DIR"), "/KesoAsmc.rs"));
 

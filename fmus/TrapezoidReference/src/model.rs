@@ -13,10 +13,10 @@
 //! piecewise value (0), the impulses at the switches are not represented.
 #![forbid(unsafe_code)]
 
+use eha_plant::{ReferenceError, ReferenceParameters, ReferenceTrajectory};
 use fmi_export::model::{Model, ModelInfo, Values};
 use fmi_export::state::{StateReader, StateWriter};
 use fmi_export::status::{Failure, Outcome, OK};
-use eha_plant::{ReferenceError, ReferenceParameters, ReferenceTrajectory};
 
 include!(concat!(env!("OUT_DIR"), "/TrapezoidReference.rs"));
 

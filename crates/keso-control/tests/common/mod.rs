@@ -2,8 +2,8 @@
 //! the paper's reference trajectory.
 #![allow(dead_code)]
 
-use keso_control::{Controller, Diagnostics, Measurement, NominalPlant, Reference};
 use eha_plant::reference::ReferenceTrajectory;
+use keso_control::{Controller, Diagnostics, Measurement, NominalPlant, Reference};
 
 /// x''' = a1 x' + a2 x'' + b (u + d): the nominal EHA of eq. (4)/(6), integrated with RK4 at a
 /// step `substeps` times finer than the controller's Ts, u held over each sample.
