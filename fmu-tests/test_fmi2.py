@@ -436,3 +436,24 @@ def test_the_resource_location_is_a_file_uri_or_anything_else_with_a_warning(bot
     text = "\n".join(log.messages())
     assert "scheme `http`" in text and "remote host `elsewhere`" in text and "percent-encoding" in text
     assert "fmuGUID `{not-the-guid}` does not match" in text
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("name", MODELS)
+def test_the_fmusim_final_fmu_state_file_sequence_with_the_state_itself_freed_does_not_crash(slave, name, version):
+    """fmusim of the Reference FMUs (before #682) with --final-fmu-state-file ends a run with
+    GetFMUState, SerializedFMUStateSize, SerializeFMUState and then FreeFMUState(S, FMUState):
+    the state itself instead of a pointer to it (issue 16, point 8). The same calls on the
+    packed binary: the state is recognised, freed, a warning; the instance goes on."""
+    f = slave(name, version=version)
+    start(f)
+    f.doStep(0.0, TS)
+    f.terminate()
+    state = f.getFMUState()
+    assert len(f.serializeFMUState(state)) > 0
+    free = f.dll.fmi2FreeFMUstate if version == 2 else f.dll.fmi3FreeFMUState
+    free.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+    free.restype = ctypes.c_int
+    assert free(f.component, state) == 1  # fmi2Warning / fmi3Warning, no crash
+    again = f.getFMUState()
+    f.freeFMUState(again)
