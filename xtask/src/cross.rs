@@ -234,6 +234,20 @@ fn build(
     r
 }
 
+/// The target dir of one FMI version's builds: `name` for fmi3, `name-fmi2` for fmi2. Cargo
+/// names a cdylib without a hash of its features, so the fmi3 and fmi2 builds of one crate in
+/// one target dir write the same file, and a build that cargo finds fresh (its fingerprint is
+/// per feature set) would hand back the other version's binary (seen: a Windows fmi3 DLL
+/// exporting the fmi2 functions). One dir per version costs one more build of the
+/// dependencies (and of std, for a cross target) the first time.
+pub fn feature_target_dir(name: &str, feature: &str) -> String {
+    if feature == "fmi2" {
+        format!("{name}-fmi2")
+    } else {
+        name.to_owned()
+    }
+}
+
 fn run_cross_build(
     platform: &Platform,
     target: &str,
@@ -255,7 +269,7 @@ fn run_cross_build(
         clang_resource_include()?.display(),
         platform.include
     );
-    let dir = cross_target_dir().join(target);
+    let dir = cross_target_dir().join(feature_target_dir(target, feature));
     let start = std::time::Instant::now();
     let out = Command::new(&cargo)
         .current_dir(root())

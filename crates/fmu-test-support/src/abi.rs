@@ -32,9 +32,7 @@ pub struct Env {
     pub lines: RefCell<Vec<(u32, String)>>,
 }
 
-/// The C string at `p` (test code: only called with strings an FMU passed to a logger).
-#[allow(clippy::not_unsafe_ptr_arg_deref)]
-pub fn text(p: *const c_char) -> String {
+fn text(p: *const c_char) -> String {
     unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
 }
 

@@ -1,4 +1,4 @@
-//! Bad parameters (README "Bad input", item 2 of the hardening issue), through the C ABI of
+//! Bad parameters (docs: "Bad input", item 2 of the hardening issue), through the C ABI of
 //! both front ends (the generic FMI 3.0 and FMI 2.0 functions the FMU crates export), for
 //! KesoAsmc and EhaPlant:
 //!
@@ -53,7 +53,7 @@ const KESO_ASMC: &[Case] = &[
     ("C_t", Rule::NonNegative, &[]),
     ("V_c", Rule::Positive, &[]),
     ("K_a", Rule::Positive, &[]),
-    ("Ts", Rule::Positive, &[]),
+    ("Ts", Rule::NonNegative, &[]), // 0 = follow the communication step (issue 11)
     ("Q", Rule::NonNegative, &[]),
     ("R", Rule::Positive, &[]),
     ("w0", Rule::Positive, LESO),

@@ -1,4 +1,4 @@
-//! The misuse matrix (README "Bad input", issues 7 and 16): every exported function of both
+//! The misuse matrix (docs: "Bad input", issues 7 and 16): every exported function of both
 //! front ends (the generic functions behind `export_fmi3!` / `export_fmi2!`), called in every
 //! state of the state machine, with a valid call and the invalid arguments that apply to it
 //! (NULL arrays, wrong counts, unknown value references, wrong types, a fixed parameter set in

@@ -299,14 +299,14 @@ fn reset_seeds_the_observer_from_the_measurement_so_enabling_mid_run_gives_no_ki
     // The plant is resting at 0.3 m with the reference there too: the first command must be
     // close to what holds the plant still (0 V for the nominal plant without disturbance).
     controller.reset(0.3);
-    let d = controller.diagnostics();
     let u = controller.step(&Measurement {
         y: 0.3,
         reference: Reference::position(0.3),
         known_state: None,
     });
     assert!(u.abs() < 1e-9, "first command after reset {u}");
-    assert!(!d.fault);
+    // Read after the step: the sample itself found nothing faulty.
+    assert!(!controller.diagnostics().fault);
     assert!((controller.diagnostics().position_estimate - 0.3).abs() < 1e-12);
 }
 
@@ -564,9 +564,15 @@ fn absurd_but_valid_tunings_never_put_inf_or_nan_in_an_output() {
         c.surface_lambda = lambda;
         configs.push(c);
     }
+    // A differentiator bandwidth of 1e150 rad/s was one of them; bandwidth x Ts above 2 is
+    // refused now (issue 11), naming the parameter.
     let mut c = config(ControllerKind::AdaptiveSmc);
     c.adaptation.differentiator_bandwidth = 1e150;
-    configs.push(c);
+    let e = Controller::new(&c).unwrap_err();
+    assert_eq!(
+        e.parameters().collect::<Vec<_>>(),
+        ["differentiator_bandwidth"]
+    );
     let mut c = config(ControllerKind::AdaptiveSmc);
     c.adaptation.rate_proportional = 1e300;
     c.adaptation.max_gain = 1e300;

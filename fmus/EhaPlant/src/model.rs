@@ -1,39 +1,12 @@
-//! EhaPlant.fmu: the plant module's [`Plant`] (the EHA with its rope-and-pulley load) as an FMI
-//! model.
+//! EhaPlant.fmu's model: the plant crate's [`Plant`] (the EHA with its rope-and-pulley load)
+//! behind the generic FMI layer.
 //!
-//! # Time and integration
-//! `fmi3DoStep(t, h)` accepts any h > 0: it holds the inputs `u` and `F_ext` set before the
-//! step over `[t, t + h)` and calls [`Plant::advance`]`(h, u)` once, i.e. `ceil(h / maxStep)`
-//! equal RK4 substeps landing exactly on `t + h` (the plant's own integration, finer than any
-//! sensible communication step). After the step the outputs are the plant's outputs at
-//! `t + h`; quantities that depend on the inputs (`a`, `F_L`, and `omega` when
-//! `speedTimeConstant` = 0) are evaluated with the inputs held over the step just taken (the
-//! left limit at `t + h`). Outputs change only in fmi3DoStep (and in initialization), never
-//! when an input is set: they have no direct feedthrough (`dependencies=""`), so a loop with
-//! a controller FMU has no algebraic loop. The plant's own clock counts from the start time
-//! (it enters the harmonic part of the noise only).
-//!
-//! # Measurement noise
-//! `y = x + noise`, `noise = n_k + noiseAmplitude1 sin(2 pi noiseFrequency1 t) +
-//! noiseAmplitude2 sin(2 pi noiseFrequency2 t)` when `noiseEnabled`: one white Gaussian sample
-//! `n_k` of variance `noiseVariance` per fmi3DoStep (per output instant; the first at the start
-//! time). So with `h = Ts = 1 ms` the per-sample variance is the paper's 1e-7 m²; a master
-//! stepping with another h gets the same per-sample variance at its own rate (see
-//! [`eha_plant::noise`]). `noiseSeed` (Int64) is reinterpreted bit for bit as the u64
-//! seed (`seed = noiseSeed as u64`: 0..2^63-1 map to themselves, -1 to 2^64-1).
-//!
-//! # Parameters
-//! Table 1's symbols as in KesoAsmc.fmu (`A_p`, `D_p`, `beta_e`, `C_t`, `K_a`) and every other
-//! [`PlantParameters`] field in camelCase. Tunable ones (leakages, relief pressure, friction,
-//! the noise amplitudes, frequencies and variance) take effect at the next step: the plant is
-//! rebuilt with the new parameters from its exact state. The rest is fixed. A bad value is
-//! refused at fmi3ExitInitializationMode (or at the step after a tunable change) with a
-//! message naming the FMU variable.
-//!
-//! # FMU state
-//! The plant's complete state ([`Plant::export_state`]: time, the seven continuous states, the
-//! held inputs, the current noise sample and the generator words), so a restored state
-//! continues bitwise like the original.
+//! The FMU's contract (time and integration, measurement noise, parameters, FMU state) is
+//! written once, in the docs book: `docs/src/fmus/EhaPlant.md` (also the FMU's
+//! `documentation/index.html`). This module implements it: [`parameters_from`] maps the
+//! variables onto [`PlantParameters`], each step calls [`Plant::advance`] once, and a tunable
+//! set while running rebuilds the plant from its exact state once, at the set
+//! (`Model::retune`).
 #![forbid(unsafe_code)]
 
 use eha_plant::{NoiseParameters, Plant, PlantError, PlantParameters};
@@ -157,32 +130,10 @@ fn write_outputs(values: &mut Values, plant: &Plant) {
     values[NOISE] = o.measurement_noise;
 }
 
-/// The EhaPlant model: the plant (once initialized) and whether tunable parameters changed
-/// since it was built.
+/// The EhaPlant model: the plant, once initialized.
 #[derive(Debug, Clone)]
 pub struct EhaPlantModel {
     plant: Option<Box<Plant>>,
-    retune: bool,
-}
-
-impl EhaPlantModel {
-    /// The plant, rebuilt with the (tunable) parameters in `values` from its exact state.
-    fn apply_parameters(&mut self, values: &mut Values) -> Outcome {
-        let plant = self
-            .plant
-            .as_deref_mut()
-            .ok_or_else(|| Failure::error("the plant is not initialized"))?;
-        let mut words = [0.0; Plant::STATE_LEN];
-        plant.export_state(&mut words);
-        let mut rebuilt = Plant::new(parameters_from(values)).map_err(|e| plant_failure(&e))?;
-        rebuilt
-            .import_state(&words)
-            .map_err(|e| Failure::error(format!("re-tuning the plant: {e}")))?;
-        *plant = rebuilt;
-        write_calculated(values, plant.parameters());
-        self.retune = false;
-        OK
-    }
 }
 
 impl Model for EhaPlantModel {
@@ -191,25 +142,38 @@ impl Model for EhaPlantModel {
     }
 
     fn new(_values: &Values) -> Self {
-        Self {
-            plant: None,
-            retune: false,
-        }
+        Self { plant: None }
     }
 
-    fn update(&mut self, values: &mut Values, running: bool) -> Outcome {
-        if running {
-            return self.apply_parameters(values);
-        }
-        // Before the run: what initialization would give (the same code as at its end).
+    fn update(&mut self, values: &mut Values) -> Outcome {
+        // What initialization would give (the same code as at its end).
         let plant = build(values)?;
         write_calculated(values, plant.parameters());
         write_outputs(values, &plant);
         OK
     }
 
-    fn parameters_changed(&mut self) {
-        self.retune = true;
+    /// The plant rebuilt with the new (tunable) parameters from its exact state, once, at
+    /// the set.
+    type Retuned = Box<Plant>;
+
+    fn retune(&self, values: &Values) -> Result<Box<Plant>, Failure> {
+        let plant = self
+            .plant
+            .as_deref()
+            .ok_or_else(|| Failure::error("the plant is not initialized"))?;
+        let mut words = [0.0; Plant::STATE_LEN];
+        plant.export_state(&mut words);
+        let mut rebuilt = Plant::new(parameters_from(values)).map_err(|e| plant_failure(&e))?;
+        rebuilt
+            .import_state(&words)
+            .map_err(|e| Failure::error(format!("re-tuning the plant: {e}")))?;
+        Ok(Box::new(rebuilt))
+    }
+
+    fn apply_retuned(&mut self, plant: Box<Plant>, values: &mut Values) {
+        write_calculated(values, plant.parameters());
+        self.plant = Some(plant);
     }
 
     fn exit_initialization_mode(&mut self, values: &mut Values, _start_time: f64) -> Outcome {
@@ -217,14 +181,10 @@ impl Model for EhaPlantModel {
         write_calculated(values, plant.parameters());
         write_outputs(values, &plant);
         self.plant = Some(Box::new(plant));
-        self.retune = false;
         OK
     }
 
     fn do_step(&mut self, values: &mut Values, _t: f64, h: f64) -> Outcome {
-        if self.retune {
-            self.apply_parameters(values)?;
-        }
         let (u, f_ext) = inputs(values)?;
         // Bounded work per call (no hang on a huge step): refuse before touching anything.
         let substeps = (h / values[MAXSTEP]).ceil();
@@ -278,10 +238,7 @@ impl Model for EhaPlantModel {
         } else {
             None
         };
-        Ok(Self {
-            plant,
-            retune: false,
-        })
+        Ok(Self { plant })
     }
 }
 
