@@ -208,7 +208,7 @@ fn illegal(call: &str, mode: &str) -> Failure {
 /// A set refused by the model's check of the new parameters keeps the previous values: it
 /// is a Discard ("the call was not successful and the FMU is in the same state as before
 /// the call", FMI 3.0 §2.2.4), not an Error that would end the run (see
-/// docs/src/dev/conformance.md).
+/// docs/src/developer/conformance.md).
 fn kept_on_refusal(o: Outcome) -> Outcome {
     o.map_err(|f| match f.severity {
         Severity::Error => Failure {

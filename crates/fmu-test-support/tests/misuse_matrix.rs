@@ -7,7 +7,7 @@
 //! URI). Each call must give the status of the expectation table ([`only`], [`settable`]:
 //! the standard's co-simulation state tables, FMI 3.0 §2.3 (common states) and §4.2
 //! (co-simulation), FMI 2.0 §4.2.4; or the layer's documented behaviour where the standard
-//! leaves it open, docs/src/dev/conformance.md), a non-OK status must come with a log line,
+//! leaves it open, docs/src/developer/conformance.md), a non-OK status must come with a log line,
 //! and the process must survive.
 //!
 //! The states (columns): Instantiated, Initialization Mode, Step Mode, Step Mode at
