@@ -74,6 +74,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod integrator;
 mod model;
 pub mod noise;
 mod params;
@@ -83,5 +84,5 @@ pub use model::{
     evaluate, idx, Auxiliary, Plant, PlantError, PlantOutputs, StateVector, NUM_STATES,
 };
 pub use noise::{MeasurementNoise, NoiseParameters, Xoshiro256PlusPlus};
-pub use params::{NominalModel, ParameterError, PlantParameters};
+pub use params::{Integrator, NominalModel, ParameterError, PlantParameters};
 pub use reference::{ReferenceError, ReferenceParameters, ReferenceSample, ReferenceTrajectory};

@@ -1,8 +1,9 @@
 //! The EHA plant: equations, fixed-step RK4 integration, outputs and state
 //! export. See the [module docs](super) for the physics.
 
+use super::integrator::{self, Counters, Memory};
 use super::noise::Xoshiro256PlusPlus;
-use super::params::{ParameterError, PlantParameters};
+use super::params::{Integrator, ParameterError, PlantParameters};
 use thiserror::Error;
 
 /// Number of continuous states.
@@ -46,6 +47,12 @@ pub enum PlantError {
     InvalidState { index: usize, reason: &'static str },
     #[error("integration produced a non-finite state at t = {time} s; state left unchanged")]
     NonFinite { time: f64 },
+    #[error(
+        "the adaptive integrator needed more than {} steps for the step from t = {time} s; \
+         state left unchanged",
+        integrator::MAX_STEPS
+    )]
+    StepBudget { time: f64 },
 }
 
 impl PlantError {
@@ -107,6 +114,118 @@ pub fn evaluate(
     u: f64,
     f_ext: f64,
 ) -> (StateVector, Auxiliary) {
+    evaluate_with(p, s, u, f_ext, Physical)
+}
+
+/// The switches of the plant: each contact or valve whose force or flow changes its
+/// formula at a threshold (`max(0, ...)`), by its bit in a [`Sides`] mask.
+pub(crate) mod switch {
+    /// Rope taut (stretched and pulling).
+    pub const ROPE: usize = 0;
+    /// Load on the floor pad (compressed and pushing).
+    pub const FLOOR: usize = 1;
+    /// Carriage in the lower end stop (penetrating and pushing).
+    pub const STOP_LO: usize = 2;
+    /// Carriage in the upper end stop.
+    pub const STOP_HI: usize = 3;
+    /// Make-up check valve into A open.
+    pub const CHECK_A: usize = 4;
+    /// Make-up check valve into B open.
+    pub const CHECK_B: usize = 5;
+    /// Relief A to B open.
+    pub const RELIEF_AB: usize = 6;
+    /// Relief B to A open.
+    pub const RELIEF_BA: usize = 7;
+    /// Flushing relief of A open.
+    pub const FLUSH_A: usize = 8;
+    /// Flushing relief of B open.
+    pub const FLUSH_B: usize = 9;
+    /// Number of switches.
+    pub const COUNT: usize = 10;
+}
+
+/// Which side of each switch the right-hand side takes.
+pub(crate) trait Sides: Copy {
+    /// Whether switch `k` is on, given whether its physical condition holds.
+    fn on(self, k: usize, condition: bool) -> bool;
+}
+
+/// Every switch on its physical side (the plain equations; [`evaluate`]).
+#[derive(Clone, Copy)]
+pub(crate) struct Physical;
+
+impl Sides for Physical {
+    #[inline(always)]
+    fn on(self, _k: usize, condition: bool) -> bool {
+        condition
+    }
+}
+
+/// Every switch held on the side of its bit, whatever the state (the smooth
+/// right-hand side one adaptive step integrates; see `integrator`).
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+pub(crate) struct Latched(pub u32);
+
+impl Sides for Latched {
+    #[inline(always)]
+    fn on(self, k: usize, _condition: bool) -> bool {
+        (self.0 >> k) & 1 == 1
+    }
+}
+
+/// The switching functions at state `s`: `g[k] > 0` exactly where switch `k` is on
+/// (each a length or a pressure; a switch that cannot act, e.g. the flushing valve
+/// without conductance, is -1).
+#[inline]
+pub(crate) fn switching_functions(p: &PlantParameters, s: &StateVector) -> [f64; switch::COUNT] {
+    use switch::*;
+    let mut g = [-1.0; COUNT];
+    let (x, v, pa, pb) = (s[idx::X], s[idx::V], s[idx::PA], s[idx::PB]);
+    if p.load_mass > 0.0 {
+        let (z, zd) = (s[idx::Z], s[idx::ZD]);
+        let stretch = x - p.rope_pickup_position - z;
+        g[ROPE] = stretch.min(stretch + p.rope_damping / p.rope_stiffness * (v - zd));
+        g[FLOOR] = (-z).min(-z - p.floor_damping / p.floor_stiffness * zd);
+    }
+    let (lo, hi) = p.end_stops();
+    let c = p.end_stop_damping / p.end_stop_stiffness;
+    g[STOP_LO] = (lo - x).min(lo - x - c * v);
+    g[STOP_HI] = (x - hi).min(x - hi + c * v);
+    g[CHECK_A] = p.charge_pressure - pa;
+    g[CHECK_B] = p.charge_pressure - pb;
+    let pl = pa - pb;
+    g[RELIEF_AB] = pl - p.relief_pressure;
+    g[RELIEF_BA] = -pl - p.relief_pressure;
+    if p.flushing_conductance > 0.0 {
+        g[FLUSH_A] = pa - p.flushing_pressure;
+        g[FLUSH_B] = pb - p.flushing_pressure;
+    }
+    g
+}
+
+/// The mask of the switches that are on at `s` (`g > 0`).
+#[inline]
+pub(crate) fn physical_sides(p: &PlantParameters, s: &StateVector) -> Latched {
+    let g = switching_functions(p, s);
+    let mut bits = 0;
+    for (k, gk) in g.iter().enumerate() {
+        if *gk > 0.0 {
+            bits |= 1 << k;
+        }
+    }
+    Latched(bits)
+}
+
+/// The right-hand side with each switch on the side `sides` gives it.
+#[inline(always)]
+pub(crate) fn evaluate_with<S: Sides>(
+    p: &PlantParameters,
+    s: &StateVector,
+    u: f64,
+    f_ext: f64,
+    sides: S,
+) -> (StateVector, Auxiliary) {
+    use switch::*;
     let x = s[idx::X];
     let v = s[idx::V];
     let pa = s[idx::PA];
@@ -130,22 +249,29 @@ pub fn evaluate(
     let va = va.max(v_floor);
     let vb = vb.max(v_floor);
 
-    // Valves and leakage.
+    // Valves and leakage: one-way flows `G max(0, dp)`, each a switch.
+    let one_way = |k: usize, g: f64, dp: f64| {
+        if sides.on(k, dp > 0.0) {
+            g * dp
+        } else {
+            0.0
+        }
+    };
     let pl = pa - pb;
     let q_int = p.internal_leakage * pl;
     let q_ext_a = p.external_leakage * pa;
     let q_ext_b = p.external_leakage * pb;
-    let q_chk_a = p.check_valve_conductance * (p.charge_pressure - pa).max(0.0);
-    let q_chk_b = p.check_valve_conductance * (p.charge_pressure - pb).max(0.0);
-    let q_rel = p.relief_conductance
-        * ((pl - p.relief_pressure).max(0.0) - (-pl - p.relief_pressure).max(0.0));
+    let q_chk_a = one_way(CHECK_A, p.check_valve_conductance, p.charge_pressure - pa);
+    let q_chk_b = one_way(CHECK_B, p.check_valve_conductance, p.charge_pressure - pb);
+    let q_rel = one_way(RELIEF_AB, p.relief_conductance, pl - p.relief_pressure)
+        - one_way(RELIEF_BA, p.relief_conductance, -pl - p.relief_pressure);
     let (q_fl_a, q_fl_b) = if p.flushing_conductance > 0.0 {
         // Shuttle: weight 1 on the lower-pressure side.
         let w_a = 0.5 * (1.0 - (pl / p.flushing_shift_pressure).tanh());
         let g = p.flushing_conductance;
         (
-            g * w_a * (pa - p.flushing_pressure).max(0.0),
-            g * (1.0 - w_a) * (pb - p.flushing_pressure).max(0.0),
+            one_way(FLUSH_A, g * w_a, pa - p.flushing_pressure),
+            one_way(FLUSH_B, g * (1.0 - w_a), pb - p.flushing_pressure),
         )
     } else {
         (0.0, 0.0)
@@ -161,10 +287,12 @@ pub fn evaluate(
 
     // End stops: one-sided spring-damper, pushing only.
     let (lo, hi) = p.end_stops();
-    let f_stop = if x < lo {
-        (p.end_stop_stiffness * (lo - x) - p.end_stop_damping * v).max(0.0)
-    } else if x > hi {
-        -(p.end_stop_stiffness * (x - hi) + p.end_stop_damping * v).max(0.0)
+    let push_lo = p.end_stop_stiffness * (lo - x) - p.end_stop_damping * v;
+    let push_hi = p.end_stop_stiffness * (x - hi) + p.end_stop_damping * v;
+    let f_stop = if sides.on(STOP_LO, x < lo && push_lo > 0.0) {
+        push_lo
+    } else if sides.on(STOP_HI, x > hi && push_hi > 0.0) {
+        -push_hi
     } else {
         0.0
     };
@@ -174,13 +302,15 @@ pub fn evaluate(
         let z = s[idx::Z];
         let zd = s[idx::ZD];
         let stretch = x - p.rope_pickup_position - z;
-        let tension = if stretch > 0.0 {
-            (p.rope_stiffness * stretch + p.rope_damping * (v - zd)).max(0.0)
+        let pull = p.rope_stiffness * stretch + p.rope_damping * (v - zd);
+        let tension = if sides.on(ROPE, stretch > 0.0 && pull > 0.0) {
+            pull
         } else {
             0.0
         };
-        let f_floor = if z < 0.0 {
-            (-p.floor_stiffness * z - p.floor_damping * zd).max(0.0)
+        let push = -p.floor_stiffness * z - p.floor_damping * zd;
+        let f_floor = if sides.on(FLOOR, z < 0.0 && push > 0.0) {
+            push
         } else {
             0.0
         };
@@ -270,8 +400,20 @@ pub struct PlantOutputs {
     pub check_flow: f64,
 }
 
-/// Format tag in element 0 of an exported state.
-const STATE_FORMAT: f64 = 1.0;
+/// Format tag in element 0 of an exported state (2: with the adaptive
+/// integrator's memory).
+const STATE_FORMAT: f64 = 2.0;
+
+/// The adaptive integrator's work counters, kept out of the plant's equality
+/// (they are not part of its state).
+#[derive(Debug, Clone, Copy, Default)]
+struct Work(Counters);
+
+impl PartialEq for Work {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
 
 /// The electro-hydraulic actuator with its rope-and-pulley load.
 #[derive(Debug, Clone, PartialEq)]
@@ -283,13 +425,17 @@ pub struct Plant {
     f_ext: f64,
     white: f64,
     rng: Xoshiro256PlusPlus,
+    memory: Memory,
+    work: Work,
 }
 
 impl Plant {
     /// Length of the vector written by [`Plant::export_state`]:
-    /// `[format=1, t, x, v, p_A, p_B, w, z, z', white noise sample, u, f_ext,
-    /// rng word 0 low 32 bits, word 0 high 32 bits, ..., word 3 high]`.
-    pub const STATE_LEN: usize = 12 + 8;
+    /// `[format=2, t, x, v, p_A, p_B, w, z, z', white noise sample, u, f_ext,
+    /// rng word 0 low 32 bits, word 0 high 32 bits, ..., word 3 high,
+    /// next step size, step-size controller error memory, switch sides (bit
+    /// mask)]`: the last three are the memory of [`Integrator::DormandPrince`].
+    pub const STATE_LEN: usize = 12 + 8 + 3;
 
     /// A plant at its initial state (see [`Plant::reset`]).
     pub fn new(params: PlantParameters) -> Result<Self, PlantError> {
@@ -302,6 +448,8 @@ impl Plant {
             f_ext: 0.0,
             white: 0.0,
             rng: Xoshiro256PlusPlus::from_seed(params.noise.seed),
+            memory: Memory::fresh(&params, &[0.0; NUM_STATES]),
+            work: Work::default(),
         };
         plant.reset();
         Ok(plant)
@@ -351,6 +499,13 @@ impl Plant {
         self.f_ext = 0.0;
         self.rng = Xoshiro256PlusPlus::from_seed(p.noise.seed);
         self.white = p.noise.draw_white(&mut self.rng);
+        self.memory = Memory::fresh(p, &self.s);
+    }
+
+    /// Work of the adaptive integrator since this plant was made (steps,
+    /// rejections, events, right-hand side evaluations; not part of the state).
+    pub fn integrator_counters(&self) -> Counters {
+        self.work.0
     }
 
     /// The parameters.
@@ -369,7 +524,8 @@ impl Plant {
     }
 
     /// Overwrites the continuous state (e.g. to start from a chosen operating
-    /// point). Time, input and noise are kept.
+    /// point). Time, input and noise are kept; the adaptive integrator starts
+    /// afresh (first step size, switches on their sides at `s`).
     pub fn set_state(&mut self, s: StateVector) -> Result<(), PlantError> {
         for (index, v) in s.iter().enumerate() {
             if !v.is_finite() {
@@ -380,6 +536,7 @@ impl Plant {
             }
         }
         self.s = s;
+        self.memory = Memory::fresh(&self.params, &self.s);
         Ok(())
     }
 
@@ -402,10 +559,14 @@ impl Plant {
     }
 
     /// Integrates from `t` to `t + dt` with the control input `u` \[V\] held
-    /// constant (zero-order hold), by classic RK4 with `n = ceil(dt / max_step)`
-    /// equal substeps `dt / n`, so the end time is hit exactly. A new
-    /// measurement-noise sample is drawn at the end if `dt > 0`; `dt == 0` only
-    /// latches `u`. On a non-finite result the plant is left unchanged.
+    /// constant (zero-order hold), landing exactly on `t + dt`, with the
+    /// [`PlantParameters::integrator`]: adaptive Dormand-Prince 5(4) with
+    /// located switch events (default), or classic RK4 with `n = ceil(dt /
+    /// max_step)` equal substeps `dt / n`. A new measurement-noise sample is
+    /// drawn at the end if `dt > 0`; `dt == 0` only latches `u`. On a
+    /// non-finite result (or, adaptive, more than
+    /// [`MAX_STEPS`](crate::integrator::MAX_STEPS) steps) the plant is left
+    /// unchanged.
     pub fn advance(&mut self, dt: f64, u: f64) -> Result<(), PlantError> {
         if !(dt.is_finite() && dt >= 0.0) {
             return Err(PlantError::InvalidStep(dt));
@@ -425,22 +586,36 @@ impl Plant {
             }
             return Ok(());
         }
-        let n = ((dt / p.max_step) * (1.0 - 1e-12)).ceil().max(1.0);
-        let steps = n as u64;
-        let h = dt / n;
         let f = self.f_ext;
         let mut s = self.s;
-        for _ in 0..steps {
-            s = rk4_step(p, &s, u, f, h);
+        let mut memory = self.memory;
+        let t_new = self.t + dt;
+        match p.integrator {
+            Integrator::Rk4 => {
+                let n = ((dt / p.max_step) * (1.0 - 1e-12)).ceil().max(1.0);
+                let steps = n as u64;
+                let h = dt / n;
+                for _ in 0..steps {
+                    s = rk4_step(p, &s, u, f, h);
+                }
+            }
+            Integrator::DormandPrince => {
+                integrator::integrate(p, u, f, dt, &mut s, &mut memory, &mut self.work.0).map_err(
+                    |e| match e {
+                        integrator::Failure::Budget => PlantError::StepBudget { time: self.t },
+                        integrator::Failure::NonFinite => PlantError::NonFinite { time: t_new },
+                    },
+                )?;
+            }
         }
         if !lag {
             s[idx::OMEGA] = (p.speed_gain * u).clamp(-p.max_pump_speed, p.max_pump_speed);
         }
-        let t_new = self.t + dt;
         if !s.iter().all(|v| v.is_finite()) {
             return Err(PlantError::NonFinite { time: t_new });
         }
         self.s = s;
+        self.memory = memory;
         self.t = t_new;
         self.u = u;
         self.white = p.noise.draw_white(&mut self.rng);
@@ -500,6 +675,9 @@ impl Plant {
             out[12 + 2 * i] = (w & 0xFFFF_FFFF) as f64;
             out[13 + 2 * i] = (w >> 32) as f64;
         }
+        out[20] = self.memory.step;
+        out[21] = self.memory.error;
+        out[22] = f64::from(self.memory.sides);
     }
 
     /// Restores a state written by [`Plant::export_state`] (with the same
@@ -552,12 +730,32 @@ impl Plant {
             index: 12,
             reason: "all-zero generator state",
         })?;
+        for index in [20, 21] {
+            if data[index] <= 0.0 {
+                return Err(PlantError::InvalidState {
+                    index,
+                    reason: "integrator step size or error memory is not positive",
+                });
+            }
+        }
+        let sides = data[22];
+        if !(0.0..f64::from(1u32 << switch::COUNT)).contains(&sides) || sides.fract() != 0.0 {
+            return Err(PlantError::InvalidState {
+                index: 22,
+                reason: "switch sides are not an integer bit mask",
+            });
+        }
         self.t = data[1];
         self.s.copy_from_slice(&data[2..2 + NUM_STATES]);
         self.white = data[9];
         self.u = data[10];
         self.f_ext = data[11];
         self.rng = rng;
+        self.memory = Memory {
+            step: data[20],
+            error: data[21],
+            sides: sides as u32,
+        };
         Ok(())
     }
 }

@@ -176,12 +176,26 @@ pub struct PlantParameters {
     pub initial_position: f64,
 
     // ---- integration ----
-    /// Largest internal RK4 step \[s\]. Default 10 us: the fastest modes are the
-    /// make-up check valves (beta G / V up to 2.9e4 1/s, lambda h = 0.29) and
-    /// the Coulomb smoothing (1.2e6 N s/m on 200 kg, 0.06); the oil column of
-    /// the bare carriage (about 330 rad/s) and the end stops (710 rad/s) are
-    /// resolved with more than 800 steps per period.
+    /// The integrator of [`Plant::advance`](crate::Plant::advance). Default
+    /// [`Integrator::DormandPrince`], the adaptive one; [`Integrator::Rk4`] is
+    /// the fixed-step reference.
+    pub integrator: Integrator,
+    /// Largest internal step of the fixed-step [`Integrator::Rk4`] reference
+    /// \[s\] (unused by [`Integrator::DormandPrince`]). Default 10 us: the
+    /// fastest modes are the make-up check valves (beta G / V up to 2.9e4 1/s,
+    /// lambda h = 0.29) and the Coulomb smoothing (1.2e6 N s/m on 200 kg, 0.06);
+    /// the oil column of the bare carriage (about 330 rad/s) and the end stops
+    /// (710 rad/s) are resolved with more than 800 steps per period.
     pub max_step: f64,
+    /// Error tolerance of [`Integrator::DormandPrince`] (dimensionless; unused
+    /// by [`Integrator::Rk4`]). Each accepted step keeps the estimated local
+    /// error of every state within `tolerance` times its scale (1 m for
+    /// positions, 1 m/s for velocities, 1 MPa for pressures, 100 rad/s for the
+    /// pump speed) plus `tolerance` times its magnitude. Default 1e-7: over
+    /// every run of the main experiment job the plant then stays within 1 um in
+    /// x and 0.01 MPa in the pressures of the 10 us RK4 (tested in
+    /// `fmu-tests/test_plant_accuracy.py`, `tests/plant_accuracy.rs`).
+    pub tolerance: f64,
 
     /// Measurement noise on the displacement output.
     pub noise: NoiseParameters,
@@ -227,10 +241,29 @@ impl Default for PlantParameters {
             floor_stiffness: 5e6,
             floor_damping: 3e4,
             initial_position: 0.0,
+            integrator: Integrator::DormandPrince,
             max_step: 1e-5,
+            tolerance: 1e-7,
             noise: NoiseParameters::default(),
         }
     }
+}
+
+/// How [`Plant::advance`](crate::Plant::advance) integrates the plant over a
+/// communication step (the input held).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// Dormand-Prince 5(4) (the embedded pair of `ode45`/DOPRI5) with error
+    /// control to [`PlantParameters::tolerance`], a PI step-size controller
+    /// whose last step size carries over to the next communication step, and
+    /// the contacts and valves as located events: inside a step every switch
+    /// (rope, floor, end stops, check, relief and flushing valves) keeps the
+    /// side it had at the step start, and a step that ends with a switch on the
+    /// other side is cut at the crossing (found on the step's dense output).
+    #[default]
+    DormandPrince,
+    /// Classic RK4 with `ceil(dt / max_step)` equal substeps, the reference.
+    Rk4,
 }
 
 /// The paper's nominal third-order model (4) of a plant: x''' = a1 x' + a2 x'' + b u.
@@ -386,6 +419,7 @@ impl PlantParameters {
         let (lo, hi) = self.end_stops();
         in_range("initial_position", self.initial_position, lo, hi)?;
         in_range("max_step", self.max_step, 1e-9, 1e-3)?;
+        in_range("tolerance", self.tolerance, 1e-12, 1e-2)?;
         non_negative("noise.white_variance", self.noise.white_variance)?;
         finite("noise.harmonic1_amplitude", self.noise.harmonic1_amplitude)?;
         non_negative("noise.harmonic1_frequency", self.noise.harmonic1_frequency)?;

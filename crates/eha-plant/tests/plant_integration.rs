@@ -1,8 +1,9 @@
-//! Specification: the fixed-step RK4 integration is accurate (analytic oil
-//! column oscillation, convergence against a 10x finer step) and lands exactly
-//! on the end of every communication step.
+//! Specification: the integration is accurate (analytic oil column
+//! oscillation with the default adaptive integrator, the RK4 reference's
+//! convergence against a 10x finer step) and lands exactly on the end of every
+//! communication step.
 
-use eha_plant::{idx, Plant, PlantError, PlantParameters, ReferenceTrajectory};
+use eha_plant::{idx, Integrator, Plant, PlantError, PlantParameters, ReferenceTrajectory};
 
 /// Locked pump, no friction, no gravity, load lumped into the carriage: the
 /// oil column is a linear (to first order) spring-mass-damper.
@@ -79,6 +80,7 @@ fn leaky_oil_column_decays_with_a2() {
 /// snatch load, the hardest event) with a P controller, at a given substep.
 fn follow(max_step: f64, seconds: f64) -> Vec<[f64; 4]> {
     let p = PlantParameters {
+        integrator: Integrator::Rk4,
         max_step,
         ..PlantParameters::default()
     };
@@ -127,16 +129,31 @@ fn advance_lands_exactly_on_the_end_time() {
     assert_eq!(plant.time(), 0.012_345_67);
     plant.advance(3.3e-6, 1.0).unwrap(); // shorter than one substep
     assert_eq!(plant.time(), 0.012_345_67 + 3.3e-6);
-    // Splitting a step changes the result only at the integrator's accuracy.
-    let mut a = Plant::new(PlantParameters::default()).unwrap();
-    let mut b = a.clone();
-    a.advance(0.01, 3.0).unwrap();
-    b.advance(0.003_7, 3.0).unwrap();
-    b.advance(0.006_3, 3.0).unwrap();
-    assert!((a.time() - b.time()).abs() < 1e-15);
-    let (oa, ob) = (a.outputs(), b.outputs());
-    assert!((oa.position - ob.position).abs() < 1e-12);
-    assert!((oa.load_pressure - ob.load_pressure).abs() < 1e-3);
+    // Splitting a step changes the result only at the integrator's accuracy:
+    // that of the RK4 reference, and the adaptive integrator's tolerance.
+    for (integrator, dx, dp) in [
+        (Integrator::Rk4, 1e-12, 1e-3),
+        (Integrator::DormandPrince, 1e-9, 10.0),
+    ] {
+        let mut a = Plant::new(PlantParameters {
+            integrator,
+            ..PlantParameters::default()
+        })
+        .unwrap();
+        let mut b = a.clone();
+        a.advance(0.01, 3.0).unwrap();
+        b.advance(0.003_7, 3.0).unwrap();
+        b.advance(0.006_3, 3.0).unwrap();
+        assert!((a.time() - b.time()).abs() < 1e-15);
+        let (oa, ob) = (a.outputs(), b.outputs());
+        let (ex, ep) = (
+            (oa.position - ob.position).abs(),
+            (oa.load_pressure - ob.load_pressure).abs(),
+        );
+        eprintln!("{integrator:?}: split step moves x by {ex:.1e} m, p_L by {ep:.1e} Pa");
+        assert!(ex < dx, "{integrator:?}: {ex:e}");
+        assert!(ep < dp, "{integrator:?}: {ep:e}");
+    }
 }
 
 #[test]

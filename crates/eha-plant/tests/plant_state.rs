@@ -80,7 +80,7 @@ fn malformed_states_are_rejected_and_change_nothing() {
         Err(PlantError::StateLength { .. })
     ));
     let mut bad = good;
-    bad[0] = 2.0;
+    bad[0] = 1.0; // the format before the adaptive integrator's memory
     assert!(matches!(
         plant.import_state(&bad),
         Err(PlantError::InvalidState { index: 0, .. })
@@ -113,6 +113,23 @@ fn malformed_states_are_rejected_and_change_nothing() {
         plant.import_state(&bad),
         Err(PlantError::InvalidState { index: 12, .. })
     ));
+    // The adaptive integrator's memory: step size and error memory > 0, the
+    // switch sides an integer bit mask.
+    for (index, v) in [
+        (20, 0.0),
+        (20, -1e-4),
+        (21, 0.0),
+        (22, 0.5),
+        (22, -1.0),
+        (22, 1024.0),
+    ] {
+        let mut bad = good;
+        bad[index] = v;
+        assert!(
+            matches!(plant.import_state(&bad), Err(PlantError::InvalidState { index: i, .. }) if i == index),
+            "{index} = {v}"
+        );
+    }
     assert_eq!(plant, before);
     plant.import_state(&good).unwrap();
     assert_eq!(plant, before);

@@ -9,7 +9,7 @@
 //! (`Model::retune`).
 #![forbid(unsafe_code)]
 
-use eha_plant::{NoiseParameters, Plant, PlantError, PlantParameters};
+use eha_plant::{Integrator, NoiseParameters, Plant, PlantError, PlantParameters};
 use fmi_export::model::{Model, ModelInfo, Values};
 use fmi_export::state::{StateReader, StateWriter};
 use fmi_export::status::{Failure, Outcome, OK};
@@ -22,10 +22,24 @@ fn plant_failure(e: &PlantError) -> Failure {
     MODEL_INFO.parameter_failure(e, e.parameter())
 }
 
-/// The plant parameters the FMU parameters in `values` describe.
+/// The integrator the enumeration `integrator` selects.
+fn integrator_from(values: &Values) -> Result<Integrator, Failure> {
+    match values[INTEGRATOR] {
+        1 => Ok(Integrator::DormandPrince),
+        2 => Ok(Integrator::Rk4),
+        x => Err(Failure::error(format!(
+            "`integrator` = {x} is not a known item (FMU variable `integrator`)"
+        ))),
+    }
+}
+
+/// The plant parameters the FMU parameters in `values` describe (an unknown `integrator`
+/// item: the default; [`plant_parameters`] refuses it).
 pub fn parameters_from(values: &Values) -> PlantParameters {
     let v = values;
     PlantParameters {
+        integrator: integrator_from(values).unwrap_or_default(),
+        tolerance: v[TOLERANCE],
         piston_area: v[A_P],
         pump_displacement: v[D_P],
         bulk_modulus: v[BETA_E],
@@ -76,8 +90,16 @@ pub fn parameters_from(values: &Values) -> PlantParameters {
     }
 }
 
+/// The plant parameters, refusing an unknown `integrator` item.
+fn plant_parameters(values: &Values) -> Result<PlantParameters, Failure> {
+    integrator_from(values)?;
+    Ok(parameters_from(values))
+}
+
 /// Most RK4 substeps one doStep runs (about a second of computing): a longer step is
-/// discarded unchanged, so that no step size can make a call hang.
+/// discarded unchanged, so that no step size can make a call hang. (The adaptive
+/// integrator has its own bound, `eha_plant::integrator::MAX_STEPS`, and the step is
+/// discarded unchanged when it is reached.)
 pub const MAX_SUBSTEPS_PER_STEP: f64 = 1e6;
 
 /// Checks the inputs before they touch the plant, naming the FMU variable.
@@ -95,7 +117,7 @@ fn inputs(values: &Values) -> Result<(f64, f64), Failure> {
 /// A plant at its start with the inputs in `values` latched (so the initial outputs that
 /// depend on them, `a`, `F_L`, `omega` without speed lag, are consistent).
 fn build(values: &Values) -> Result<Plant, Failure> {
-    let mut plant = Plant::new(parameters_from(values)).map_err(|e| plant_failure(&e))?;
+    let mut plant = Plant::new(plant_parameters(values)?).map_err(|e| plant_failure(&e))?;
     let (u, f_ext) = inputs(values)?;
     plant
         .set_external_force(f_ext)
@@ -164,7 +186,7 @@ impl Model for EhaPlantModel {
             .ok_or_else(|| Failure::error("the plant is not initialized"))?;
         let mut words = [0.0; Plant::STATE_LEN];
         plant.export_state(&mut words);
-        let mut rebuilt = Plant::new(parameters_from(values)).map_err(|e| plant_failure(&e))?;
+        let mut rebuilt = Plant::new(plant_parameters(values)?).map_err(|e| plant_failure(&e))?;
         rebuilt
             .import_state(&words)
             .map_err(|e| Failure::error(format!("re-tuning the plant: {e}")))?;
@@ -188,7 +210,7 @@ impl Model for EhaPlantModel {
         let (u, f_ext) = inputs(values)?;
         // Bounded work per call (no hang on a huge step): refuse before touching anything.
         let substeps = (h / values[MAXSTEP]).ceil();
-        if substeps > MAX_SUBSTEPS_PER_STEP {
+        if values[INTEGRATOR] == 2 && substeps > MAX_SUBSTEPS_PER_STEP {
             return Err(Failure::discard(format!(
                 "communicationStepSize = {h} needs {substeps:e} substeps of maxStep; at most \
                  {MAX_SUBSTEPS_PER_STEP:e} per step (split the step)"
@@ -208,13 +230,17 @@ impl Model for EhaPlantModel {
         if let Err(e) = plant.advance(h, u) {
             // Restoring a state the plant itself exported cannot fail.
             let _ = plant.import_state(&before);
+            if let PlantError::StepBudget { .. } = e {
+                return Err(Failure::discard(format!("{e} (split the step)")));
+            }
             return Err(plant_failure(&e));
         }
         write_outputs(values, plant);
         OK
     }
 
-    const STATE_VERSION: u32 = 1;
+    /// 2: the plant state carries the adaptive integrator's memory.
+    const STATE_VERSION: u32 = 2;
 
     fn save_state(&self, w: &mut StateWriter) {
         match &self.plant {
@@ -231,7 +257,7 @@ impl Model for EhaPlantModel {
     fn load_state(values: &Values, r: &mut StateReader) -> Result<Self, Failure> {
         let plant = if r.bool()? {
             let words: [f64; Plant::STATE_LEN] = r.f64s()?;
-            let mut p = Plant::new(parameters_from(values)).map_err(|e| plant_failure(&e))?;
+            let mut p = Plant::new(plant_parameters(values)?).map_err(|e| plant_failure(&e))?;
             p.import_state(&words)
                 .map_err(|e| Failure::error(format!("serialized FMU state: {e}")))?;
             Some(Box::new(p))
