@@ -1,4 +1,5 @@
 """Command line: python -m eha_experiments <experiment> [--out DIR] [--jobs N] [--check]
+                  [--plant NAME=VALUE ...]
               python -m eha_experiments fingerprint [--write | --check]"""
 from __future__ import annotations
 
@@ -31,7 +32,22 @@ def main(argv=None) -> int:
                         "fingerprint: fail if an output differs from golden/fingerprints.json (the default)")
     parser.add_argument("--write", action="store_true", help="fingerprint: (re)write golden/fingerprints.json")
     parser.add_argument("--no-report", action="store_true", help="print the tables only")
+    parser.add_argument("--plant", action="append", default=[], metavar="NAME=VALUE",
+                        help="an EhaPlant parameter for every run, e.g. --plant integrator=RK4 "
+                        "--plant maxStep=5e-6 (the runs' own plant parameters win; not with "
+                        "readme or fingerprint)")
     args = parser.parse_args(argv)
+    overrides = {}
+    for item in args.plant:
+        name, sep, value = item.partition("=")
+        if not sep:
+            parser.error(f"--plant {item}: NAME=VALUE")
+        try:
+            overrides[name] = float(value)
+        except ValueError:
+            overrides[name] = value  # an enumeration item or a boolean name
+    if overrides and args.experiment in ("readme", "fingerprint"):
+        parser.error("--plant changes the runs: not with readme or fingerprint")
     if args.experiment == "fingerprint":
         if args.write and args.check:
             parser.error("fingerprint: --write or --check, not both")
@@ -42,6 +58,10 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     which = "all" if args.experiment == "readme" else args.experiment
     specs = specs_for(which)
+    if overrides:
+        import dataclasses
+
+        specs = [dataclasses.replace(s, plant={**overrides, **s.plant}) for s in specs]
     print(f"{which}: {len(specs)} co-simulation runs", flush=True)
     try:
         results = run_all(specs, jobs=args.jobs, progress=lambda line: print(line, flush=True))

@@ -62,9 +62,22 @@
 //!
 //! # Integration
 //!
-//! Classic RK4 with equal substeps of at most `max_step` = 10 us per call of
-//! [`Plant::advance`], landing exactly on the end of the communication step;
-//! input held over the step.
+//! [`Plant::advance`] integrates over one communication step with the input
+//! held, landing exactly on its end, with the [`Integrator`] of the
+//! parameters:
+//!
+//! * [`Integrator::DormandPrince`] (default): adaptive Dormand-Prince 5(4)
+//!   with error control to [`PlantParameters::tolerance`] (1e-9), the step size
+//!   carried over between communication steps, and the contacts and valves as
+//!   located events (module [`integrator`]). The plant's time scales are slow
+//!   against 1 ms (hydraulic mode about 104 rad/s with the load, 330 rad/s for
+//!   the bare carriage, end stops 710 rad/s), and its stiffest active terms
+//!   (the Coulomb smoothing, up to 6000 1/s, an open check valve, up to 2.3e4
+//!   1/s) stay within the explicit stability region at the steps accuracy
+//!   asks for; what a fixed step must resolve are the switches, and those are
+//!   located instead. About 20 right-hand sides per 1 ms in closed loop.
+//! * [`Integrator::Rk4`]: the reference, classic RK4 with equal substeps of at
+//!   most `max_step` = 10 us (400 right-hand sides per 1 ms).
 //!
 //! # Measurement
 //!

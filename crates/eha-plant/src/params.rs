@@ -191,10 +191,13 @@ pub struct PlantParameters {
     /// by [`Integrator::Rk4`]). Each accepted step keeps the estimated local
     /// error of every state within `tolerance` times its scale (1 m for
     /// positions, 1 m/s for velocities, 1 MPa for pressures, 100 rad/s for the
-    /// pump speed) plus `tolerance` times its magnitude. Default 1e-7: over
-    /// every run of the main experiment job the plant then stays within 1 um in
-    /// x and 0.01 MPa in the pressures of the 10 us RK4 (tested in
-    /// `fmu-tests/test_plant_accuracy.py`, `tests/plant_accuracy.rs`).
+    /// pump speed) plus `tolerance` times its magnitude. Default 1e-9: over
+    /// every run of the main experiment job whose 10 us RK4 reference is itself
+    /// converged (RK4 at 5 us within 1 um and 0.01 MPa of it), the plant then
+    /// stays within 1 um in x and 0.01 MPa in the pressures of that reference
+    /// (tested in `fmu-tests/test_plant_accuracy.py` and
+    /// `tests/plant_accuracy.rs`; 1e-7 is not enough for the known-state SMC
+    /// run with k_s = 200).
     pub tolerance: f64,
 
     /// Measurement noise on the displacement output.
@@ -243,7 +246,7 @@ impl Default for PlantParameters {
             initial_position: 0.0,
             integrator: Integrator::DormandPrince,
             max_step: 1e-5,
-            tolerance: 1e-7,
+            tolerance: 1e-9,
             noise: NoiseParameters::default(),
         }
     }

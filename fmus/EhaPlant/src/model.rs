@@ -97,10 +97,13 @@ fn plant_parameters(values: &Values) -> Result<PlantParameters, Failure> {
 }
 
 /// Most RK4 substeps one doStep runs (about a second of computing): a longer step is
-/// discarded unchanged, so that no step size can make a call hang. (The adaptive
-/// integrator has its own bound, `eha_plant::integrator::MAX_STEPS`, and the step is
-/// discarded unchanged when it is reached.)
+/// discarded unchanged, so that no step size can make a call hang.
 pub const MAX_SUBSTEPS_PER_STEP: f64 = 1e6;
+
+/// Longest communication step of the adaptive integrator [s] (about a second of computing at
+/// its usual steps); a longer one is discarded unchanged. Within it the integrator's own bound
+/// (`eha_plant::integrator::MAX_STEPS` steps) discards a step that needs more.
+pub const MAX_ADAPTIVE_STEP: f64 = 1e3;
 
 /// Checks the inputs before they touch the plant, naming the FMU variable.
 fn inputs(values: &Values) -> Result<(f64, f64), Failure> {
@@ -210,6 +213,12 @@ impl Model for EhaPlantModel {
         let (u, f_ext) = inputs(values)?;
         // Bounded work per call (no hang on a huge step): refuse before touching anything.
         let substeps = (h / values[MAXSTEP]).ceil();
+        if values[INTEGRATOR] != 2 && h > MAX_ADAPTIVE_STEP {
+            return Err(Failure::discard(format!(
+                "communicationStepSize = {h} is longer than the {MAX_ADAPTIVE_STEP} s the adaptive \
+                 integrator takes in one step (split the step)"
+            )));
+        }
         if values[INTEGRATOR] == 2 && substeps > MAX_SUBSTEPS_PER_STEP {
             return Err(Failure::discard(format!(
                 "communicationStepSize = {h} needs {substeps:e} substeps of maxStep; at most \

@@ -1,0 +1,90 @@
+//! Specification: the default integrator (adaptive Dormand-Prince 5(4), tolerance 1e-9) stays
+//! within 1 um in x and 0.01 MPa in the chamber pressures of the fixed-step 10 us RK4 reference
+//! in closed loop with the paper's controller (one 5 s cycle, through both chamber swaps, the
+//! rope pick-up and the landing), and does so with far fewer right-hand sides.
+//! `fmu-tests/test_plant_accuracy.py` checks every run of the main experiment job through the
+//! FMUs; `examples/integrator_accuracy.rs` prints the deviations per run.
+
+use eha_plant::reference::ReferenceTrajectory;
+use eha_plant::{Integrator, Plant, PlantParameters};
+use keso_control::{Controller, ControllerConfig, ControllerKind, Measurement, Reference};
+
+/// x, p_A, p_B at every 1 ms sample of a closed loop (IV.D: noisy measurement, KESO in the
+/// loop; or IV.C: known state, clean).
+fn closed_loop(
+    p: PlantParameters,
+    kind: ControllerKind,
+    k_s: f64,
+    known: bool,
+) -> (Vec<[f64; 3]>, Plant) {
+    let config = ControllerConfig {
+        controller: kind,
+        fixed_switching_gain: k_s,
+        reference_derivatives: keso_control::ReferenceDerivatives::Supplied,
+        ..ControllerConfig::default()
+    };
+    let mut controller = Controller::new(&config).unwrap();
+    let mut params = p;
+    params.noise.enabled = !known;
+    let mut plant = Plant::new(params).unwrap();
+    let reference = ReferenceTrajectory::default();
+    let mut out = Vec::new();
+    for k in 0..5000 {
+        let o = plant.outputs();
+        out.push([o.position, o.pressure_a, o.pressure_b]);
+        let r = reference.sample(k as f64 * 1e-3);
+        let u = controller.step(&Measurement {
+            y: o.measured_position,
+            reference: Reference {
+                position: r.position,
+                velocity: r.velocity,
+                acceleration: r.acceleration,
+                jerk: r.jerk,
+            },
+            known_state: known.then_some([o.position, o.velocity, o.acceleration]),
+        });
+        plant.advance(1e-3, u).unwrap();
+    }
+    (out, plant)
+}
+
+fn check(kind: ControllerKind, k_s: f64, known: bool) {
+    let rk4 = PlantParameters {
+        integrator: Integrator::Rk4,
+        ..PlantParameters::default()
+    };
+    let (reference, _) = closed_loop(rk4, kind, k_s, known);
+    let (adaptive, plant) = closed_loop(PlantParameters::default(), kind, k_s, known);
+    let mut max = [0.0f64; 3];
+    for (a, b) in adaptive.iter().zip(&reference) {
+        for i in 0..3 {
+            max[i] = max[i].max((a[i] - b[i]).abs());
+        }
+    }
+    let c = plant.integrator_counters();
+    eprintln!(
+        "{kind:?} (k_s {k_s}, known state {known}): |dx| {:.2e} m, |dp_A| {:.2e} Pa, |dp_B| {:.2e} Pa; \
+         {} steps, {} rejected, {} events, {:.1} right-hand sides per ms (RK4: 400)",
+        max[0], max[1], max[2], c.accepted, c.rejected, c.events, c.evaluations as f64 / 5000.0
+    );
+    assert!(max[0] <= 1e-6, "x {:e}", max[0]);
+    assert!(
+        max[1] <= 1e4 && max[2] <= 1e4,
+        "p_A {:e}, p_B {:e}",
+        max[1],
+        max[2]
+    );
+    // The rope picks the load up and sets it down once each per cycle: located events.
+    assert!(c.events >= 2, "{c:?}");
+    assert!((c.evaluations as f64) < 40.0 * 5000.0, "{c:?}");
+}
+
+#[test]
+fn keso_asmc_closed_loop_stays_within_1_um_and_0_01_mpa_of_rk4() {
+    check(ControllerKind::AdaptiveSmc, 500.0, false);
+}
+
+#[test]
+fn known_state_smc_closed_loop_stays_within_1_um_and_0_01_mpa_of_rk4() {
+    check(ControllerKind::FixedSmc, 200.0, true);
+}
