@@ -1,13 +1,17 @@
-//! Benchmarks of the plant: one 1 ms communication step (100 RK4 substeps of
-//! 10 us) while following the reference, one right-hand-side evaluation, and a
-//! full 5 s cycle.
+//! Benchmarks of the plant: one 1 ms communication step while following the reference, with
+//! the default adaptive integrator and with the 10 us RK4 reference; one right-hand-side
+//! evaluation; a full 5 s cycle with each. `scripts/bench.sh` runs them and puts the medians
+//! into the docs (docs/src/developer/benchmarks.md).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use eha_plant::{evaluate, NoiseParameters, Plant, PlantParameters, ReferenceTrajectory};
+use eha_plant::{
+    evaluate, Integrator, NoiseParameters, Plant, PlantParameters, ReferenceTrajectory,
+};
 use std::hint::black_box;
 
-fn params() -> PlantParameters {
+fn params(integrator: Integrator) -> PlantParameters {
     PlantParameters {
+        integrator,
         noise: NoiseParameters {
             enabled: true,
             ..NoiseParameters::default()
@@ -15,6 +19,11 @@ fn params() -> PlantParameters {
         ..PlantParameters::default()
     }
 }
+
+const INTEGRATORS: [(Integrator, &str); 2] = [
+    (Integrator::DormandPrince, "DormandPrince45"),
+    (Integrator::Rk4, "RK4 10 us"),
+];
 
 fn follower_u(p: &PlantParameters, r: &ReferenceTrajectory, plant: &Plant) -> f64 {
     let o = plant.outputs();
@@ -24,23 +33,25 @@ fn follower_u(p: &PlantParameters, r: &ReferenceTrajectory, plant: &Plant) -> f6
 }
 
 fn one_ms_step(c: &mut Criterion) {
-    let p = params();
-    let r = ReferenceTrajectory::default();
-    let mut plant = Plant::new(p).unwrap();
-    c.bench_function("plant advance 1 ms (100 RK4 substeps) + outputs", |b| {
-        b.iter(|| {
-            if plant.time() > 50.0 {
-                plant.reset();
-            }
-            let u = follower_u(&p, &r, &plant);
-            plant.advance(black_box(1e-3), u).unwrap();
-            black_box(plant.outputs())
-        })
-    });
+    for (integrator, name) in INTEGRATORS {
+        let p = params(integrator);
+        let r = ReferenceTrajectory::default();
+        let mut plant = Plant::new(p).unwrap();
+        c.bench_function(&format!("plant advance 1 ms + outputs ({name})"), |b| {
+            b.iter(|| {
+                if plant.time() > 50.0 {
+                    plant.reset();
+                }
+                let u = follower_u(&p, &r, &plant);
+                plant.advance(black_box(1e-3), u).unwrap();
+                black_box(plant.outputs())
+            })
+        });
+    }
 }
 
 fn rhs(c: &mut Criterion) {
-    let p = params();
+    let p = params(Integrator::default());
     let plant = Plant::new(PlantParameters {
         initial_position: 0.5,
         ..p
@@ -53,20 +64,22 @@ fn rhs(c: &mut Criterion) {
 }
 
 fn one_cycle(c: &mut Criterion) {
-    let p = params();
     let r = ReferenceTrajectory::default();
     let mut g = c.benchmark_group("plant cycle");
     g.sample_size(10);
-    g.bench_function("5 s reference cycle at 1 ms", |b| {
-        b.iter(|| {
-            let mut plant = Plant::new(p).unwrap();
-            for _ in 0..5000 {
-                let u = follower_u(&p, &r, &plant);
-                plant.advance(1e-3, u).unwrap();
-            }
-            black_box(plant.outputs())
-        })
-    });
+    for (integrator, name) in INTEGRATORS {
+        let p = params(integrator);
+        g.bench_function(format!("5 s reference cycle at 1 ms ({name})"), |b| {
+            b.iter(|| {
+                let mut plant = Plant::new(p).unwrap();
+                for _ in 0..5000 {
+                    let u = follower_u(&p, &r, &plant);
+                    plant.advance(1e-3, u).unwrap();
+                }
+                black_box(plant.outputs())
+            })
+        });
+    }
     g.finish();
 }
 

@@ -1,0 +1,22 @@
+"""The benchmark tables of docs/src/developer/benchmarks.md are what scripts/bench.py renders from
+docs/src/developer/benchmarks.json (the measured numbers with the CPU model and the date): no
+table edited by hand, none left stale by a change of the renderer. Measuring is `scripts/bench.sh`."""
+import json
+import pathlib
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+def test_the_benchmark_tables_are_generated_from_the_recorded_measurements():
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench.py"), "--check"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+
+
+def test_the_recorded_measurements_name_the_cpu_and_the_date_and_the_minimal_c_binary():
+    d = json.loads((ROOT / "docs" / "src" / "developer" / "benchmarks.json").read_text())
+    assert d["cpu"] and d["date"]
+    assert d["calls"]["minimal"]["doStep"] > 0
+    page = (ROOT / "docs" / "src" / "developer" / "benchmarks.md").read_text()
+    assert page.count(d["cpu"]) >= 4 and page.count(d["date"]) >= 4  # in every table's header
