@@ -116,6 +116,7 @@ const EHA_PLANT: &[Case] = &[
     ("floorDamping", Rule::NonNegative, &[]),
     ("initialPosition", Rule::WithinStroke, &[]),
     ("maxStep", Rule::Range(1e-9, 1e-3), &[]),
+    ("tolerance", Rule::Range(1e-12, 1e-2), &[]),
     ("noiseVariance", Rule::NonNegative, &[]),
     ("noiseAmplitude1", Rule::Finite, &[]),
     ("noiseFrequency1", Rule::NonNegative, &[]),
