@@ -304,7 +304,7 @@ def header(d: dict, what: str) -> str:
     return (f"Measured {d['date']} on {d['cpu']} ({d['cores']} cores, load average {d['load_before']:.1f} "
             f"before, {d['load_after']:.1f} after; shared with other work), by `{COMMAND}`{what}. "
             f"Ratios: to the minimal C FMI 3.0 binary's fmi3DoStep ({fmt_time(d['calls']['minimal']['doStep'])}) "
-            "timed in the same run ([`benches/abi/minimal_fmu.c`](../../../benches/abi/minimal_fmu.c)); "
+            "timed in the same run (`benches/abi/minimal_fmu.c`); "
             "absolute times differ from machine to machine, the ratios much less.\n")
 
 
@@ -345,7 +345,7 @@ def render_fmi(d: dict) -> str:
     return (header(d, "") + "\n| what | target | this run | ratio | target met |\n|---|---|---|---|---|\n"
             + "\n".join(rows) + "\n\nSet/Get rows: the ratio is to the minimal C binary's own Set/Get. The plant "
             "is timed inside the closed loop of the three FMI 3.0 FMUs with a bare C master "
-            "([`benches/abi/timing.c`](../../../benches/abi/timing.c) `loop`: KESO-ASMC, measurement noise, "
+            "(`benches/abi/timing.c` `loop`: KESO-ASMC, measurement noise, "
             "the docs' order), since its cost depends on the motion; the controller with its inputs held "
             f"(`calls`). Medians of {REPEATS} runs (RK4: 3).\n")
 
