@@ -407,7 +407,8 @@ def render_criterion(d: dict, rows, what) -> str:
             lines.append(f"| {label} | – | not measured | – | – |")
             continue
         t, ok = target_cells(key, ns) if key else ("–", "–")
-        lines.append(f"| {label} | {t} | {fmt_time(ns)} | {ns / floor:.1f}× | {ok} |")
+        ratio = f"{ns / floor:.1f}×" if ns < 1e6 else "–"  # a ratio for the per-call rows only
+        lines.append(f"| {label} | {t} | {fmt_time(ns)} | {ratio} | {ok} |")
     note = ""
     if "criterion_from" in d:
         note = f" (the criterion medians are from the run of {d['criterion_from']})"
