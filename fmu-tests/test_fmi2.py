@@ -149,8 +149,8 @@ def test_the_archive_has_binaries_linux64_and_the_binary_exports_the_44_fmi2_fun
     syms = sorted(line.split()[-1] for line in out.stdout.splitlines() if line.strip())
     fmi2 = [s for s in syms if s.startswith("fmi2")]
     assert len(fmi2) == 44, fmi2
-    # fmi-sys's FMI 2.0 feature adds its importer-side logger sink; nothing else.
-    assert sorted(set(syms) - set(fmi2)) == ["callback_log"]
+    # Exactly the standard's functions (issue 16, point 7: no fmi-sys `callback_log`).
+    assert sorted(set(syms) - set(fmi2)) == []
 
 
 @pytest.mark.parametrize("name", MODELS)
@@ -373,21 +373,30 @@ def test_illegal_call_sequences_get_errors_in_fmi2_terms_and_the_logger_gets_its
     vr = both("KesoAsmc").vr
     log = Logged(environment=4711)
     f = slave("KesoAsmc", callbacks=log.callbacks, instance="ctl")
+    # Every fmi2Error takes the slave to the error state (FMI 2.0 4.2.4): fmi2Reset recovers.
     with pytest.raises(FMICallException):
         f.doStep(0.0, TS)
+    f.reset()
     with pytest.raises(FMICallException):
         f.exitInitializationMode()
+    f.reset()
     f.setupExperiment(startTime=0.0)
     f.enterInitializationMode()
     with pytest.raises(FMICallException):
         f.setupExperiment(startTime=0.0)  # only in instantiated
-    f.exitInitializationMode()
+    f.reset()
+    start(f)
     with pytest.raises(FMICallException):
         f.setReal([vr["Ts"]], [2e-3])  # fixed parameter after initialization
+    with pytest.raises(FMICallException):
+        f.doStep(0.0, TS)  # in the error state
+    f.reset()
+    start(f)
     with pytest.raises(FMICallException):
         f.doStep(0.5, TS)  # not the FMU's time
     text = "\n".join(log.messages())
     assert "illegal call sequence: fmi2DoStep is not allowed in instantiated" in text
+    assert "illegal call sequence: fmi2DoStep is not allowed in error" in text
     assert "fmi2ExitInitializationMode is not allowed in instantiated" in text
     assert "fmi2SetupExperiment is not allowed in initializationMode" in text
     assert "`Ts` is a fixed parameter and can only be set before fmi2ExitInitializationMode" in text
@@ -400,18 +409,24 @@ def test_wrong_types_and_bad_values_are_refused_naming_the_variable(slave, both)
     vr = both("KesoAsmc").vr
     log = Logged()
     f = slave("KesoAsmc", callbacks=log.callbacks)
-    with pytest.raises(FMICallException):
-        f.getInteger([vr["u"]])
+    # A value the variable cannot take: fmi2Discard, the slave goes on.
     with pytest.raises(FMICallException):
         f.setInteger([vr["controllerKind"]], [7])
     with pytest.raises(FMICallException):
         f.setReal([vr["Ts"]], [-1.0])
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()
+    with pytest.raises(FMICallException):
+        f.getInteger([vr["u"]])  # an fmi2Error: the error state
+    f.reset()
     text = "\n".join(log.messages())
     assert "variable `u` (value reference 10) is of type Real" in text
     assert "7 is not an item of enumeration ControllerKind" in text
     assert "`Ts` = -1 is below its minimum 0" in text
     f.setInteger([vr["controllerKind"]], [3])
     f.setBoolean([vr["useKnownState"]], [True])
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()  # FMI 2.0 has no getter in instantiated
     assert f.getInteger([vr["controllerKind"]]) == [3]
     assert f.getBoolean([vr["useKnownState"]]) == [True]
 
@@ -420,6 +435,8 @@ def test_the_64_bit_noise_seed_is_an_fmi2_string_with_the_fmi3_default(slave, bo
     b = both("EhaPlant")
     seed = next(v for v in b.md3.modelVariables if v.name == "noiseSeed")
     p = slave("EhaPlant")
+    p.setupExperiment(startTime=0.0)
+    p.enterInitializationMode()  # FMI 2.0 has no getter in instantiated
     assert p.getString([b.vr["noiseSeed"]]) == [str(seed.start).encode()]
     p.setString([b.vr["noiseSeed"]], ["-9000000000000000000"])
     assert p.getString([b.vr["noiseSeed"]]) == [b"-9000000000000000000"]
@@ -448,7 +465,7 @@ def raw_instantiate(lib, guid, location, log):
     return bool(c)
 
 
-def test_the_resource_location_is_a_file_uri_with_one_or_three_slashes_or_absent(both, tmp_path):
+def test_the_resource_location_is_a_file_uri_or_anything_else_with_a_warning(both, tmp_path):
     b = both("KesoAsmc")
     lib = ctypes.CDLL(str(pathlib.Path(b.dir2) / "binaries" / "linux64" / "KesoAsmc.so"))
     res = tmp_path / "my resources" / "ü"
@@ -458,9 +475,35 @@ def test_the_resource_location_is_a_file_uri_with_one_or_three_slashes_or_absent
     log = Logged()
     for ok in (uri.encode(), uri.replace("file:///", "file:/").encode(), None, b""):
         assert raw_instantiate(lib, b.md2.guid, ok, log), ok
-    for bad in (b"http://example.org/resources", b"file://elsewhere/res", b"file:///a%zz"):
-        assert not raw_instantiate(lib, b.md2.guid, bad, log), bad
+    n = len(log.lines)
+    # FMI 2.0 2.1.5 allows http/https/ftp; importers pass plain paths and file://C:/...:
+    # the FMUs read no resources, so a warning and an instance (issue 16, point 2).
+    for other in (b"http://example.org/resources", b"file://elsewhere/res", b"file:///a%zz",
+                  b"/plain/path", b"file://C:/fmu/resources"):
+        assert raw_instantiate(lib, b.md2.guid, other, log), other
+    assert {s for (_, _, s, _, _) in log.lines[n:]} == {1}  # fmi2Warning
     assert not raw_instantiate(lib, "{not-the-guid}", uri.encode(), log)
     text = "\n".join(log.messages())
     assert "scheme `http`" in text and "remote host `elsewhere`" in text and "percent-encoding" in text
     assert "fmuGUID `{not-the-guid}` does not match" in text
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("name", MODELS)
+def test_the_fmusim_final_fmu_state_file_sequence_with_the_state_itself_freed_does_not_crash(slave, name, version):
+    """fmusim of the Reference FMUs (before #682) with --final-fmu-state-file ends a run with
+    GetFMUState, SerializedFMUStateSize, SerializeFMUState and then FreeFMUState(S, FMUState):
+    the state itself instead of a pointer to it (issue 16, point 8). The same calls on the
+    packed binary: the state is recognised, freed, a warning; the instance goes on."""
+    f = slave(name, version=version)
+    start(f)
+    f.doStep(0.0, TS)
+    f.terminate()
+    state = f.getFMUState()
+    assert len(f.serializeFMUState(state)) > 0
+    free = f.dll.fmi2FreeFMUstate if version == 2 else f.dll.fmi3FreeFMUState
+    free.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+    free.restype = ctypes.c_int
+    assert free(f.component, state) == 1  # fmi2Warning / fmi3Warning, no crash
+    again = f.getFMUState()
+    f.freeFMUState(again)

@@ -7,25 +7,59 @@ use fmi_export::model::{Model, VarType};
 
 use super::common_abi::{fmi2_callbacks, Abi, Env};
 use super::{
-    case, live, live_as, never, only, settable, start_f64, start_i64, vars, Case, St, DISCARD,
-    ERROR, OK, WARNING,
+    case, live, live_as, never, only, settable, start_f64, start_i64, strictly, vars, where_ok,
+    Case, St, DISCARD, ERROR, OK, WARNING,
 };
+
+/// FMI 2.0 §4.2.4: the getters are not allowed in instantiated (issue 16, point 3); in
+/// stepFailed, error and terminated they are (values for debugging).
+fn gettable() -> Box<dyn Fn(St) -> u32> {
+    only(&[
+        St::Init,
+        St::Step,
+        St::StepFailed,
+        St::AfterError,
+        St::Terminated,
+    ])
+}
+
+/// The status functions: in stepComplete, stepFailed and terminated only (§4.2.4).
+fn status_as(status: u32) -> Box<dyn Fn(St) -> u32> {
+    where_ok(only(&[St::Step, St::StepFailed, St::Terminated]), status)
+}
 
 fn envp<M: Model>(a: &Abi<M>) -> *mut c_void {
     (&*a.env as *const Env).cast_mut().cast()
 }
 
 fn instantiate<M: Model>(a: &Abi<M>, ty: sys::fmi2Type, guid: &str) -> u32 {
+    instantiate_at(a, ty, guid, None)
+}
+
+/// Instantiate with `location` as fmuResourceLocation: Error if NULL came back, Warning if an
+/// instance came back with a warning, else OK.
+fn instantiate_at<M: Model>(
+    a: &Abi<M>,
+    ty: sys::fmi2Type,
+    guid: &str,
+    location: Option<&str>,
+) -> u32 {
     let name = CString::new("second").unwrap();
     let guid = CString::new(guid).unwrap();
+    let location = location.map(|l| CString::new(l).unwrap());
+    let lp = location.as_ref().map_or(ptr::null(), |l| l.as_ptr());
     let cb = fmi2_callbacks(envp(a));
-    let p =
-        unsafe { f::instantiate::<M>(name.as_ptr(), ty, guid.as_ptr(), ptr::null(), &cb, 0, 0) };
+    let before = a.n_lines();
+    let p = unsafe { f::instantiate::<M>(name.as_ptr(), ty, guid.as_ptr(), lp, &cb, 0, 0) };
     if p.is_null() {
         ERROR
     } else {
         unsafe { f::free_instance::<M>(p) };
-        OK
+        if a.lines_since(before).iter().any(|(s, _)| *s == WARNING) {
+            WARNING
+        } else {
+            OK
+        }
     }
 }
 
@@ -100,6 +134,29 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         move |a| instantiate(a, sys::fmi2Type_fmi2ModelExchange, &g),
         Box::new(|_| ERROR),
     ));
+    // Issue 16, point 2: any URI scheme is allowed by FMI 2.0 (§2.1.5); sloppy importers pass
+    // plain paths or `file://C:/...`. These FMUs read no resources: a warning, an instance.
+    for (what, location, status) in [
+        ("file:///tmp (a file URI)", "file:///tmp/resources", OK),
+        ("file://localhost/tmp", "file://localhost/tmp/resources", OK),
+        ("https URI", "https://example.org/fmu/resources/", WARNING),
+        ("ftp URI", "ftp://example.org/resources", WARNING),
+        ("a plain path", "/tmp/resources", WARNING),
+        (
+            "file://C:/ (sloppy Windows)",
+            "file://C:/fmu/resources",
+            WARNING,
+        ),
+    ] {
+        let g = guid.clone();
+        c.push(case(
+            "fmi2Instantiate",
+            what,
+            false,
+            move |a| instantiate_at(a, sys::fmi2Type_fmi2CoSimulation, &g, Some(location)),
+            Box::new(move |_| status),
+        ));
+    }
     c.push(case(
         "fmi2FreeInstance",
         "valid (allowed after a Fatal too)",
@@ -159,7 +216,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         "valid",
         false,
         |a| unsafe { f::terminate::<M>(a.p) },
-        only(&[St::Step]),
+        only(&[St::Step, St::StepFailed]),
     ));
     c.push(case(
         "fmi2Reset",
@@ -174,7 +231,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         "valid",
         true,
         move |a| unsafe { f::do_step::<M>(a.p, 0.0, h, 0) },
-        only(&[St::Step]),
+        strictly(&[St::Step]),
     ));
     for (what, t, hh) in [
         ("h = 0", 0.0, 0.0),
@@ -202,7 +259,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
             let mut x = 0.0;
             unsafe { f::get_real::<M>(a.p, &out, 1, &mut x) }
         },
-        live(),
+        gettable(),
     ));
     c.push(case(
         "fmi2GetReal",
@@ -300,7 +357,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 let x = f64::NAN;
                 unsafe { f::set_real::<M>(a.p, &vr, 1, &x) }
             },
-            never(),
+            where_ok(settable(p), DISCARD),
         ));
     }
     if let Some(p) = v.fixed {
@@ -324,7 +381,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 let mut x = ptr::null();
                 unsafe { f::get_string::<M>(a.p, &vr, 1, &mut x) }
             },
-            live(),
+            gettable(),
         ));
     }
     if let Some(i) = v.int_set.filter(|i| i.ty == VarType::Enumeration) {
@@ -337,7 +394,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 let mut x = 0;
                 unsafe { f::get_integer::<M>(a.p, &vr, 1, &mut x) }
             },
-            live(),
+            gettable(),
         ));
         c.push(case(
             "fmi2SetReal",
@@ -388,7 +445,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                     let x = i32::MIN;
                     unsafe { f::set_integer::<M>(a.p, &vr, 1, &x) }
                 },
-                never(),
+                where_ok(settable(i), DISCARD),
             ));
         }
     }
@@ -419,7 +476,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 let mut x = 0;
                 unsafe { f::get_boolean::<M>(a.p, &vr, 1, &mut x) }
             },
-            live(),
+            gettable(),
         ));
         c.push(case(
             "fmi2SetBoolean",
@@ -542,6 +599,31 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         |a| unsafe { f::set_fmu_state::<M>(a.p, ptr::null_mut()) },
         never(),
     ));
+    // Issue 16, point 8: fmusim (Reference FMUs before #682, --final-fmu-state-file) passes
+    // the state itself instead of a pointer to it. Recognised as a live state of the instance
+    // before anything is read through it: freed, a warning, no crash.
+    c.push(case(
+        "fmi2FreeFMUstate",
+        "the FMU state itself (fmusim bug)",
+        false,
+        |a| {
+            let s = take(a);
+            unsafe { f::free_fmu_state::<M>(a.p, s.cast()) }
+        },
+        live_as(WARNING),
+    ));
+    // A pointer to a variable holding something that is no state of this instance.
+    c.push(case(
+        "fmi2FreeFMUstate",
+        "*FMUState is no state of this instance",
+        false,
+        |a| {
+            let mut x = 0u64;
+            let mut s: *mut c_void = (&mut x as *mut u64).cast();
+            unsafe { f::free_fmu_state::<M>(a.p, &mut s) }
+        },
+        never(),
+    ));
     c.push(case(
         "fmi2FreeFMUstate",
         "its own state",
@@ -629,21 +711,21 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         "fmi2DoStepStatus (nothing pending)",
         false,
         |a| unsafe { f::no_status::<M>(a.p, "fmi2GetStatus") },
-        live_as(DISCARD),
+        status_as(DISCARD),
     ));
     c.push(case(
         "fmi2GetIntegerStatus",
         "any kind (none has an Integer)",
         false,
         |a| unsafe { f::no_status::<M>(a.p, "fmi2GetIntegerStatus") },
-        live_as(DISCARD),
+        status_as(DISCARD),
     ));
     c.push(case(
         "fmi2GetStringStatus",
         "fmi2PendingStatus (nothing pending)",
         false,
         |a| unsafe { f::no_status::<M>(a.p, "fmi2GetStringStatus") },
-        live_as(DISCARD),
+        status_as(DISCARD),
     ));
     c.push(case(
         "fmi2GetRealStatus",
@@ -655,7 +737,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 f::get_real_status::<M>(a.p, sys::fmi2StatusKind_fmi2LastSuccessfulTime, &mut x)
             }
         },
-        live(),
+        status_as(OK),
     ));
     c.push(case(
         "fmi2GetRealStatus",
@@ -665,7 +747,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
             let mut x = 0.0;
             unsafe { f::get_real_status::<M>(a.p, sys::fmi2StatusKind_fmi2Terminated, &mut x) }
         },
-        live_as(DISCARD),
+        status_as(DISCARD),
     ));
     c.push(case(
         "fmi2GetRealStatus",
@@ -688,7 +770,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
             let mut x = 0;
             unsafe { f::get_boolean_status::<M>(a.p, sys::fmi2StatusKind_fmi2Terminated, &mut x) }
         },
-        live(),
+        status_as(OK),
     ));
     c.push(case(
         "fmi2GetBooleanStatus",
@@ -700,7 +782,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 f::get_boolean_status::<M>(a.p, sys::fmi2StatusKind_fmi2LastSuccessfulTime, &mut x)
             }
         },
-        live_as(DISCARD),
+        status_as(DISCARD),
     ));
 
     for name in [

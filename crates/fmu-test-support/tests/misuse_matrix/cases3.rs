@@ -7,7 +7,8 @@ use fmi_export::model::Model;
 
 use super::common_abi::{log3, Abi};
 use super::{
-    case, live, live_as, never, only, settable, start_f64, start_i64, vars, Case, St, ERROR, OK,
+    case, live, live_as, never, only, settable, start_f64, start_i64, strictly, vars, where_ok,
+    Case, St, DISCARD, ERROR, OK, WARNING,
 };
 
 fn envp<M: Model>(a: &Abi<M>) -> *mut c_void {
@@ -358,7 +359,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         "valid",
         true,
         move |a| do_step(a, 0.0, h, false),
-        only(&[St::Step]),
+        strictly(&[St::Step]),
     ));
     for (what, t, hh) in [
         ("h = 0", 0.0, 0.0),
@@ -512,7 +513,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                 let x = f64::NAN;
                 unsafe { f::set_float64::<M>(a.p, &vr, 1, &x, 1) }
             },
-            never(),
+            where_ok(settable(p), DISCARD),
         ));
     }
     if let Some(p) = v.fixed {
@@ -601,7 +602,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
                     let x = i64::MIN;
                     unsafe { f::set_int64::<M>(a.p, &vr, 1, &x, 1) }
                 },
-                never(),
+                where_ok(settable(i), DISCARD),
             ));
         }
     }
@@ -908,6 +909,31 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         "NULL",
         false,
         |a| unsafe { f::set_fmu_state::<M>(a.p, ptr::null_mut()) },
+        never(),
+    ));
+    // Issue 16, point 8: fmusim (Reference FMUs before #682, --final-fmu-state-file) passes
+    // the state itself instead of a pointer to it. Recognised as a live state of the instance
+    // before anything is read through it: freed, a warning, no crash.
+    c.push(case(
+        "fmi3FreeFMUState",
+        "the FMU state itself (fmusim bug)",
+        false,
+        |a| {
+            let s = take(a);
+            unsafe { f::free_fmu_state::<M>(a.p, s.cast()) }
+        },
+        live_as(WARNING),
+    ));
+    // A pointer to a variable holding something that is no state of this instance.
+    c.push(case(
+        "fmi3FreeFMUState",
+        "*FMUState is no state of this instance",
+        false,
+        |a| {
+            let mut x = 0u64;
+            let mut s: *mut c_void = (&mut x as *mut u64).cast();
+            unsafe { f::free_fmu_state::<M>(a.p, &mut s) }
+        },
         never(),
     ));
     c.push(case(
