@@ -1,5 +1,5 @@
 """Command line: python -m eha_experiments <experiment> [--out DIR] [--jobs N] [--check]
-                  [--plant NAME=VALUE ...]
+                  [--plant NAME=VALUE ...] [--scenario NAME ...]
               python -m eha_experiments fingerprint [--write | --check]"""
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import time
 
 from . import readme
 from .cosim import MissingFmu, run_all
+from . import scenarios as plant_scenarios
 from .experiments import specs_for, summarize
 from .fmus import ROOT
 
@@ -20,10 +21,11 @@ def rel(path) -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m eha_experiments", description=__doc__)
-    parser.add_argument("experiment", choices=["observers", "switching", "closed-loop", "all", "readme",
-                                               "fingerprint"],
-                        help="IV.B observers, IV.C switching gain, IV.D closed loop, all three, "
-                             "the measured tables of docs/src/experiments.md (runs all three), or the "
+    parser.add_argument("experiment", choices=["observers", "switching", "closed-loop", "startup", "all",
+                                               "scenarios", "readme", "fingerprint"],
+                        help="IV.B observers, IV.C switching gain, IV.D closed loop, IV.D.2 from a start "
+                             "offset, all four, all four on every plant scenario (side by side), "
+                             "the measured tables of docs/src/experiments.md (runs all four), or the "
                              "bit-exact fingerprints of every output (golden/fingerprints.json)")
     parser.add_argument("--out", default=str(ROOT / "out"), help="report directory (default: out/)")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: up to 2)")
@@ -36,7 +38,18 @@ def main(argv=None) -> int:
                         help="an EhaPlant parameter for every run, e.g. --plant integrator=RK4 "
                         "--plant maxStep=5e-6 (the runs' own plant parameters win; not with "
                         "readme or fingerprint)")
+    parser.add_argument("--scenario", action="append", default=None, metavar="NAME",
+                        choices=list(plant_scenarios.SCENARIOS) + ["all"],
+                        help="plant scenario(s) to run, each applied to every run (default: "
+                        f"{plant_scenarios.DEFAULT}; `all`: every one; the experiment `scenarios` "
+                        f"is `all --scenario all`): {', '.join(plant_scenarios.SCENARIOS)}")
     args = parser.parse_args(argv)
+    if args.experiment == "scenarios" or (args.scenario and "all" in args.scenario):
+        names = list(plant_scenarios.SCENARIOS)
+    else:
+        names = list(dict.fromkeys(args.scenario or [plant_scenarios.DEFAULT]))
+    if names != [plant_scenarios.DEFAULT] and args.experiment in ("readme", "fingerprint"):
+        parser.error("--scenario changes the runs: not with readme or fingerprint")
     overrides = {}
     for item in args.plant:
         name, sep, value = item.partition("=")
@@ -56,23 +69,22 @@ def main(argv=None) -> int:
         return fingerprint.main(write=args.write, jobs=args.jobs)
 
     t0 = time.perf_counter()
-    which = "all" if args.experiment == "readme" else args.experiment
-    specs = specs_for(which)
-    if overrides:
-        import dataclasses
-
-        specs = [dataclasses.replace(s, plant={**overrides, **s.plant}) for s in specs]
-    print(f"{which}: {len(specs)} co-simulation runs", flush=True)
-    try:
-        results = run_all(specs, jobs=args.jobs, progress=lambda line: print(line, flush=True))
-    except MissingFmu as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    summary = summarize(results)
+    which = "all" if args.experiment in ("readme", "scenarios") else args.experiment
     from . import tables
 
-    print()
-    print(tables.all_tables(summary))
+    runs, summaries = {}, {}
+    for name in names:
+        specs = plant_scenarios.apply(specs_for(which), name, overrides)
+        print(f"{which}, plant scenario {name}: {len(specs)} co-simulation runs", flush=True)
+        try:
+            runs[name] = run_all(specs, jobs=args.jobs, progress=lambda line: print(line, flush=True))
+        except MissingFmu as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        summaries[name] = summarize(runs[name])
+        print()
+        print(tables.all_tables(summaries[name]))
+    results, summary = runs[names[0]], summaries[names[0]]
 
     if args.experiment == "readme":
         if args.check:
@@ -92,14 +104,14 @@ def main(argv=None) -> int:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         figures = {}
-        if "observers" in summary:
-            figures.update(plots.observer_figures(results, out))
-        if "switching" in summary:
-            figures.update(plots.switching_figures(results, out))
-        if "closed-loop" in summary:
-            figures.update(plots.closed_loop_figures(results, out))
-        path = report.write(summary, figures, out)
-        print(f"report: {path.resolve()} ({len(figures)} figures)")
+        for name in names:
+            # One scenario: the figures beside the report; several: one folder per scenario.
+            sub = out if len(names) == 1 else out / name
+            sub.mkdir(parents=True, exist_ok=True)
+            prefix = "" if len(names) == 1 else f"{name}/"
+            figures[name] = {k: prefix + v for k, v in plots.all_figures(runs[name], summaries[name], sub).items()}
+        path = report.write_scenarios(summaries, figures, out)
+        print(f"report: {path.resolve()} ({sum(map(len, figures.values()))} figures)")
     print(f"done in {time.perf_counter() - t0:.1f} s")
     return 0
 

@@ -91,16 +91,40 @@ def closed_loop_specs():
     return [RunSpec(key, f"IV.D {label}", stop, dict(c), False, True) for key, label, c, stop in CLOSED_LOOP_RUNS]
 
 
+# IV.D.2's start-up: "notable disparities in system state values between the initial simulation
+# phase and normal runtime ... like introducing an initial disturbance", where the paper's ASMC
+# "adjust[s] its switching [gain] to the maximum permitted value (set to 8000)". Our plant starts
+# at rest on the reference, so the same three controllers are run again from a start offset: the
+# plant starts START_OFFSET above the reference's start (the observer seeds x1_hat = y).
+START_OFFSET = 0.08  # [m]
+STARTUP_RUNS = [
+    ("S.ASMC", "KESO-ASMC", {"controllerKind": "ASMC"}),
+    ("S.SMC", "KESO-SMC (k_s = 500)", {"controllerKind": "SMC", "k_s_fixed": 500.0}),
+    ("S.PID", "PID", {"controllerKind": "PID"}),
+]
+KS_CAP = 8000.0  # the controller's default max_gain (the paper's maximum permitted value)
+
+
+def startup_specs():
+    return [RunSpec(key, f"IV.D.2 start +{START_OFFSET * 1e3:.0f} mm {label}", 2 * CYCLE, dict(c), False, True,
+                    plant={"initialPosition": START_OFFSET}) for key, label, c in STARTUP_RUNS]
+
+
 EXPERIMENTS = {
     "observers": observer_specs,
     "switching": switching_specs,
     "closed-loop": closed_loop_specs,
+    "startup": startup_specs,
 }
+# The runs of golden/fingerprints.json (fingerprint.py): the three of Section IV as first recorded.
+GOLDEN = ("observers", "switching", "closed-loop")
 
 
 def specs_for(name):
     if name == "all":
         return [s for f in EXPERIMENTS.values() for s in f()]
+    if name == "golden":
+        return [s for n in GOLDEN for s in EXPERIMENTS[n]()]
     return EXPERIMENTS[name]()
 
 
@@ -250,4 +274,15 @@ def summarize(results):
             "corr_e_x1err": float(np.corrcoef(asmc["e"][m], asmc["x1_hat"][m] - asmc["x"][m])[0, 1]),
         }
         out["closed-loop"] = d
+    if all(k in results for k, *_ in STARTUP_RUNS):
+        st = {}
+        for k, *_ in STARTUP_RUNS:
+            r = results[k]
+            m = window(r, FIRST_TWO)
+            i = int(np.argmax(r["k_s"][m]))
+            st[k] = {**tracking_metrics(r, FIRST_TWO), "u_noise": control_noise(r, FIRST_TWO),
+                     "max_ks": float(r["k_s"][m][i]), "t_max_ks": float(r["t"][m][i]),
+                     "e0": float(abs(r["e"][0]) * 1e3),
+                     "t_cap": float(np.sum(r["k_s"][m] >= 0.999 * KS_CAP) * r["Ts"])}
+        out["startup"] = st
     return out

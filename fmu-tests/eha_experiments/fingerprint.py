@@ -2,7 +2,8 @@
 
 Moving code between crates must not change a single output bit. This module runs
 
-- every co-simulation run of `python -m eha_experiments all` (`run_all(specs_for("all"))`):
+- every co-simulation run of Section IV as first recorded (`run_all(specs_for("golden"))`: IV.B-IV.D,
+  not the later start-up and scenario runs):
   every result key, every recorded signal ("eha_experiments/<key>/<signal>");
 - the runs the FMU tests compare against, through the tests' own helpers where they have one
   (test_fmi2.closed_loop / drive, test_kesoasmc.drive / run_pattern / NominalPlant,
@@ -138,7 +139,7 @@ def experiment_runs(out, jobs=None, progress=print):
     from .cosim import run_all
     from .experiments import specs_for
 
-    results = run_all(specs_for("all"), jobs=jobs, progress=progress)
+    results = run_all(specs_for("golden"), jobs=jobs, progress=progress)
     for key, res in results.items():
         for signal, values in res.items():
             out[f"eha_experiments/{key}/{signal}"] = digest(values)

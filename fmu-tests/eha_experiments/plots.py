@@ -160,3 +160,38 @@ def closed_loop_figures(results, out):
         axes[0].legend(fontsize=8)
         names[fig_name] = _save(fig, out, f"{fig_name}_{'tracking_errors' if signal == 'e' else 'control_actions'}.png")
     return names
+
+
+def startup_figures(results, out):
+    """IV.D.2 from the start offset: the tracking errors and the adaptive gain k_s."""
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for key, label in (("S.PID", "PID"), ("S.SMC", "KESO-SMC"), ("S.ASMC", "KESO-ASMC")):
+        r = results[key]
+        m = window(r, (0.0, 1.5))
+        axes[0].plot(r["t"][m], r["e"][m] * 1e3, lw=0.7, label=label)
+    r = results["S.ASMC"]
+    m = window(r, (0.0, 1.5))
+    axes[1].plot(r["t"][m], r["k_s"][m], lw=0.8, label="KESO-ASMC k_s")
+    axes[1].axhline(8000, color="C3", ls="--", lw=0.8, label="cap 8000")
+    axes[0].set_ylabel("e = x − x_ref [mm]")
+    axes[1].set_ylabel("k_s [m/s³]")
+    axes[1].set_xlabel("t [s]")
+    axes[0].set_title(f"IV.D.2 from a start offset of {r['e'][0] * 1e3:.0f} mm (noisy): first 1.5 s")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return {"start": _save(fig, out, "start_offset.png")}
+
+
+def all_figures(results, summary, out):
+    """Every figure of the experiments that ran: {key: file name}."""
+    names = {}
+    if "observers" in summary:
+        names.update(observer_figures(results, out))
+    if "switching" in summary:
+        names.update(switching_figures(results, out))
+    if "closed-loop" in summary:
+        names.update(closed_loop_figures(results, out))
+    if "startup" in summary:
+        names.update(startup_figures(results, out))
+    return names

@@ -10,6 +10,8 @@ from .experiments import (
     PAPER_SWITCHING,
     PAPER_TABLE2,
     PAPER_TABLE3,
+    START_OFFSET,
+    STARTUP_RUNS,
     SWITCHING_RUNS,
 )
 
@@ -96,6 +98,23 @@ def d1_table(summary):
     )
 
 
+def startup_table(summary):
+    st = summary["startup"]
+    lines = [
+        f"| controller, start {START_OFFSET * 1e3:.0f} mm above the reference | MAAE [mm] | MAE [mm] | IAE [mm s] | "
+        "paper MAAE | paper MAE | paper IAE | max k_s [m/s³] (at t [s]) | time at the cap 8000 [ms] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    paper = {"S.ASMC": "D.ASMC", "S.SMC": "D.SMC", "S.PID": "D.PID"}
+    for key, label, c in STARTUP_RUNS:
+        r, p = st[key], PAPER_TABLE3[paper[key]]
+        ks = f"{r['max_ks']:.0f} ({r['t_max_ks']:.3f})" if c["controllerKind"] == "ASMC" else "–"
+        cap = f"{r['t_cap'] * 1e3:.0f}" if c["controllerKind"] == "ASMC" else "–"
+        lines.append(f"| {label} | {r['MAAE']:.2f} | {r['MAE']:.3f} | {r['IAE']:.2f} | {p['MAAE']:.2f} | "
+                     f"{p['MAE']:.2f} | {p['IAE']:.2f} | {ks} | {cap} |")
+    return "\n".join(lines)
+
+
 def all_tables(summary):
     parts = []
     if "observers" in summary:
@@ -104,4 +123,6 @@ def all_tables(summary):
         parts += ["", "### IV.C switching gain (Figs. 8, 9)", switching_table(summary)]
     if "closed-loop" in summary:
         parts += ["", "### IV.D closed loop (Table 3: first two cycles from start)", table3(summary), "", d1_table(summary)]
+    if "startup" in summary:
+        parts += ["", "### IV.D.2 from a start offset (first two cycles)", startup_table(summary)]
     return "\n".join(parts).strip() + "\n"
