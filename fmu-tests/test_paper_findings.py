@@ -13,7 +13,7 @@ import re
 
 import pytest
 
-from eha_experiments import experiments, readme, tables
+from eha_experiments import experiments, readme, scenarios, scorecard, tables
 from eha_experiments.fmus import ROOT
 from eha_experiments.cosim import MissingFmu, run_all
 from eha_experiments.experiments import CYCLE, LAST_TWO, pressure_swaps, specs_for, summarize
@@ -30,6 +30,23 @@ def results():
 @pytest.fixture(scope="session")
 def summary(results):
     return summarize(results)
+
+
+@pytest.fixture(scope="session")
+def summaries(summary):
+    """{scenario: summary} of every plant scenario; the default one is `summary` (its plant
+    parameters are the FMU's defaults), the others are run here."""
+    out = {}
+    for name in scenarios.SCENARIOS:
+        if name == scenarios.DEFAULT:
+            out[name] = summary
+            continue
+        try:
+            res = run_all(scenarios.apply(specs_for("all"), name), jobs=2, progress=lambda line: None)
+        except MissingFmu as exc:
+            pytest.fail(str(exc))
+        out[name] = summarize(res)
+    return out
 
 
 @pytest.fixture(scope="session")
@@ -184,18 +201,6 @@ def test_max_tracking_error_adaptive_le_fixed_500_le_fixed_200(sw):
 # ----------------------------------------------------------------------------------------
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="not on our plant with the current defaults: KESO-SMC(500) is slightly better than "
-    "KESO-ASMC (measured MAE 0.489 against 0.497 mm, IAE 4.89 against 4.97 mm s); PID is far behind. "
-    "Drop this mark when the order holds (strict: an unexpected pass fails).",
-)
-def test_table3_order_in_mae_and_iae_keso_asmc_then_keso_smc_then_pid(cl):
-    a, s, p = cl["D.ASMC"], cl["D.SMC"], cl["D.PID"]
-    assert a["MAE"] < s["MAE"] < p["MAE"], (a["MAE"], s["MAE"], p["MAE"])
-    assert a["IAE"] < s["IAE"] < p["IAE"], (a["IAE"], s["IAE"], p["IAE"])
-
-
 def test_pid_mae_is_at_least_three_times_keso_asmcs(cl):
     """Table 3: 4.66 / 0.83 = 5.6 in the paper; the issue asks for at least 3."""
     assert cl["D.PID"]["MAE"] >= 3 * cl["D.ASMC"]["MAE"], (cl["D.PID"]["MAE"], cl["D.ASMC"]["MAE"])
@@ -228,6 +233,55 @@ def test_keso_asmc_meets_the_issues_targets_over_the_first_two_cycles(cl):
     """Issue 4's target for KESO-ASMC, noisy measurement, from start over two cycles:
     MAE <= 0.5 mm and IAE <= 5 mm s (the paper: 0.83 mm, 8.27 mm s)."""
     assert cl["D.ASMC"]["MAE"] <= 0.5 and cl["D.ASMC"]["IAE"] <= 5.0, cl["D.ASMC"]
+
+
+# ----------------------------------------------------------------------------------------
+# The scorecard (eha_experiments/scorecard.py): one test per finding and plant scenario, strict
+# xfail where scorecard.EXPECTED records that the finding does not hold there (the report's
+# scorecard prints the same rows, so the two cannot drift apart)
+# ----------------------------------------------------------------------------------------
+
+
+def _scorecard_cases():
+    for name, verdicts in scorecard.EXPECTED.items():
+        for rid, holds in verdicts.items():
+            marks = () if holds else (pytest.mark.xfail(
+                strict=True, reason=f"does not hold on the {name} plant (scorecard.EXPECTED; measured: see the "
+                "report's scorecard). Strict: when it starts to hold, set EXPECTED to True."),)
+            yield pytest.param(name, rid, id=f"{name}-{rid}", marks=marks)
+
+
+@pytest.mark.parametrize("scenario, row_id", list(_scorecard_cases()))
+def test_scorecard_finding(summaries, scenario, row_id):
+    row = {r.id: r for r in scorecard.rows(summaries[scenario])}[row_id]
+    assert row.holds is True, f"{row.claim}: ours {row.ours}; paper {row.paper}"
+
+
+def test_the_scorecard_has_a_verdict_for_every_row_of_every_scenario(summaries):
+    """EXPECTED lists exactly the rows the scorecard computes, for exactly the scenarios, and every
+    row was decided (none is `not run`)."""
+    assert set(scorecard.EXPECTED) == set(scenarios.SCENARIOS)
+    for name, summ in summaries.items():
+        got = scorecard.rows(summ)
+        assert [r.id for r in got] == list(scorecard.EXPECTED[name]), name
+        assert all(r.holds is not None for r in got), [r.id for r in got if r.holds is None]
+
+
+def test_the_no_rope_scenario_has_no_rope_and_no_chamber_swap(summaries, summary):
+    """The scenarios reach the plant: without the rope the load pressure keeps its sign (no swap in
+    IV.C's cycles 3-4), with it the chambers swap four times there."""
+    assert summaries["no-rope"]["switching"]["C.ASMC"]["swaps"] == []
+    assert len(summary["switching"]["C.ASMC"]["swaps"]) == 4
+
+
+def test_the_start_offset_runs_start_off_the_reference(results):
+    """IV.D.2 start-up runs: e(0) is the offset (80 mm), the default runs start on the reference."""
+    import numpy as np
+
+    for key, *_ in experiments.STARTUP_RUNS:
+        assert abs(results[key]["e"][0] - experiments.START_OFFSET) < 1e-3, key
+    assert abs(results["D.ASMC"]["e"][0]) < 1e-3
+    assert np.abs(results["S.ASMC"]["e"][-1000:]).max() < 0.01  # and it converges
 
 
 # ----------------------------------------------------------------------------------------
