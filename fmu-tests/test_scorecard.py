@@ -101,6 +101,8 @@ def synthetic():
             "S.ASMC": {"MAAE": 80, "MAE": 1.0, "IAE": 10.0, "max_ks": KS_CAP, "t_max_ks": 0.01, "e0": 80, "t_cap": 0.05},
             "S.SMC": {"MAAE": 80, "MAE": 1.2, "IAE": 12.0, "max_ks": 500, "t_max_ks": 0.0, "e0": 80, "t_cap": 0.0},
             "S.PID": {"MAAE": 80, "MAE": 7.0, "IAE": 70.0, "max_ks": 0, "t_max_ks": 0.0, "e0": 80, "t_cap": 0.0},
+            "S.ASMC.large": {"MAAE": 400, "MAE": 9.0, "IAE": 90.0, "max_ks": KS_CAP, "t_max_ks": 0.01, "e0": 400,
+                             "t_cap": 0.2},
         },
     }
 
@@ -130,6 +132,7 @@ def test_the_row_ids_are_the_expected_tables():
     ("T2.noisy.best", lambda s: s["observers"]["B.noisy.LESO"].update(x1=(0.05, 0.0))),
     ("T2.clean.x1", lambda s: s["observers"]["B.clean.LESO"].update(x1=(0.1, 0.0))),
     ("D2.cap", lambda s: s["startup"]["S.ASMC"].update(max_ks=2500.0)),
+    ("D2.cap.large", lambda s: s["startup"]["S.ASMC.large"].update(max_ks=7900.0)),
     ("S.order.IAE", lambda s: s["startup"]["S.SMC"].update(IAE=9.0)),
     ("F12.ks_lower", lambda s: s["closed-loop"]["D1"].update(max_ks=800)),
 ])

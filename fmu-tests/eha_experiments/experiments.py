@@ -103,11 +103,18 @@ STARTUP_RUNS = [
     ("S.PID", "PID", {"controllerKind": "PID"}),
 ]
 KS_CAP = 8000.0  # the controller's default max_gain (the paper's maximum permitted value)
+# 80 mm does not take our k_s to the cap (see the scorecard); a larger offset, to show the cap.
+LARGE_OFFSET = 0.4  # [m]
+LARGE_RUN = ("S.ASMC.large", "KESO-ASMC", {"controllerKind": "ASMC"})
 
 
 def startup_specs():
-    return [RunSpec(key, f"IV.D.2 start +{START_OFFSET * 1e3:.0f} mm {label}", 2 * CYCLE, dict(c), False, True,
-                    plant={"initialPosition": START_OFFSET}) for key, label, c in STARTUP_RUNS]
+    specs = [RunSpec(key, f"IV.D.2 start +{START_OFFSET * 1e3:.0f} mm {label}", 2 * CYCLE, dict(c), False, True,
+                     plant={"initialPosition": START_OFFSET}) for key, label, c in STARTUP_RUNS]
+    key, label, c = LARGE_RUN
+    specs.append(RunSpec(key, f"IV.D.2 start +{LARGE_OFFSET * 1e3:.0f} mm {label}", 2 * CYCLE, dict(c), False, True,
+                         plant={"initialPosition": LARGE_OFFSET}))
+    return specs
 
 
 EXPERIMENTS = {
@@ -241,6 +248,8 @@ PAPER_KS_PEAK = 749.0
 PAPER_SWAPS = (1.1, 4.1)
 # IV.D.1 text: max |e| 1.03 mm, |x1 error| amplitude 0.77 mm, max k_s 404 (KESO in the loop).
 PAPER_D1 = {"max_e": 1.03, "x1_amp": 0.77, "max_ks": 404.0}
+# IV.D.2: the paper's PID gains after Ziegler-Nichols and refinement (the controller's defaults).
+PAPER_PID = {"k_p": 62.0, "k_i": 3900.0, "k_d": 0.61}
 # Table 3 (first two cycles from start; MAAE, MAE in mm, IAE in mm s).
 PAPER_TABLE3 = {
     "D.ASMC": {"MAAE": 35.00, "MAE": 0.83, "IAE": 8.27},
@@ -274,9 +283,9 @@ def summarize(results):
             "corr_e_x1err": float(np.corrcoef(asmc["e"][m], asmc["x1_hat"][m] - asmc["x"][m])[0, 1]),
         }
         out["closed-loop"] = d
-    if all(k in results for k, *_ in STARTUP_RUNS):
+    if all(k in results for k, *_ in STARTUP_RUNS + [LARGE_RUN]):
         st = {}
-        for k, *_ in STARTUP_RUNS:
+        for k, *_ in STARTUP_RUNS + [LARGE_RUN]:
             r = results[k]
             m = window(r, FIRST_TWO)
             i = int(np.argmax(r["k_s"][m]))

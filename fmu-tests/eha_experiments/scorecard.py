@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .experiments import KS_CAP, PAPER_D1, PAPER_KS_PEAK, PAPER_SWITCHING, PAPER_TABLE2, PAPER_TABLE3
+from .experiments import KS_CAP, LARGE_OFFSET, START_OFFSET, PAPER_D1, PAPER_KS_PEAK, PAPER_SWITCHING, PAPER_TABLE2, PAPER_TABLE3
 
 
 @dataclass(frozen=True)
@@ -125,11 +125,16 @@ def rows(summary) -> list[Row]:
         "figure, no number",
         lambda c: (f"{c['D.PID']['u_noise']:.4f} vs {c['D.ASMC']['u_noise']:.4f} V",
                    c["D.PID"]["u_noise"] > 2 * c["D.ASMC"]["u_noise"]), "closed-loop")
-    add("D2.cap", "IV.D.2", f"at start-up the adaptive k_s goes to its cap {KS_CAP:.0f} (start offset run)",
+    add("D2.cap", "IV.D.2", f"at start-up the adaptive k_s goes to its cap {KS_CAP:.0f} (from a {START_OFFSET * 1e3:.0f} mm start offset)",
         f"reaches the maximum permitted {KS_CAP:.0f}",
         lambda st: (f"max k_s {st['S.ASMC']['max_ks']:.0f} at t = {st['S.ASMC']['t_max_ks']:.3f} s "
                     f"(e(0) = {st['S.ASMC']['e0']:.0f} mm, {st['S.ASMC']['t_cap'] * 1e3:.0f} ms at the cap)",
                     st["S.ASMC"]["max_ks"] >= 0.999 * KS_CAP), "startup")
+    add("D2.cap.large", "IV.D.2", f"... and from a {LARGE_OFFSET * 1e3:.0f} mm start offset",
+        f"reaches the maximum permitted {KS_CAP:.0f}",
+        lambda st: (f"max k_s {st['S.ASMC.large']['max_ks']:.0f} at t = {st['S.ASMC.large']['t_max_ks']:.3f} s "
+                    f"({st['S.ASMC.large']['t_cap'] * 1e3:.0f} ms at the cap)",
+                    st["S.ASMC.large"]["max_ks"] >= 0.999 * KS_CAP), "startup")
     # (MAAE is not compared from the offset: it is the offset itself, e(0), for all three.)
     for metric in ("MAE", "IAE"):
         add(f"S.order.{metric}", "Table 3 (start offset)",
@@ -163,6 +168,7 @@ EXPECTED = {
         "T3.pid3x": True,  # 9.6x
         "F14.u_noise": True,  # 0.2026 vs 0.0346 V
         "D2.cap": False,  # max k_s 2504 at t = 0.043 s (e(0) = 80 mm, 0 ms at the cap)
+        "D2.cap.large": True,
         "S.order.MAE": True,  # 1.185, 1.253, 7.069
         "S.order.IAE": True,  # 11.854, 12.526, 70.691
     },
@@ -185,6 +191,7 @@ EXPECTED = {
         "T3.pid3x": True,  # 30.8x
         "F14.u_noise": True,  # 0.2008 vs 0.0326 V
         "D2.cap": False,  # max k_s 2558 at t = 0.044 s (e(0) = 80 mm, 0 ms at the cap)
+        "D2.cap.large": True,
         "S.order.MAE": True,  # 0.905, 1.028, 7.641
         "S.order.IAE": True,  # 9.048, 10.276, 76.409
     },

@@ -10,6 +10,8 @@ from .experiments import (
     PAPER_SWITCHING,
     PAPER_TABLE2,
     PAPER_TABLE3,
+    LARGE_OFFSET,
+    LARGE_RUN,
     START_OFFSET,
     STARTUP_RUNS,
     SWITCHING_RUNS,
@@ -112,6 +114,10 @@ def startup_table(summary):
         cap = f"{r['t_cap'] * 1e3:.0f}" if c["controllerKind"] == "ASMC" else "–"
         lines.append(f"| {label} | {r['MAAE']:.2f} | {r['MAE']:.3f} | {r['IAE']:.2f} | {p['MAAE']:.2f} | "
                      f"{p['MAE']:.2f} | {p['IAE']:.2f} | {ks} | {cap} |")
+    big = st[LARGE_RUN[0]]
+    lines.append(f"\nKESO-ASMC from a {LARGE_OFFSET * 1e3:.0f} mm start offset: max k_s {big['max_ks']:.0f} at t = "
+                 f"{big['t_max_ks']:.3f} s, {big['t_cap'] * 1e3:.0f} ms at the cap; MAE {big['MAE']:.3f} mm, "
+                 f"IAE {big['IAE']:.2f} mm s over the first two cycles.")
     return "\n".join(lines)
 
 
