@@ -22,9 +22,10 @@ def rel(path) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m eha_experiments", description=__doc__)
     parser.add_argument("experiment", choices=["observers", "switching", "closed-loop", "startup", "all",
-                                               "scenarios", "readme", "fingerprint"],
+                                               "scenarios", "pid-tune", "readme", "fingerprint"],
                         help="IV.B observers, IV.C switching gain, IV.D closed loop, IV.D.2 from a start "
-                             "offset, all four, all four on every plant scenario (side by side), "
+                             "offset, all four, all four on every plant scenario (side by side), the PID "
+                             "tuned per scenario (Ziegler-Nichols ultimate gain + refinement on IAE), "
                              "the measured tables of docs/src/experiments.md (runs all four), or the "
                              "bit-exact fingerprints of every output (golden/fingerprints.json)")
     parser.add_argument("--out", default=str(ROOT / "out"), help="report directory (default: out/)")
@@ -69,6 +70,32 @@ def main(argv=None) -> int:
         return fingerprint.main(write=args.write, jobs=args.jobs)
 
     t0 = time.perf_counter()
+    if args.experiment == "pid-tune":
+        import pathlib
+
+        from . import pidtune
+
+        tuned = {}
+        for name in names:
+            print(f"pid-tune, plant scenario {name}:", flush=True)
+            plant = {**plant_scenarios.parameters(name), **overrides}
+            try:
+                tuned[name] = pidtune.tune(plant, jobs=args.jobs, log=lambda line: print(line, flush=True))
+            except MissingFmu as exc:
+                print(f"error: {exc}", file=sys.stderr)
+                return 2
+        text = pidtune.table(tuned)
+        print()
+        print(text)
+        if not args.no_report:
+            out = pathlib.Path(args.out)
+            out.mkdir(parents=True, exist_ok=True)
+            path = out / "pid_tune.md"
+            path.write_text("# The PID of IV.D.2 tuned per plant scenario (eha_experiments/pidtune.py)\n\n"
+                            + (pidtune.__doc__ or "") + "\n" + text + "\n")
+            print(f"report: {path.resolve()}")
+        print(f"done in {time.perf_counter() - t0:.1f} s")
+        return 0
     which = "all" if args.experiment in ("readme", "scenarios") else args.experiment
     from . import tables
 
