@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import pathlib
 
-from . import tables
+from . import scorecard, tables
+from .scenarios import DEFAULT
 from .fmus import ROOT
 
 PAGE = ROOT / "docs" / "src" / "experiments.md"
@@ -17,7 +18,9 @@ END = "<!-- END paper experiments -->"
 
 
 def section(summary) -> str:
-    return f"{BEGIN}\n{tables.all_tables(summary)}{END}"
+    card = scorecard.table({DEFAULT: summary})
+    return (f"{BEGIN}\n### Scorecard of the paper's findings (plant scenario {DEFAULT})\n{card}\n\n"
+            f"{tables.all_tables(summary)}{END}")
 
 
 def current(path: pathlib.Path = PAGE) -> str | None:

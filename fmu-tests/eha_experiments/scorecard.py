@@ -168,7 +168,7 @@ EXPECTED = {
         "T3.pid3x": True,  # 9.6x
         "F14.u_noise": True,  # 0.2026 vs 0.0346 V
         "D2.cap": False,  # max k_s 2504 at t = 0.043 s (e(0) = 80 mm, 0 ms at the cap)
-        "D2.cap.large": True,
+        "D2.cap.large": True,  # max k_s 8000 at t = 0.026 s (39 ms at the cap)
         "S.order.MAE": True,  # 1.185, 1.253, 7.069
         "S.order.IAE": True,  # 11.854, 12.526, 70.691
     },
@@ -191,7 +191,7 @@ EXPECTED = {
         "T3.pid3x": True,  # 30.8x
         "F14.u_noise": True,  # 0.2008 vs 0.0326 V
         "D2.cap": False,  # max k_s 2558 at t = 0.044 s (e(0) = 80 mm, 0 ms at the cap)
-        "D2.cap.large": True,
+        "D2.cap.large": True,  # max k_s 8000 at t = 0.026 s (47 ms at the cap)
         "S.order.MAE": True,  # 0.905, 1.028, 7.641
         "S.order.IAE": True,  # 9.048, 10.276, 76.409
     },
