@@ -35,7 +35,7 @@ def test_ziegler_nichols_closed_loop_rules():
 def test_the_refinement_walks_downhill_and_is_deterministic(monkeypatch):
     target = {"k_p": 100.0, "k_i": 5000.0, "k_d": 1.0}
 
-    def fake(gain_sets, plant, jobs):
+    def fake(gain_sets, plant, jobs):  # noqa: ARG001
         return [{"MAAE": 0.0, "MAE": 0.0, "u_noise": 0.0,
                  "IAE": sum(np.log(g[k] / target[k]) ** 2 for k in target)} for g in gain_sets]
 
@@ -45,3 +45,9 @@ def test_the_refinement_walks_downhill_and_is_deterministic(monkeypatch):
     b = pidtune.refine(start, log=lambda line: None)
     assert a == b
     assert a[0] == pytest.approx(target) and a[1]["IAE"] < 1e-20
+
+
+def test_the_noise_bound_penalises_only_above_the_bound():
+    m = {"IAE": 2.0, "u_noise": 0.1}
+    assert pidtune.cost(m) == 2.0 and pidtune.cost(m, 0.2) == 2.0
+    assert pidtune.cost(m, 0.05) == pytest.approx(8.0)

@@ -14,6 +14,10 @@ trial-and-error through batch simulations". Automated and deterministic:
    two cycles from start): each gain in turn multiplied and divided by a factor (2, then sqrt 2, then
    2^(1/4)); a move is kept when it lowers the IAE; a factor is halved (in log) after a sweep without
    improvement. No randomness, so the result is reproducible bit for bit.
+4. the same refinement with the command noise bounded: the cost is IAE * max(1, n / n_paper)^2,
+   n the std of the per-sample change of u (Fig. 14's measure) and n_paper that of the paper's gains
+   on the same plant: a PID allowed no noisier a command than the paper's (an IAE-only refinement
+   buys its IAE with a command that is mostly amplified measurement noise).
 
 `python -m eha_experiments pid-tune [--scenario NAME ...]` prints the paper's gains beside ours.
 """
@@ -106,13 +110,20 @@ def table3_iae(gain_sets, plant, jobs):
             for i in range(len(gain_sets))]
 
 
-def refine(start, plant=None, jobs=None, log=print):
-    """Coordinate search on IAE from `start` ({k_p, k_i, k_d}); returns (gains, metrics, evaluations)."""
+def cost(m, u_noise_limit=None):
+    if u_noise_limit is None:
+        return m["IAE"]
+    return m["IAE"] * max(1.0, m["u_noise"] / u_noise_limit) ** 2
+
+
+def refine(start, plant=None, jobs=None, log=print, u_noise_limit=None):
+    """Coordinate search on IAE (or `cost` with the noise bound) from `start` ({k_p, k_i, k_d});
+    returns (gains, metrics, evaluations)."""
     plant = dict(plant or {})
     best = dict(start)
     best_m = table3_iae([best], plant, jobs)[0]
     evals = 1
-    log(f"  start {_fmt(best)}: IAE {best_m['IAE']:.2f} mm s")
+    log(f"  start {_fmt(best)}: IAE {best_m['IAE']:.2f} mm s, cost {cost(best_m, u_noise_limit):.2f}")
     for f in FACTORS:
         improved = True
         while improved and evals < MAX_EVALUATIONS:
@@ -121,10 +132,12 @@ def refine(start, plant=None, jobs=None, log=print):
                 cands = [{**best, name: best[name] * f}, {**best, name: best[name] / f}]
                 ms = table3_iae(cands, plant, jobs)
                 evals += 2
-                i = int(np.argmin([m["IAE"] for m in ms]))
-                if ms[i]["IAE"] < best_m["IAE"]:
+                costs = [cost(m, u_noise_limit) for m in ms]
+                i = int(np.argmin(costs))
+                if costs[i] < cost(best_m, u_noise_limit):
                     best, best_m, improved = cands[i], ms[i], True
-                    log(f"  factor {f:.3f}: {_fmt(best)}: IAE {best_m['IAE']:.2f} mm s")
+                    log(f"  factor {f:.3f}: {_fmt(best)}: IAE {best_m['IAE']:.2f} mm s, "
+                        f"std of Δu {best_m['u_noise']:.4f} V")
     return best, best_m, evals
 
 
@@ -137,10 +150,13 @@ def tune(plant=None, jobs=None, log=print):
     "paper_metrics", "evaluations"}."""
     ku, tu, _ = ultimate_gain(plant, jobs=jobs, log=log)
     zn = ziegler_nichols(ku, tu)
-    refined, refined_m, evals = refine(zn, plant, jobs=jobs, log=log)
     zn_m, paper_m = table3_iae([zn, PAPER_PID], dict(plant or {}), jobs)
+    refined, refined_m, evals = refine(zn, plant, jobs=jobs, log=log)
+    log(f"  with the command noise bounded by the paper's gains' ({paper_m['u_noise']:.4f} V):")
+    bounded, bounded_m, evals_b = refine(zn, plant, jobs=jobs, log=log, u_noise_limit=paper_m["u_noise"])
     return {"Ku": ku, "Tu": tu, "zn": zn, "zn_metrics": zn_m, "refined": refined, "refined_metrics": refined_m,
-            "paper_metrics": paper_m, "evaluations": evals}
+            "paper_metrics": paper_m, "evaluations": evals, "bounded": bounded, "bounded_metrics": bounded_m,
+            "evaluations_bounded": evals_b}
 
 
 def table(by_scenario):
@@ -151,7 +167,9 @@ def table(by_scenario):
         for label, g, m in (("paper (IV.D.2), on our plant", PAPER_PID, r["paper_metrics"]),
                             (f"Ziegler-Nichols (K_u = {r['Ku']:.1f} V/m, T_u = {r['Tu'] * 1e3:.1f} ms)", r["zn"],
                              r["zn_metrics"]),
-                            (f"refined ({r['evaluations']} runs)", r["refined"], r["refined_metrics"])):
+                            (f"refined on IAE ({r['evaluations']} runs)", r["refined"], r["refined_metrics"]),
+                            (f"refined, std of Δu bounded by the paper's gains' ({r['evaluations_bounded']} runs)",
+                             r["bounded"], r["bounded_metrics"])):
             lines.append(f"| {name} | {label} | {g['k_p']:.4g} | {g['k_i']:.4g} | {g['k_d']:.4g} | "
                          f"{m['MAAE']:.2f} | {m['MAE']:.3f} | {m['IAE']:.2f} | {m['u_noise']:.4f} |")
     return "\n".join(lines)
