@@ -12,8 +12,8 @@ trial-and-error through batch simulations". Automated and deterministic:
 2. Ziegler-Nichols closed-loop PID: k_p = 0.6 K_u, k_i = 1.2 K_u / T_u, k_d = 0.075 K_u T_u.
 3. refinement: coordinate search on the IAE of Table 3's conditions (noisy measurement, the first
    two cycles from start): each gain in turn multiplied and divided by a factor (2, then sqrt 2, then
-   2^(1/4)); a move is kept when it lowers the IAE; a factor is halved (in log) after a sweep without
-   improvement. No randomness, so the result is reproducible bit for bit.
+   2^(1/4)); a move is kept when it lowers the IAE by more than 0.1 %; a factor is halved (in log)
+   after a sweep without improvement. No randomness, so the result is reproducible bit for bit.
 4. the same refinement with the command noise bounded: the cost is IAE * max(1, n / n_paper)^2,
    n the std of the per-sample change of u (Fig. 14's measure) and n_paper that of the paper's gains
    on the same plant: a PID allowed no noisier a command than the paper's (an IAE-only refinement
@@ -32,7 +32,8 @@ from .experiments import CYCLE, FIRST_TWO, PAPER_PID, control_noise, tracking_me
 
 SUSTAINED = 0.9  # late/early rms ratio of v in the top dwell that counts as sustained oscillation
 MIN_CROSSINGS = 6
-MAX_EVALUATIONS = 150  # of the refinement
+MAX_EVALUATIONS = 150  # of each refinement
+MIN_GAIN = 1e-3  # a move is kept when it lowers the cost by more than this fraction
 DWELL = (2.5, 3.0)  # [s] the top dwell of the first cycle
 ITER = 12  # bisection steps (the bracket shrinks by 2^-12 in log)
 FACTORS = (2.0, 2.0 ** 0.5, 2.0 ** 0.25)
@@ -134,7 +135,7 @@ def refine(start, plant=None, jobs=None, log=print, u_noise_limit=None):
                 evals += 2
                 costs = [cost(m, u_noise_limit) for m in ms]
                 i = int(np.argmin(costs))
-                if costs[i] < cost(best_m, u_noise_limit):
+                if costs[i] < (1.0 - MIN_GAIN) * cost(best_m, u_noise_limit):
                     best, best_m, improved = cands[i], ms[i], True
                     log(f"  factor {f:.3f}: {_fmt(best)}: IAE {best_m['IAE']:.2f} mm s, "
                         f"std of Δu {best_m['u_noise']:.4f} V")

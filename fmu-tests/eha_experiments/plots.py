@@ -171,7 +171,11 @@ def startup_figures(results, out):
         axes[0].plot(r["t"][m], r["e"][m] * 1e3, lw=0.7, label=label)
     r = results["S.ASMC"]
     m = window(r, (0.0, 1.5))
-    axes[1].plot(r["t"][m], r["k_s"][m], lw=0.8, label="KESO-ASMC k_s")
+    axes[1].plot(r["t"][m], r["k_s"][m], lw=0.8, label=f"KESO-ASMC k_s ({r['e'][0] * 1e3:.0f} mm offset)")
+    if "S.ASMC.large" in results:
+        big = results["S.ASMC.large"]
+        mb = window(big, (0.0, 1.5))
+        axes[1].plot(big["t"][mb], big["k_s"][mb], lw=0.8, label=f"KESO-ASMC k_s ({big['e'][0] * 1e3:.0f} mm offset)")
     axes[1].axhline(8000, color="C3", ls="--", lw=0.8, label="cap 8000")
     axes[0].set_ylabel("e = x − x_ref [mm]")
     axes[1].set_ylabel("k_s [m/s³]")
