@@ -362,6 +362,195 @@ fn bandwidth_message(name: &str, configured: f64, used: f64, dt: f64) -> String 
     }
 }
 
+/// Time constant [s] of the advisor's fractions ("the fraction of the last second"): an
+/// exponentially weighted average of each condition over the samples, weight dt / 1 s, so
+/// that it needs no buffer (the per-sample path allocates nothing) and follows any sample
+/// interval.
+pub const ADVISOR_WINDOW: f64 = 1.0;
+
+/// A fraction's episode ends when it falls below this share of `advisorFraction` (hysteresis:
+/// a fraction hovering at the threshold is one episode, not one warning per crossing).
+pub const ADVISOR_HYSTERESIS: f64 = 0.5;
+
+/// k_s counts as at k_max within this relative distance (the adaptation clamps it to k_max
+/// exactly; the margin only absorbs rounding).
+pub const ADVISOR_GAIN_TOLERANCE: f64 = 1e-9;
+
+/// d_hat counts as at +-u_max from this share of u_max on (the KESO's extended state is not
+/// clamped: a d_hat this close to the whole command range leaves the law nothing to act with).
+pub const ADVISOR_DISTURBANCE_SHARE: f64 = 0.99;
+
+/// One of the advisor's conditions: its weighted fraction (or the time it has held since)
+/// and whether its episode has been reported.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Episode {
+    /// The weighted fraction of the last second the condition held (fractions), or the time
+    /// it began (NaN when it does not hold; k_s at k_max).
+    measure: f64,
+    reported: bool,
+}
+
+impl Episode {
+    const fn new(measure: f64) -> Self {
+        Self {
+            measure,
+            reported: false,
+        }
+    }
+
+    /// Weights `holds` into the fraction over the interval `dt`; true when an episode starts
+    /// (the fraction crosses `limit` while none is reported).
+    #[inline]
+    fn fraction(&mut self, holds: bool, dt: f64, limit: f64) -> bool {
+        let w = (dt / ADVISOR_WINDOW).clamp(0.0, 1.0);
+        self.measure += w * (f64::from(u8::from(holds)) - self.measure);
+        if self.reported {
+            self.reported = self.measure >= ADVISOR_HYSTERESIS * limit;
+            false
+        } else {
+            self.reported = holds && self.measure > limit;
+            self.reported
+        }
+    }
+
+    /// True when `holds` has held since `since` for longer than `limit` at `t` (an episode
+    /// starts); the episode ends when it stops holding.
+    #[inline]
+    fn duration(&mut self, holds: bool, t: f64, limit: f64) -> bool {
+        if !holds {
+            *self = Self::new(f64::NAN);
+            return false;
+        }
+        if self.measure.is_nan() {
+            self.measure = t;
+        }
+        let start = !self.reported && t - self.measure >= limit;
+        self.reported |= start;
+        start
+    }
+
+    /// An episode that begins at once and ends when the condition stops holding.
+    #[inline]
+    fn instant(&mut self, holds: bool) -> bool {
+        let start = holds && !self.reported;
+        self.reported = holds;
+        start
+    }
+}
+
+/// The diagnostics advisor: watches the controller's outputs and inputs after every sample
+/// and warns, once per episode, about what usually means a wrong model, unit or sign (see the
+/// book's page `docs/src/guide/diagnostics.md`, "The diagnostics advisor"). It only
+/// observes: nothing it does reaches the outputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Advisor {
+    gain: Episode,
+    saturation: Episode,
+    disturbance: Episode,
+    stroke: Episode,
+    observer: Episode,
+}
+
+impl Advisor {
+    const fn new() -> Self {
+        Self {
+            gain: Episode::new(f64::NAN),
+            saturation: Episode::new(0.0),
+            disturbance: Episode::new(0.0),
+            stroke: Episode::new(0.0),
+            observer: Episode::new(0.0),
+        }
+    }
+
+    /// After the sample at `t` closing the interval `dt` (outputs written to `values`): the
+    /// warnings of the episodes that start at it, through `say` (formatted only then).
+    fn observe(
+        &mut self,
+        values: &Values,
+        c: &Controller,
+        t: f64,
+        dt: f64,
+        mut say: impl FnMut(String),
+    ) {
+        if !values[ADVISORENABLED] {
+            return;
+        }
+        let config = c.config();
+        let fraction = values[ADVISORFRACTION];
+        let u_max = config.limits.max_command;
+        let adaptive = config.controller == ControllerKind::AdaptiveSmc;
+        let k_max = config.adaptation.max_gain;
+        let at_max = adaptive && values[K_S] >= k_max * (1.0 - ADVISOR_GAIN_TOLERANCE);
+        if self.gain.duration(at_max, t, values[ADVISORGAINTIME]) {
+            say(format!(
+                "advisor: `k_s` has been at `k_max` = {k_max} m/s3 for {} s (since t = {} s; \
+                 `advisorGainTime` = {} s): the adaptive switching gain asks for more than it \
+                 may have, so the disturbance it has to reject is larger than the model expects \
+                 (plant model `A_p`, `D_p`, `m_p`, `beta_e`, `V_c`, `K_a` or the units or sign of \
+                 `y` and `u` wrong?), or `k_max` is too low; not reported again until `k_s` \
+                 leaves `k_max`",
+                t - self.gain.measure,
+                self.gain.measure,
+                values[ADVISORGAINTIME]
+            ));
+        }
+        if !values[OBSERVEONLY] && self.saturation.fraction(values[SATURATED], dt, fraction) {
+            say(format!(
+                "advisor: `u` has been saturated (`saturated`; at `u_max` = {u_max} V or its \
+                 rate limit `du_max`) for {:.0} % of the last second (`advisorFraction` = {}): \
+                 a plant model, unit or sign mismatch (is `u` connected with the plant's sign, \
+                 `y` in metres?) or a reference faster than the actuator; not reported again \
+                 until it has been below {:.0} % for a while",
+                100.0 * self.saturation.measure,
+                fraction,
+                100.0 * ADVISOR_HYSTERESIS * fraction
+            ));
+        }
+        let d = values[D_HAT];
+        let d_at_max = d.abs() >= ADVISOR_DISTURBANCE_SHARE * u_max;
+        if self.disturbance.fraction(d_at_max, dt, fraction) {
+            say(format!(
+                "advisor: `d_hat` = {d} V has been at +-`u_max` = {u_max} V for {:.0} % of the \
+                 last second (`advisorFraction` = {}): the observer attributes the whole command \
+                 range to a disturbance, which means a plant model mismatch (`A_p`, `D_p`, \
+                 `m_p`, `beta_e`, `V_c`, `K_a`), a unit mismatch of `y`, or `u` acting on the \
+                 plant with the opposite sign; not reported again until it has been below {:.0} \
+                 % for a while",
+                100.0 * self.disturbance.measure,
+                fraction,
+                100.0 * ADVISOR_HYSTERESIS * fraction
+            ));
+        }
+        let stroke = values[ADVISORSTROKE];
+        let (y, x_ref) = (values[Y], values[X_REF]);
+        let beyond = y.abs() > stroke || (!values[OBSERVEONLY] && x_ref.abs() > stroke);
+        if self.stroke.instant(beyond) {
+            say(format!(
+                "advisor: `y` = {y} m, `x_ref` = {x_ref} m: beyond the plausible stroke \
+                 +-`advisorStroke` = {stroke} m; positions are in metres (a stroke given in \
+                 millimetres is 1000 times too large): scale the signal by 0.001 (or raise \
+                 `advisorStroke` for a longer actuator); not reported again until both are \
+                 within it"
+            ));
+        }
+        let error = y - values[X1_HAT];
+        let limit = values[ADVISOROBSERVERERROR];
+        if self.observer.fraction(error.abs() > limit, dt, fraction) {
+            say(format!(
+                "advisor: the observer's output error `y` - `x1_hat` = {error} m has been beyond \
+                 `advisorObserverError` = {limit} m for {:.0} % of the last second \
+                 (`advisorFraction` = {}): the observer cannot follow `y`, a plant model \
+                 mismatch (`A_p`, `D_p`, `m_p`, `beta_e`, `V_c`, `K_a`), `u_applied`/`u` not \
+                 the command the plant gets, or `R`, `Q`, `w0` far off; not reported again until \
+                 it has been below {:.0} % for a while",
+                100.0 * self.observer.measure,
+                fraction,
+                100.0 * ADVISOR_HYSTERESIS * fraction
+            ));
+        }
+    }
+}
+
 /// The KesoAsmc model: the controller (once initialized), its sample clock, and when it
 /// sampled and what it reported.
 #[derive(Debug, Clone)]
@@ -369,6 +558,8 @@ pub struct KesoAsmcModel {
     controller: Option<Box<Controller>>,
     clock: SampleClock,
     timing: Timing,
+    /// Not serialized with the FMU state (a deserialized state starts with no episodes).
+    advisor: Advisor,
 }
 
 impl Model for KesoAsmcModel {
@@ -381,6 +572,7 @@ impl Model for KesoAsmcModel {
             controller: None,
             clock: SampleClock::new(0.0, values[TS].max(f64::MIN_POSITIVE)),
             timing: Timing::new(values[TS], [values[W_REF], values[W_S]]),
+            advisor: Advisor::new(),
         }
     }
 
@@ -418,6 +610,7 @@ impl Model for KesoAsmcModel {
         write_outputs(values, &c.diagnostics());
         self.clock = SampleClock::new(start_time, c.period());
         self.timing = Timing::new(values[TS], c.bandwidths());
+        self.advisor = Advisor::new();
         self.controller = Some(Box::new(c));
         OK
     }
@@ -522,7 +715,7 @@ impl Model for KesoAsmcModel {
             write_calculated(values, c);
         }
         let mut fault_began = false;
-        if let Some((tk, _)) = sample {
+        if let Some((tk, dt)) = sample {
             let before = c.diagnostics().fault;
             if values[OBSERVEONLY] {
                 c.observe(values[Y], values[U_APPLIED]);
@@ -532,6 +725,7 @@ impl Model for KesoAsmcModel {
             fault_began = !before && c.diagnostics().fault;
             self.timing.last_sample = tk;
             write_outputs(values, &c.diagnostics());
+            self.advisor.observe(values, c, tk, dt, &mut say);
         }
         if whole {
             // The next step, should it be shorter than Ts, samples from its start on.
@@ -616,6 +810,7 @@ impl Model for KesoAsmcModel {
                 step_warnings,
                 bandwidths,
             },
+            advisor: Advisor::new(),
         })
     }
 }
@@ -961,5 +1156,162 @@ mod tests {
             Success::Warning(m) => assert!(m.contains("lowered to 2000"), "{m}"),
             Success::Ok => panic!("no warning"),
         }
+    }
+
+    /// The closed loop of the three FMUs' models at h = Ts (the coupling order of the docs),
+    /// `set` applied to the controller before initialization and `plant_sign` times u fed to
+    /// the plant; `y_scale` times the plant's y fed to the controller. Returns the warnings.
+    fn advised_loop(
+        seconds: f64,
+        set: impl FnOnce(&mut Instance<KesoAsmcModel>),
+        plant_sign: f64,
+        y_scale: f64,
+    ) -> Vec<String> {
+        use eha_plant::reference::ReferenceTrajectory;
+        use eha_plant::{Plant, PlantParameters};
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        set(&mut i);
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let mut plant = Plant::new(PlantParameters::default()).unwrap();
+        let reference = ReferenceTrajectory::default();
+        let mut warnings = Vec::new();
+        let ts = 1e-3;
+        for k in 0..(seconds / ts).round() as usize {
+            let t = k as f64 * ts;
+            let y = plant.outputs().measured_position;
+            let x_ref = reference.sample(t).position;
+            i.set_float64(&[vr::X_REF, vr::Y], &[y_scale * x_ref, y_scale * y])
+                .unwrap();
+            if let Success::Warning(m) = i.do_step(t, ts).unwrap() {
+                warnings.push(m.into_owned());
+            }
+            plant.advance(ts, plant_sign * i.values()[U]).unwrap();
+        }
+        warnings
+    }
+
+    #[test]
+    fn the_default_closed_loop_over_10_s_logs_no_advisor_warning() {
+        let w = advised_loop(10.0, |_| {}, 1.0, 1.0);
+        assert!(w.is_empty(), "{w:?}");
+    }
+
+    #[test]
+    fn the_advisor_only_observes_the_outputs_are_the_same_with_it_off() {
+        let run = |enabled: bool| {
+            let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+            i.set_boolean(&[vr::ADVISORENABLED], &[enabled]).unwrap();
+            i.set_float64(&[vr::ADVISOROBSERVERERROR], &[1e-9]).unwrap();
+            i.enter_initialization_mode(None, 0.0, None).unwrap();
+            i.exit_initialization_mode().unwrap();
+            let mut out = Vec::new();
+            for k in 0..2000 {
+                let t = k as f64 * 1e-3;
+                let y = if (k / 20) % 2 == 0 { 0.0 } else { 0.005 };
+                i.set_float64(&[vr::X_REF, vr::Y], &[2000.0, y]).unwrap();
+                let warned = matches!(i.do_step(t, 1e-3).unwrap(), Success::Warning(_));
+                out.push((i.values()[U].to_bits(), i.values()[D_HAT].to_bits(), warned));
+            }
+            out
+        };
+        let (on, off) = (run(true), run(false));
+        assert!(on.iter().any(|r| r.2), "the provoking run warns");
+        assert!(off.iter().all(|r| !r.2), "disabled: silent");
+        for (k, (a, b)) in on.iter().zip(&off).enumerate() {
+            assert_eq!((a.0, a.1), (b.0, b.1), "sample {k}");
+        }
+    }
+
+    #[test]
+    fn a_stroke_in_millimetres_is_reported_once_naming_y_and_x_ref() {
+        // The trapezoid in millimetres (y following it): beyond 10 m from 10 mm on, once.
+        let reference = eha_plant::reference::ReferenceTrajectory::default();
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let mut w = Vec::new();
+        for k in 0..3000 {
+            let t = k as f64 * 1e-3;
+            let mm = 1000.0 * reference.sample(t).position;
+            i.set_float64(&[vr::X_REF, vr::Y], &[mm, mm]).unwrap();
+            if let Success::Warning(m) = i.do_step(t, 1e-3).unwrap() {
+                w.push(m.into_owned());
+            }
+        }
+        let stroke: Vec<_> = w.iter().filter(|m| m.contains("advisorStroke")).collect();
+        assert_eq!(stroke.len(), 1, "{w:?}");
+        let m = stroke[0];
+        assert!(
+            m.contains("`y` = ") && m.contains("`x_ref` = ") && m.contains("millimetres"),
+            "{m}"
+        );
+    }
+
+    #[test]
+    fn a_plant_driven_with_the_opposite_sign_saturates_u_and_is_reported_once() {
+        let w = advised_loop(3.0, |_| {}, -1.0, 1.0);
+        let sat: Vec<_> = w
+            .iter()
+            .filter(|m| m.contains("`u` has been saturated"))
+            .collect();
+        assert_eq!(sat.len(), 1, "{w:?}");
+        assert!(
+            sat[0].contains("`u_max` = 15 V") && sat[0].contains("sign"),
+            "{}",
+            sat[0]
+        );
+    }
+
+    #[test]
+    fn a_gain_stuck_at_k_max_is_reported_once_naming_k_s_and_k_max() {
+        // k_max = k_b: the gain starts at k_max and the load's disturbance keeps it there.
+        let w = advised_loop(
+            4.0,
+            |i| {
+                i.set_float64(&[vr::K_MAX, vr::ADVISORGAINTIME], &[200.0, 0.2])
+                    .unwrap();
+            },
+            1.0,
+            1.0,
+        );
+        let gain: Vec<_> = w
+            .iter()
+            .filter(|m| m.contains("`k_s` has been at `k_max`"))
+            .collect();
+        assert_eq!(gain.len(), 1, "{w:?}");
+        assert!(gain[0].contains("`advisorGainTime` = 0.2 s"), "{}", gain[0]);
+    }
+
+    #[test]
+    fn a_disturbance_estimate_at_u_max_is_reported_once_naming_d_hat() {
+        let w = advised_loop(3.0, |_| {}, -1.0, 1.0);
+        let d: Vec<_> = w.iter().filter(|m| m.contains("`d_hat` =")).collect();
+        assert_eq!(d.len(), 1, "{w:?}");
+        assert!(d[0].contains("`u_max` = 15 V"), "{}", d[0]);
+    }
+
+    #[test]
+    fn a_persistently_large_observer_error_is_reported_once_naming_y_and_x1_hat() {
+        // y jumps by 5 mm every 20 ms: no plant the observer models does that.
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let mut w = Vec::new();
+        for k in 0..3000 {
+            let t = k as f64 * 1e-3;
+            let y = if (k / 20) % 2 == 0 { 0.0 } else { 0.005 };
+            i.set_float64(&[vr::Y], &[y]).unwrap();
+            if let Success::Warning(m) = i.do_step(t, 1e-3).unwrap() {
+                w.push(m.into_owned());
+            }
+        }
+        let obs: Vec<_> = w.iter().filter(|m| m.contains("`y` - `x1_hat`")).collect();
+        assert_eq!(obs.len(), 1, "{w:?}");
+        assert!(
+            obs[0].contains("`advisorObserverError` = 0.001 m"),
+            "{}",
+            obs[0]
+        );
     }
 }
