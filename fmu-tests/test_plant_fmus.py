@@ -313,3 +313,41 @@ def test_the_three_fmus_in_a_closed_loop_track_one_cycle(packaged, new_slave):
     assert np.max(np.abs(u_all)) <= 15.0
     # The rope picks the load up and sets it down: the load pressure changes sign twice.
     assert np.count_nonzero(np.diff(np.sign(p_l)) != 0) == 2
+
+
+def advised_closed_loop(packaged, new_slave, seconds, sign=1.0):
+    """The closed loop above over `seconds`, the plant driven by sign * u; returns the
+    controller's log lines (status, category, message)."""
+    rv, cv, pv = (packaged(n).vr for n in ("TrapezoidReference", "KesoAsmc", "EhaPlant"))
+    lines = []
+    ref, plant = new_slave("TrapezoidReference"), new_slave("EhaPlant")
+    ctrl = new_slave("KesoAsmc", logMessage=collecting_logger(lines))
+    for f in (ref, ctrl, plant):
+        start(f)
+    for k in range(round(seconds / TS)):
+        t = k * TS
+        (x_ref,) = ref.getFloat64([rv["x_ref"]])
+        (y,) = plant.getFloat64([pv["y"]])
+        ctrl.setFloat64([cv["x_ref"], cv["y"]], [x_ref, y])
+        ctrl.doStep(t, TS)
+        (u,) = ctrl.getFloat64([cv["u"]])
+        plant.setFloat64([pv["u"]], [sign * u])
+        plant.doStep(t, TS)
+        ref.doStep(t, TS)
+    return lines
+
+
+def test_the_default_closed_loop_over_10_s_logs_no_warning(packaged, new_slave):
+    """The diagnostics advisor (docs/src/guide/diagnostics.md) stays silent on a healthy run:
+    the three FMUs with their defaults at h = Ts, two cycles of the reference."""
+    lines = advised_closed_loop(packaged, new_slave, 10.0)
+    assert [m for m in lines if m[1] != "logEvents"] == []
+
+
+def test_a_plant_driven_with_the_opposite_sign_is_reported_by_the_advisor(packaged, new_slave):
+    lines = advised_closed_loop(packaged, new_slave, 3.0, sign=-1.0)
+    warnings = [m for _, c, m in lines if c == "logStatusWarning"]
+    assert any("advisor: `u` has been saturated" in m for m in warnings), lines
+    assert any("advisor: `d_hat`" in m for m in warnings), lines
+    # Once per episode, not at every sample.
+    assert len(warnings) <= 5, warnings

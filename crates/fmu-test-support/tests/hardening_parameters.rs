@@ -76,6 +76,12 @@ const KESO_ASMC: &[Case] = &[
     ("du_max", Rule::NonNegative, &[]), // 0 = no rate limit
     ("w_ref", Rule::Positive, &[]),
     ("signalLimit", Rule::Positive, &[]),
+    // The advisor's thresholds: only their declared ranges (0 is a threshold that always
+    // warns, allowed).
+    ("advisorGainTime", Rule::NonNegative, &[]),
+    ("advisorFraction", Rule::Range(0.0, 1.0), &[]),
+    ("advisorStroke", Rule::NonNegative, &[]),
+    ("advisorObserverError", Rule::NonNegative, &[]),
 ];
 
 const EHA_PLANT: &[Case] = &[
