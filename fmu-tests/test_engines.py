@@ -232,7 +232,7 @@ def test_the_ssd_has_the_readme_coupling_every_connector_and_every_parameter_def
     conns = [(f"{c.get('startElement')}.{c.get('startConnector')}", f"{c.get('endElement')}.{c.get('endConnector')}")
              for c in ssd.findall("ssd:System/ssd:Connections/ssd:Connection", NS)]
     assert conns == CONNECTIONS
-    type_of = {"Real": "Real", "Boolean": "Boolean", "String": "String", "Enumeration": "Integer"}
+    type_of = {"Real": "Real", "Boolean": "Boolean", "Integer": "Integer", "Enumeration": "Integer"}
     for comp in ssd.findall("ssd:System/ssd:Elements/ssd:Component", NS):
         md = read_model_description(str(fmu_file(COMPONENTS[comp.get("name")], 2)))
         io = {v.name: v for v in md.modelVariables if v.causality in ("input", "output")}

@@ -158,7 +158,7 @@ def test_the_same_variables_units_and_defaults_as_the_fmi3_fmu(both, name):
     b = both(name)
     assert b.md2.fmiVersion == "2.0" and b.md3.fmiVersion == "3.0"
     assert b.md2.guid != b.md3.guid
-    to2 = {"Float64": "Real", "Int64": "String", "Enumeration": "Enumeration", "Boolean": "Boolean"}
+    to2 = {"Float64": "Real", "Int64": "Integer", "Enumeration": "Enumeration", "Boolean": "Boolean"}
     v2 = {v.name: v for v in b.md2.modelVariables}
     v3 = {v.name: v for v in b.md3.modelVariables if v.causality != "independent"}
     # FMI 2.0 makes the independent variable optional; ours is left out (libcosim refuses a
@@ -431,19 +431,42 @@ def test_wrong_types_and_bad_values_are_refused_naming_the_variable(slave, both)
     assert f.getBoolean([vr["useKnownState"]]) == [True]
 
 
-def test_the_64_bit_noise_seed_is_an_fmi2_string_with_the_fmi3_default(slave, both):
+def test_the_64_bit_noise_seed_is_an_fmi2_integer_of_its_low_32_bits(slave, both):
+    """FMI 2.0 Integer is 32-bit: noiseSeed is its low 32 bits (reinterpreted as signed), a
+    set replaces them and keeps the high 32 bits of the FMI 3.0 start (crates/fmi-export/src/
+    xml2.rs, int64_as_fmi2). The FMI 2.0 start is therefore exactly the FMI 3.0 default, and
+    a set n is the FMI 3.0 seed (start & ~0xffffffff) | (n & 0xffffffff): the same noise."""
     b = both("EhaPlant")
-    seed = next(v for v in b.md3.modelVariables if v.name == "noiseSeed")
+    seed3 = next(v for v in b.md3.modelVariables if v.name == "noiseSeed")
+    seed2 = next(v for v in b.md2.modelVariables if v.name == "noiseSeed")
+    low = int(seed3.start) & 0xFFFFFFFF
+    assert seed2.type == "Integer"
+    assert int(seed2.start) == (low - (1 << 32) if low >= 1 << 31 else low)
+    vr = b.vr["noiseSeed"]
+
+    def noise(version, seed):
+        p = slave("EhaPlant", version, f"p{version}{seed}")
+        if version == 2:
+            p.setInteger([vr], [seed])
+        else:
+            p.setInt64([vr], [seed])
+        p.setBoolean([b.vr["noiseEnabled"]], [True])
+        start(p)
+        out = []
+        for k in range(20):
+            p.doStep(k * 1e-3, 1e-3)
+            out.append(get_real(p, [b.vr["noise"]])[0])
+        if version == 2:
+            assert p.getInteger([vr]) == [seed]
+        return out
+
+    high = int(seed3.start) & ~0xFFFFFFFF
+    assert noise(2, int(seed2.start)) == noise(3, int(seed3.start))
+    assert noise(2, -7) == noise(3, high | ((-7) & 0xFFFFFFFF))
+    assert noise(2, 12345) == noise(3, high | 12345) != noise(2, 12346)
     p = slave("EhaPlant")
-    p.setupExperiment(startTime=0.0)
-    p.enterInitializationMode()  # FMI 2.0 has no getter in instantiated
-    assert p.getString([b.vr["noiseSeed"]]) == [str(seed.start).encode()]
-    p.setString([b.vr["noiseSeed"]], ["-9000000000000000000"])
-    assert p.getString([b.vr["noiseSeed"]]) == [b"-9000000000000000000"]
     with pytest.raises(FMICallException):
-        p.setString([b.vr["noiseSeed"]], ["12abc"])
-    with pytest.raises(FMICallException):
-        p.getInteger([b.vr["noiseSeed"]])
+        p.setString([vr], ["12"])
 
 
 def test_last_successful_time_is_reported_and_nothing_is_ever_pending(slave, both):

@@ -46,8 +46,8 @@ fn ssp_type(v: &Variable) -> &'static str {
     match v.ty {
         VarType::Float64 => "Real",
         VarType::Boolean => "Boolean",
-        // FMI 2.0 side: the 64-bit integers are Strings (see xml2).
-        VarType::Int64 => "String",
+        // FMI 2.0 side: the 64-bit integers are Integers of their low 32 bits (see xml2).
+        VarType::Int64 => "Integer",
         // SSP 1.0 Enumeration connectors and values are by item name; importers such as
         // libcosim handle neither, but all set an FMI 2.0 enumeration as an Integer.
         VarType::Enumeration => "Integer",
@@ -57,6 +57,7 @@ fn ssp_type(v: &Variable) -> &'static str {
 fn value(v: &Variable) -> Option<String> {
     Some(match v.start? {
         Start::Float64(x) => double(x),
+        Start::Int64(x) if v.ty == VarType::Int64 => fmi_export::xml2::int64_as_fmi2(x).to_string(),
         Start::Int64(x) => x.to_string(),
         Start::Boolean(b) => b.to_string(),
     })

@@ -15,7 +15,7 @@
 //!   the variable-reference escape);
 //! - Integer and Boolean are C `int`: enumeration values travel as 32-bit fmi2Integer (a
 //!   value outside that range is an error, never truncated), booleans as 0/1; Int64
-//!   variables are FMI 2.0 Strings of decimal text (see [`xml2`]);
+//!   variables are FMI 2.0 Integers of their low 32 bits (see [`xml2::int64_as_fmi2`]);
 //! - the asynchronous-step status functions: `fmi2GetRealStatus(fmi2LastSuccessfulTime)` and
 //!   `fmi2GetBooleanStatus(fmi2Terminated)` answer, the rest return fmi2Discard (fmi2DoStep
 //!   never returns fmi2Pending).
@@ -394,31 +394,12 @@ pub unsafe fn get_real<M: Model>(
     }
 }
 
-/// fmi2GetInteger / fmi2SetInteger reach enumerations only: an Int64 is a String in FMI 2.0.
-fn no_int64<M: Model>(vrs: &[u32], call: &str) -> Result<(), Failure> {
-    for &vr in vrs {
-        if let Some(v) = M::info().variable(vr).filter(|v| v.ty == VarType::Int64) {
-            return Err(Failure::error(format!(
-                "{call}: variable `{}` (value reference {vr}) is a 64-bit integer, a String in \
-                 FMI 2.0 (decimal text): use fmi2GetString / fmi2SetString",
-                v.name
-            )));
-        }
-    }
-    Ok(())
-}
-
-/// fmi2GetString / fmi2SetString reach the Int64 variables only.
+/// fmi2GetString / fmi2SetString: the FMUs have no String variable.
 fn only_int64<M: Model>(h: &H<M>, vrs: &[u32], call: &str) -> Result<(), Failure> {
-    for &vr in vrs {
-        if M::info()
-            .variable(vr)
-            .is_none_or(|v| v.ty != VarType::Int64)
-        {
-            return Err(h.inner.wrong_type(&[vr], call, "String"));
-        }
+    match vrs.first() {
+        Some(&vr) => Err(h.inner.wrong_type(&[vr], call, "String")),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// # Safety
@@ -434,13 +415,19 @@ pub unsafe fn get_integer<M: Model>(
         with::<M>(c, "fmi2GetInteger", |h| {
             let vrs = slice(vr, nvr, "vr")?;
             let out = slice_mut(value, nvr, "value")?;
-            no_int64::<M>(vrs, "fmi2GetInteger")?;
             let mut status = Success::Ok;
             for (vrs, out) in vrs.chunks(CHUNK).zip(out.chunks_mut(CHUNK)) {
                 let mut buf = [0i64; CHUNK];
                 status =
                     super::status::worse(status, h.inner.get_int64(vrs, &mut buf[..vrs.len()])?);
                 for ((o, &x), &r) in out.iter_mut().zip(&buf).zip(vrs) {
+                    if M::info()
+                        .variable(r)
+                        .is_some_and(|v| v.ty == VarType::Int64)
+                    {
+                        *o = xml2::int64_as_fmi2(x);
+                        continue;
+                    }
                     *o = fmi2Integer::try_from(x).map_err(|_| {
                         Failure::error(format!(
                             "value reference {r} holds {x}, which does not fit a 32-bit fmi2Integer"
@@ -512,8 +499,18 @@ pub unsafe fn set_integer<M: Model>(
         with::<M>(c, "fmi2SetInteger", |h| {
             let vrs = slice(vr, nvr, "vr")?;
             let vals = slice(value, nvr, "value")?;
-            no_int64::<M>(vrs, "fmi2SetInteger")?;
-            converted(vals, i64::from, |v| h.inner.set_int64(vrs, v))
+            let mut wide = [0i64; CHUNK];
+            let mut status = Success::Ok;
+            for (vrs, vals) in vrs.chunks(CHUNK).zip(vals.chunks(CHUNK)) {
+                for ((w, &n), &r) in wide.iter_mut().zip(vals).zip(vrs) {
+                    *w = match M::info().variable(r).filter(|v| v.ty == VarType::Int64) {
+                        Some(v) => xml2::int64_from_fmi2(v.start, n),
+                        None => i64::from(n),
+                    };
+                }
+                status = super::status::worse(status, h.inner.set_int64(vrs, &wide[..vrs.len()])?);
+            }
+            Ok(status)
         })
     }
 }

@@ -7,7 +7,7 @@
 //! | FMI 3.0 | FMI 2.0 | accessed with |
 //! |---|---|---|
 //! | `Float64` | `Real` | fmi2GetReal / fmi2SetReal |
-//! | `Int64` | `String` holding the decimal value (fmi2Integer has 32 bits and e.g. EhaPlant's default `noiseSeed` needs 64; min and max are still enforced when set) | fmi2GetString / fmi2SetString |
+//! | `Int64` | `Integer` of the low 32 bits ([`int64_as_fmi2`]: fmi2Integer has 32 bits and e.g. EhaPlant's default `noiseSeed` needs 64; the high 32 bits are the start's; no min and max in the XML, they are still enforced on the 64-bit value when set) | fmi2GetInteger / fmi2SetInteger |
 //! | `Enumeration` (Int64-valued) | `Enumeration` with a `SimpleType` | fmi2GetInteger / fmi2SetInteger |
 //! | `Boolean` | `Boolean` (`fmi2Boolean`, an int: 0 false, any other value true) | fmi2GetBoolean / fmi2SetBoolean |
 //! | `instantiationToken` | `guid` (see [`guid`]) | fmi2Instantiate |
@@ -54,11 +54,32 @@ pub fn guid(info: &ModelInfo) -> String {
     )
 }
 
+/// How an Int64 variable is an FMI 2.0 Integer (i32 has 32 bits): fmi2GetInteger
+/// gives its low 32 bits reinterpreted as a signed i32; fmi2SetInteger replaces the
+/// low 32 bits of the variable's declared start value with the i32's bits and keeps
+/// the start's high 32 bits (0 without a start). So the FMI 2.0 start (the low 32 bits of the
+/// FMI 3.0 one) gives exactly the FMI 3.0 default, every i32 gives a different 64-bit
+/// value, and a value got is set back unchanged. E.g. EhaPlant's `noiseSeed`: FMI 3.0 start
+/// 5423832925544382465 = 0x4b45_534f_2d41_534d, FMI 2.0 start 0x2d41_534d = 759255885.
+pub fn int64_as_fmi2(x: i64) -> i32 {
+    x as u32 as i32
+}
+
+/// The Int64 value an i32 `n` sets for a variable with the declared `start` (see
+/// [`int64_as_fmi2`]).
+pub fn int64_from_fmi2(start: Option<Start>, n: i32) -> i64 {
+    let high = match start {
+        Some(Start::Int64(s)) => s & !0xffff_ffff_i64,
+        _ => 0,
+    };
+    high | i64::from(n as u32)
+}
+
 /// The FMI 2.0 element name of a variable type.
 pub fn type_name(ty: VarType) -> &'static str {
     match ty {
         VarType::Float64 => "Real",
-        VarType::Int64 => "String",
+        VarType::Int64 => "Integer",
         VarType::Enumeration => "Enumeration",
         VarType::Boolean => "Boolean",
     }
@@ -80,7 +101,8 @@ fn type_element(out: &mut String, v: &Variable) -> Result<(), String> {
         let _ = write!(out, " unit=\"{}\"", escape(u));
     }
     for (attr, value) in [("min", v.min), ("max", v.max)] {
-        // FMI 2.0 String and Boolean have no range (the instance logic still checks it).
+        // FMI 2.0 Boolean has no range, and an Int64's is not one of its low 32 bits (the
+        // instance logic still checks it).
         if let (Some(x), true) = (
             value,
             matches!(v.ty, VarType::Float64 | VarType::Enumeration),
@@ -95,7 +117,7 @@ fn type_element(out: &mut String, v: &Variable) -> Result<(), String> {
     if let Some(s) = v.start {
         let text = match s {
             Start::Float64(x) => double(x),
-            Start::Int64(x) if v.ty == VarType::Int64 => x.to_string(),
+            Start::Int64(x) if v.ty == VarType::Int64 => int64_as_fmi2(x).to_string(),
             Start::Int64(x) => int32(v, "start", x as f64)?,
             Start::Boolean(b) => b.to_string(),
         };

@@ -370,16 +370,16 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
             settable(p),
         ));
     }
-    // FMI 2.0: an enumeration is an Integer, an Int64 a String (decimal text).
+    // FMI 2.0: an enumeration is an Integer, an Int64 an Integer of its low 32 bits.
     if let Some(i) = v.int.filter(|i| i.ty == VarType::Int64) {
         let vr = i.vr;
         c.push(case(
-            "fmi2GetString",
-            "an Int64 variable (decimal text)",
+            "fmi2GetInteger",
+            "an Int64 variable (its low 32 bits)",
             false,
             move |a| {
-                let mut x = ptr::null();
-                unsafe { f::get_string::<M>(a.p, &vr, 1, &mut x) }
+                let mut x = 0;
+                unsafe { f::get_integer::<M>(a.p, &vr, 1, &mut x) }
             },
             gettable(),
         ));
