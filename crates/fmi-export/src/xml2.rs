@@ -60,7 +60,7 @@ pub fn guid(info: &ModelInfo) -> String {
 /// the start's high 32 bits (0 without a start). So the FMI 2.0 start (the low 32 bits of the
 /// FMI 3.0 one) gives exactly the FMI 3.0 default, every i32 gives a different 64-bit
 /// value, and a value got is set back unchanged. E.g. EhaPlant's `noiseSeed`: FMI 3.0 start
-/// 5423832925544382465 = 0x4b45_534f_2d41_534d, FMI 2.0 start 0x2d41_534d = 759255885.
+/// 5423832925544382465 = 0x4b45_534f_2024_0001, FMI 2.0 start 0x2024_0001 = 539230209.
 pub fn int64_as_fmi2(x: i64) -> i32 {
     x as u32 as i32
 }
