@@ -530,3 +530,36 @@ def test_the_fmusim_final_fmu_state_file_sequence_with_the_state_itself_freed_do
     assert free(f.component, state) == 1  # fmi2Warning / fmi3Warning, no crash
     again = f.getFMUState()
     f.freeFMUState(again)
+
+
+# ----------------------------------------------------------------------------------------
+# Display units (issue 15.5)
+# ----------------------------------------------------------------------------------------
+
+DISPLAY = {
+    "KesoAsmc": {"y": "mm", "x_ref": "mm", "x1_hat": "mm", "x2_hat": "mm/s", "e": "mm", "beta_e": "MPa"},
+    "EhaPlant": {"y": "mm", "x": "mm", "v": "mm/s", "p_L": "bar", "p_A": "bar", "p_B": "bar",
+                 "omega": "rpm", "F_rope": "kN", "F_L": "kN", "f_f": "kN"},
+    "TrapezoidReference": {"x_ref": "mm", "dx_ref": "mm/s"},
+}
+
+
+@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("version", [2, 3])
+def test_display_units_are_declared_in_the_unit_and_used_by_the_variables(both, name, version):
+    b = both(name)
+    root = etree.fromstring(zipfile.ZipFile(b.path2 if version == 2 else b.path3).read("modelDescription.xml"))
+    units = {u.get("name"): u for u in root.iterfind("UnitDefinitions/Unit")}
+    used = {}
+    for v in root.iter("ScalarVariable" if version == 2 else "Float64"):
+        e = v.find("Real") if version == 2 else v
+        if e is not None and e.get("displayUnit"):
+            unit = units[e.get("unit")]
+            assert e.get("displayUnit") in [d.get("name") for d in unit.iterfind("DisplayUnit")], v.get("name")
+            used[v.get("name")] = e.get("displayUnit")
+    assert DISPLAY[name].items() <= used.items(), used
+    if "m" in units:
+        (mm,) = [d for d in units["m"].iterfind("DisplayUnit") if d.get("name") == "mm"]
+        assert float(mm.get("factor")) == 1000.0
+    if version == 2 and "1" in units:
+        assert units["1"].find("BaseUnit") is not None  # dimensionless, said explicitly

@@ -847,6 +847,7 @@ mod tests {
             min: None,
             max: None,
             unit: None,
+            display_unit: None,
             declared_type: None,
             description: "",
             field: None,

@@ -116,6 +116,8 @@ pub struct Variable {
     pub min: Option<f64>,
     pub max: Option<f64>,
     pub unit: Option<&'static str>,
+    /// The display unit importers show by default (one of the unit's [`DisplayUnit`]s).
+    pub display_unit: Option<&'static str>,
     pub declared_type: Option<&'static str>,
     pub description: &'static str,
     /// The model core's name of the field or parameter this variable maps to (from the
@@ -138,11 +140,21 @@ impl Variable {
     }
 }
 
-/// A unit with its SI base-unit exponents.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// A unit with its SI base-unit exponents and the display units importers may show it in.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Unit {
     pub name: &'static str,
     pub base: &'static [(&'static str, i32)],
+    pub display: &'static [DisplayUnit],
+}
+
+/// A display unit of a [`Unit`] (FMI 3.0 and 2.0 `<DisplayUnit>`): a value in the unit shows
+/// as `factor * value + offset` in the display unit (e.g. m -> mm: factor 1000).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DisplayUnit {
+    pub name: &'static str,
+    pub factor: f64,
+    pub offset: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -93,6 +93,9 @@ fn variable_element(out: &mut String, v: &Variable) {
     if let Some(u) = v.unit {
         let _ = write!(out, " unit=\"{}\"", escape(u));
     }
+    if let Some(d) = v.display_unit {
+        let _ = write!(out, " displayUnit=\"{}\"", escape(d));
+    }
     if v.ty != VarType::Boolean {
         if let Some(m) = v.min {
             let _ = write!(out, " min=\"{}\"", number_for(v.ty, m));
@@ -147,7 +150,7 @@ pub fn model_description(info: &ModelInfo, generation_date_and_time: &str) -> St
         info.can_serialize_fmu_state,
         info.has_event_mode,
     );
-    write_unit_definitions(&mut out, info);
+    write_unit_definitions(&mut out, info, false);
     if !info.enumerations.is_empty() {
         out.push_str("  <TypeDefinitions>\n");
         for e in info.enumerations {
@@ -234,25 +237,42 @@ pub fn model_description(info: &ModelInfo, generation_date_and_time: &str) -> St
 }
 
 /// `<UnitDefinitions>`: the same element in FMI 2.0 and 3.0 model descriptions.
-pub(crate) fn write_unit_definitions(out: &mut String, info: &ModelInfo) {
-    if !info.units.is_empty() {
-        out.push_str("  <UnitDefinitions>\n");
-        for u in info.units {
-            if u.base.is_empty() {
-                let _ = writeln!(out, "    <Unit name=\"{}\"/>", escape(u.name));
-            } else {
-                let attrs: Vec<String> =
-                    u.base.iter().map(|(k, e)| format!("{k}=\"{e}\"")).collect();
-                let _ = writeln!(
-                    out,
-                    "    <Unit name=\"{}\">\n      <BaseUnit {}/>\n    </Unit>",
-                    escape(u.name),
-                    attrs.join(" ")
-                );
-            }
-        }
-        out.push_str("  </UnitDefinitions>\n");
+/// `<UnitDefinitions>` (the same element in FMI 3.0 and 2.0): each unit with its
+/// `<BaseUnit>` and `<DisplayUnit>`s. `empty_base`: write `<BaseUnit/>` (all exponents 0) for
+/// a dimensionless unit too (FMI 2.0: importers such as Dymola then know it is dimensionless,
+/// not of unknown dimension).
+pub(crate) fn write_unit_definitions(out: &mut String, info: &ModelInfo, empty_base: bool) {
+    if info.units.is_empty() {
+        return;
     }
+    out.push_str("  <UnitDefinitions>\n");
+    for u in info.units {
+        if u.base.is_empty() && u.display.is_empty() && !empty_base {
+            let _ = writeln!(out, "    <Unit name=\"{}\"/>", escape(u.name));
+            continue;
+        }
+        let _ = writeln!(out, "    <Unit name=\"{}\">", escape(u.name));
+        if !u.base.is_empty() || empty_base {
+            let attrs: Vec<String> = u
+                .base
+                .iter()
+                .map(|(k, e)| format!(" {k}=\"{e}\""))
+                .collect();
+            let _ = writeln!(out, "      <BaseUnit{}/>", attrs.concat());
+        }
+        for d in u.display {
+            let _ = write!(out, "      <DisplayUnit name=\"{}\"", escape(d.name));
+            if d.factor != 1.0 {
+                let _ = write!(out, " factor=\"{}\"", double(d.factor));
+            }
+            if d.offset != 0.0 {
+                let _ = write!(out, " offset=\"{}\"", double(d.offset));
+            }
+            out.push_str("/>\n");
+        }
+        out.push_str("    </Unit>\n");
+    }
+    out.push_str("  </UnitDefinitions>\n");
 }
 
 #[cfg(test)]

@@ -99,6 +99,9 @@ fn type_element(out: &mut String, v: &Variable) -> Result<(), String> {
     }
     if let (Some(u), VarType::Float64) = (v.unit, v.ty) {
         let _ = write!(out, " unit=\"{}\"", escape(u));
+        if let Some(d) = v.display_unit {
+            let _ = write!(out, " displayUnit=\"{}\"", escape(d));
+        }
     }
     for (attr, value) in [("min", v.min), ("max", v.max)] {
         // FMI 2.0 Boolean has no range, and an Int64's is not one of its low 32 bits (the
@@ -191,7 +194,7 @@ pub fn model_description(
         info.can_get_and_set_fmu_state,
         info.can_serialize_fmu_state,
     );
-    super::xml::write_unit_definitions(&mut out, info);
+    super::xml::write_unit_definitions(&mut out, info, true);
     if !info.enumerations.is_empty() {
         out.push_str("  <TypeDefinitions>\n");
         for e in info.enumerations {

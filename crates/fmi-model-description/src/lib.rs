@@ -53,6 +53,18 @@ struct UnitSpec {
     name: String,
     #[serde(default)]
     base: BTreeMap<String, i32>,
+    /// Display units: a value in this unit shows as factor * value + offset.
+    #[serde(default)]
+    display: Vec<DisplayUnitSpec>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DisplayUnitSpec {
+    name: String,
+    factor: f64,
+    #[serde(default)]
+    offset: f64,
 }
 
 #[derive(Deserialize)]
@@ -85,6 +97,8 @@ struct VarSpec {
     min: Option<f64>,
     max: Option<f64>,
     unit: Option<String>,
+    /// The display unit importers show by default: one of the unit's `display` entries.
+    display_unit: Option<String>,
     declared_type: Option<String>,
     description: String,
     /// The model-core field or parameter this variable maps to (e.g. `piston_area`), as the
@@ -241,6 +255,16 @@ fn generate(path: &Path) -> (String, String) {
                 v.name
             );
         }
+        if let Some(d) = &v.display_unit {
+            assert!(
+                desc.units
+                    .iter()
+                    .any(|u| Some(&u.name) == v.unit.as_ref()
+                        && u.display.iter().any(|x| &x.name == d)),
+                "variable `{}`: display unit `{d}` is not a display unit of its unit",
+                v.name
+            );
+        }
         let needs_start = matches!(v.causality.as_str(), "parameter" | "input");
         assert_eq!(
             v.start.is_some(),
@@ -343,11 +367,24 @@ fn generate(path: &Path) -> (String, String) {
             .iter()
             .map(|(k, e)| format!("({k:?}, {e})"))
             .collect();
+        let display: Vec<String> = u
+            .display
+            .iter()
+            .map(|d| {
+                format!(
+                    "DisplayUnit {{ name: {}, factor: {}, offset: {} }}",
+                    str_lit(&d.name),
+                    f64_lit(d.factor),
+                    f64_lit(d.offset)
+                )
+            })
+            .collect();
         let _ = writeln!(
             out,
-            "    Unit {{ name: {}, base: &[{}] }},",
+            "    Unit {{ name: {}, base: &[{}], display: &[{}] }},",
             str_lit(&u.name),
-            base.join(", ")
+            base.join(", "),
+            display.join(", ")
         );
     }
     out.push_str("];\n\n");
@@ -432,8 +469,8 @@ fn generate(path: &Path) -> (String, String) {
             out,
             "    Variable {{ name: {}, vr: {}, ty: {ty}, slot: {slot}, causality: Causality::{}, \
              variability: Variability::{}, initial: {initial}, start: {start}, min: {}, max: {}, \
-             unit: {}, declared_type: {}, description: {}, field: {}, output_dependencies: {}, \
-             initial_dependencies: {} }},",
+             unit: {}, display_unit: {}, declared_type: {}, description: {}, field: {}, \
+             output_dependencies: {}, initial_dependencies: {} }},",
             str_lit(&v.name),
             v.vr,
             lookup(CAUSALITIES, &v.causality, "causality", &v.name),
@@ -441,6 +478,7 @@ fn generate(path: &Path) -> (String, String) {
             opt_f64(v.min),
             opt_f64(v.max),
             opt_str(&v.unit),
+            opt_str(&v.display_unit),
             opt_str(&v.declared_type),
             str_lit(&v.description),
             opt_str(&v.field),
