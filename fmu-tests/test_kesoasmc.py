@@ -51,6 +51,7 @@ def test_the_archive_holds_description_binary_documentation_and_licenses(fmu_pat
         "binaries/x86_64-linux/KesoAsmc.so",
         "documentation/index.html",
         "licenses/LICENSE.txt",
+        "terminalsAndIcons/icon.png",
     } <= names
 
 

@@ -63,6 +63,7 @@ def test_the_archive_holds_description_binary_documentation_and_licenses(package
         f"binaries/x86_64-linux/{name}.so",
         "documentation/index.html",
         "licenses/LICENSE.txt",
+        "terminalsAndIcons/icon.png",
     } <= names
 
 

@@ -209,6 +209,13 @@ fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
     )?;
     let license = read("LICENSE.txt")?;
     add("licenses/LICENSE.txt", &license)?;
+    // The icon (fmus/<Name>/icon.png, drawn by scripts/make_icons.py): FMI 3.0 §2.4.1
+    // terminalsAndIcons/icon.png, FMI 2.0 §2.3 model.png at the archive root.
+    let icon = read("icon.png")?;
+    match version {
+        Version::Fmi3 => add("terminalsAndIcons/icon.png", &icon)?,
+        Version::Fmi2 => add("model.png", &icon)?,
+    }
     z.finish().map_err(|e| e.to_string())?;
     Ok(path)
 }
@@ -323,6 +330,7 @@ mod tests {
                 "build.rs",
                 "LICENSE.txt",
                 "documentation/index.html",
+                "icon.png",
             ] {
                 assert!(
                     f.folder().join(file).is_file(),
