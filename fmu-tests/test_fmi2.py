@@ -174,7 +174,11 @@ def test_the_same_variables_units_and_defaults_as_the_fmi3_fmu(both, name):
             a.valueReference, a.causality, a.variability, a.description), n
         assert c.type == to2[a.type], n
         assert c.unit == a.unit or (a.type != "Float64" and c.unit is None), n
-        assert str(c.start) == str(a.start), n
+        if a.type == "Int64":  # the low 32 bits, signed (xml2.int64_as_fmi2)
+            low = int(a.start) & 0xFFFFFFFF
+            assert int(c.start) == (low - (1 << 32) if low >= 1 << 31 else low), n
+        else:
+            assert str(c.start) == str(a.start), n
     assert b.md2.coSimulation.canGetAndSetFMUstate and b.md2.coSimulation.canSerializeFMUstate
 
 
