@@ -75,7 +75,7 @@ fn the_switching_gain_falls_back_to_k_min_and_never_below_it() {
     let config = AdaptationConfig::default();
     assert_eq!(config.min_gain, config.base_gain);
     let rise = (0..300).map(|k| 2e3 * k as f64 * TS);
-    let hold = std::iter::repeat(2e3 * 300.0 * TS).take(20_000);
+    let hold = std::iter::repeat_n(2e3 * 300.0 * TS, 20_000);
     let k = gains(&config, rise.chain(hold));
     let peak = k.iter().cloned().fold(f64::MIN, f64::max);
     assert!(
@@ -88,9 +88,6 @@ fn the_switching_gain_falls_back_to_k_min_and_never_below_it() {
         "k_s went below k_min: {}",
         after.iter().cloned().fold(f64::MAX, f64::min)
     );
-    assert!(
-        after.iter().any(|&g| g == config.min_gain),
-        "k_s never reached k_min"
-    );
+    assert!(after.contains(&config.min_gain), "k_s never reached k_min");
     assert!((k.last().unwrap() - config.min_gain).abs() <= config.rate_constant * TS);
 }
