@@ -244,10 +244,78 @@ impl ModelInfo {
         }
     }
 
+    /// A core's typed parameter error as an FMI error that leads with the FMU variable and
+    /// says what to set: "`lambda` = -1: must be > 0 (<its description> in rad/s); set
+    /// `lambda` > 0". `field` is the core's name of the parameter; a field no variable maps to
+    /// falls back to [`Self::parameter_failure`] with `error`.
+    pub fn requirement_failure(
+        &self,
+        field: &'static str,
+        value: f64,
+        requirement: Requirement,
+        error: &dyn std::fmt::Display,
+    ) -> Failure {
+        let Some(v) = self.variable_for_field(field) else {
+            return self.parameter_failure(error, [field]);
+        };
+        let name = v.name;
+        let unit = match v.unit {
+            Some(u) if u != "1" => format!(" in {u}"),
+            _ => String::new(),
+        };
+        let (must, set) = match requirement {
+            Requirement::Finite => (
+                "must be finite".to_string(),
+                format!("set `{name}` to a finite value"),
+            ),
+            Requirement::Positive => ("must be > 0".to_string(), format!("set `{name}` > 0")),
+            Requirement::NonNegative => ("must be >= 0".to_string(), format!("set `{name}` >= 0")),
+            Requirement::AtLeast { other, other_value } => {
+                let other = self.variable_for_field(other).map_or(other, |o| o.name);
+                (
+                    format!("must be >= `{other}` = {other_value}"),
+                    format!("set `{name}` >= {other_value}, or `{other}` <= {value}"),
+                )
+            }
+            Requirement::Within { min, max } => (
+                format!("must be within [{min}, {max}]"),
+                format!("set {min} <= `{name}` <= {max}"),
+            ),
+            Requirement::Reason(reason) => (
+                format!("is out of range: {reason}"),
+                format!("change `{name}`"),
+            ),
+        };
+        Failure::error(format!(
+            "`{name}` = {value}: {must} ({}{unit}); {set}",
+            v.description
+        ))
+    }
+
     pub fn enumeration(&self, name: &str) -> Option<&'static EnumerationType> {
         let enums: &'static [EnumerationType] = self.enumerations;
         enums.iter().find(|e| e.name == name)
     }
+}
+
+/// What a parameter must satisfy, as a model core's typed error states it (for
+/// [`ModelInfo::requirement_failure`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Requirement {
+    Finite,
+    Positive,
+    NonNegative,
+    /// At least the parameter `other` (a core field name), whose value is `other_value`.
+    AtLeast {
+        other: &'static str,
+        other_value: f64,
+    },
+    Within {
+        min: f64,
+        max: f64,
+    },
+    /// Another range, said in words.
+    Reason(&'static str),
 }
 
 /// Handle of a Float64 variable's slot in [`Values`] (generated per model).

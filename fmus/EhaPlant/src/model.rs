@@ -19,7 +19,23 @@ include!(concat!(env!("OUT_DIR"), "/EhaPlant.rs"));
 /// A plant error as an FMI failure naming the FMU variable involved (each variable's
 /// `field` in EhaPlant.toml).
 fn plant_failure(e: &PlantError) -> Failure {
-    MODEL_INFO.parameter_failure(e, e.parameter())
+    use eha_plant::ParameterError as E;
+    use fmi_export::model::Requirement as R;
+    let PlantError::Parameter(p) = e else {
+        return MODEL_INFO.parameter_failure(e, e.parameter());
+    };
+    let (name, value, requirement) = match *p {
+        E::NotFinite { name, value } => (name, value, R::Finite),
+        E::NotPositive { name, value } => (name, value, R::Positive),
+        E::Negative { name, value } => (name, value, R::NonNegative),
+        E::OutOfRange {
+            name,
+            value,
+            min,
+            max,
+        } => (name, value, R::Within { min, max }),
+    };
+    MODEL_INFO.requirement_failure(name, value, requirement, e)
 }
 
 /// The integrator the enumeration `integrator` selects.
@@ -361,9 +377,12 @@ mod tests {
             let mut values = Values::start(&MODEL_INFO);
             values.float64[var.slot] = f64::NAN;
             let e = build(&values).unwrap_err();
+            // The message leads with the FMU variable and says what to set.
             assert!(
                 e.message
-                    .contains(&format!("(FMU variable `{}`)", var.name)),
+                    .starts_with(&format!("`{}` = NaN: must be finite", var.name))
+                    && e.message
+                        .ends_with(&format!("set `{}` to a finite value", var.name)),
                 "{}: {}",
                 var.name,
                 e.message

@@ -25,7 +25,26 @@ include!(concat!(env!("OUT_DIR"), "/KesoAsmc.rs"));
 /// A configuration error as an FMI failure naming the FMU variables involved (each
 /// variable's `field` in KesoAsmc.toml).
 fn config_failure(e: &keso_control::ConfigError) -> Failure {
-    MODEL_INFO.parameter_failure(e, e.parameters())
+    use fmi_export::model::Requirement as R;
+    use keso_control::ConfigError as E;
+    let (name, value, requirement) = match *e {
+        E::NotFinite { name, value } => (name, value, R::Finite),
+        E::NotPositive { name, value } => (name, value, R::Positive),
+        E::Negative { name, value } => (name, value, R::NonNegative),
+        E::OutOfOrder {
+            name,
+            value,
+            other,
+            other_value,
+        } => (name, value, R::AtLeast { other, other_value }),
+        E::OutOfRange {
+            name,
+            value,
+            reason,
+        } => (name, value, R::Reason(reason)),
+        _ => return MODEL_INFO.parameter_failure(e, e.parameters()),
+    };
+    MODEL_INFO.requirement_failure(name, value, requirement, e)
 }
 
 fn enum_error(name: &str, value: i64) -> Failure {
