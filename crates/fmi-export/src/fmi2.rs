@@ -394,8 +394,9 @@ pub unsafe fn get_real<M: Model>(
     }
 }
 
-/// fmi2GetString / fmi2SetString: the FMUs have no String variable.
-fn only_int64<M: Model>(h: &H<M>, vrs: &[u32], call: &str) -> Result<(), Failure> {
+/// fmi2GetString / fmi2SetString: the FMUs have no String variable (an Int64 is an Integer,
+/// see [`xml2::int64_as_fmi2`]); any value reference is refused as of the wrong type.
+fn no_strings<M: Model>(h: &H<M>, vrs: &[u32], call: &str) -> Result<(), Failure> {
     match vrs.first() {
         Some(&vr) => Err(h.inner.wrong_type(&[vr], call, "String")),
         None => Ok(()),
@@ -534,8 +535,8 @@ pub unsafe fn set_boolean<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 contract of fmi2GetString: the Int64 variables as decimal text, valid until the
-/// next fmi2GetString on this instance.
+/// FMI 2.0 contract of fmi2GetString: no variable is a String, so only an empty list
+/// succeeds (the conversion below only ever sees an empty list).
 pub unsafe fn get_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -547,7 +548,7 @@ pub unsafe fn get_string<M: Model>(
         with::<M>(c, "fmi2GetString", |h| {
             let vrs = slice(vr, nvr, "vr")?;
             let out = slice_mut(value, nvr, "value")?;
-            only_int64(h, vrs, "fmi2GetString")?;
+            no_strings(h, vrs, "fmi2GetString")?;
             let mut ints = vec![0i64; vrs.len()];
             let status = h.inner.get_int64(vrs, &mut ints)?;
             h.strings = ints.iter().map(|x| c_message(&x.to_string())).collect();
@@ -560,7 +561,8 @@ pub unsafe fn get_string<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 contract of fmi2SetString: decimal text for the Int64 variables.
+/// FMI 2.0 contract of fmi2SetString: no variable is a String, so only an empty list
+/// succeeds.
 pub unsafe fn set_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -572,7 +574,7 @@ pub unsafe fn set_string<M: Model>(
         with::<M>(c, "fmi2SetString", |h| {
             let vrs = slice(vr, nvr, "vr")?;
             let vals = slice(value, nvr, "value")?;
-            only_int64(h, vrs, "fmi2SetString")?;
+            no_strings(h, vrs, "fmi2SetString")?;
             let mut ints = Vec::with_capacity(vals.len());
             for (&p, &r) in vals.iter().zip(vrs) {
                 let text = string(p).ok_or_else(|| Failure::error("a value is NULL"))?;
