@@ -16,7 +16,16 @@ include!(concat!(env!("OUT_DIR"), "/TrapezoidReference.rs"));
 /// A reference error as an FMI failure naming the FMU variables involved (each variable's
 /// `field` in TrapezoidReference.toml).
 fn reference_failure(e: &ReferenceError) -> Failure {
-    MODEL_INFO.parameter_failure(e, e.parameters())
+    use fmi_export::model::Requirement as R;
+    match *e {
+        ReferenceError::NotPositive { name, value } => {
+            MODEL_INFO.requirement_failure(name, value, R::Positive, e)
+        }
+        ReferenceError::Negative { name, value } => {
+            MODEL_INFO.requirement_failure(name, value, R::NonNegative, e)
+        }
+        _ => MODEL_INFO.parameter_failure(e, e.parameters()),
+    }
 }
 
 /// The reference parameters the FMU parameters in `values` describe.
