@@ -141,7 +141,10 @@ def test_model_description_validates_against_the_fmi2_schema_shipped_with_fmpy(b
 def test_the_archive_has_binaries_linux64_and_the_binary_exports_the_44_fmi2_functions(both, name):
     b = both(name)
     names = set(zipfile.ZipFile(b.path2).namelist())
-    assert {"modelDescription.xml", f"binaries/linux64/{name}.so", "documentation/index.html", "licenses/LICENSE.txt"} <= names
+    assert {"modelDescription.xml", f"binaries/linux64/{name}.so", "documentation/index.html", "licenses/LICENSE.txt",
+            "model.png"} <= names
+    assert zipfile.ZipFile(b.path2).read("model.png")[:8] == b"\x89PNG\r\n\x1a\n"
+    assert zipfile.ZipFile(b.path3).read("terminalsAndIcons/icon.png") == zipfile.ZipFile(b.path2).read("model.png")
     if shutil.which("nm") is None:
         pytest.skip("nm not installed")
     so = pathlib.Path(b.dir2) / "binaries" / "linux64" / f"{name}.so"
@@ -158,7 +161,7 @@ def test_the_same_variables_units_and_defaults_as_the_fmi3_fmu(both, name):
     b = both(name)
     assert b.md2.fmiVersion == "2.0" and b.md3.fmiVersion == "3.0"
     assert b.md2.guid != b.md3.guid
-    to2 = {"Float64": "Real", "Int64": "String", "Enumeration": "Enumeration", "Boolean": "Boolean"}
+    to2 = {"Float64": "Real", "Int64": "Integer", "Enumeration": "Enumeration", "Boolean": "Boolean"}
     v2 = {v.name: v for v in b.md2.modelVariables}
     v3 = {v.name: v for v in b.md3.modelVariables if v.causality != "independent"}
     # FMI 2.0 makes the independent variable optional; ours is left out (libcosim refuses a
@@ -171,7 +174,11 @@ def test_the_same_variables_units_and_defaults_as_the_fmi3_fmu(both, name):
             a.valueReference, a.causality, a.variability, a.description), n
         assert c.type == to2[a.type], n
         assert c.unit == a.unit or (a.type != "Float64" and c.unit is None), n
-        assert str(c.start) == str(a.start), n
+        if a.type == "Int64":  # the low 32 bits, signed (xml2.int64_as_fmi2)
+            low = int(a.start) & 0xFFFFFFFF
+            assert int(c.start) == (low - (1 << 32) if low >= 1 << 31 else low), n
+        else:
+            assert str(c.start) == str(a.start), n
     assert b.md2.coSimulation.canGetAndSetFMUstate and b.md2.coSimulation.canSerializeFMUstate
 
 
@@ -431,19 +438,42 @@ def test_wrong_types_and_bad_values_are_refused_naming_the_variable(slave, both)
     assert f.getBoolean([vr["useKnownState"]]) == [True]
 
 
-def test_the_64_bit_noise_seed_is_an_fmi2_string_with_the_fmi3_default(slave, both):
+def test_the_64_bit_noise_seed_is_an_fmi2_integer_of_its_low_32_bits(slave, both):
+    """FMI 2.0 Integer is 32-bit: noiseSeed is its low 32 bits (reinterpreted as signed), a
+    set replaces them and keeps the high 32 bits of the FMI 3.0 start (crates/fmi-export/src/
+    xml2.rs, int64_as_fmi2). The FMI 2.0 start is therefore exactly the FMI 3.0 default, and
+    a set n is the FMI 3.0 seed (start & ~0xffffffff) | (n & 0xffffffff): the same noise."""
     b = both("EhaPlant")
-    seed = next(v for v in b.md3.modelVariables if v.name == "noiseSeed")
+    seed3 = next(v for v in b.md3.modelVariables if v.name == "noiseSeed")
+    seed2 = next(v for v in b.md2.modelVariables if v.name == "noiseSeed")
+    low = int(seed3.start) & 0xFFFFFFFF
+    assert seed2.type == "Integer"
+    assert int(seed2.start) == (low - (1 << 32) if low >= 1 << 31 else low)
+    vr = b.vr["noiseSeed"]
+
+    def noise(version, seed):
+        p = slave("EhaPlant", version, f"p{version}{seed}")
+        if version == 2:
+            p.setInteger([vr], [seed])
+        else:
+            p.setInt64([vr], [seed])
+        p.setBoolean([b.vr["noiseEnabled"]], [True])
+        start(p)
+        out = []
+        for k in range(20):
+            p.doStep(k * 1e-3, 1e-3)
+            out.append(get_real(p, [b.vr["noise"]])[0])
+        if version == 2:
+            assert p.getInteger([vr]) == [seed]
+        return out
+
+    high = int(seed3.start) & ~0xFFFFFFFF
+    assert noise(2, int(seed2.start)) == noise(3, int(seed3.start))
+    assert noise(2, -7) == noise(3, high | ((-7) & 0xFFFFFFFF))
+    assert noise(2, 12345) == noise(3, high | 12345) != noise(2, 12346)
     p = slave("EhaPlant")
-    p.setupExperiment(startTime=0.0)
-    p.enterInitializationMode()  # FMI 2.0 has no getter in instantiated
-    assert p.getString([b.vr["noiseSeed"]]) == [str(seed.start).encode()]
-    p.setString([b.vr["noiseSeed"]], ["-9000000000000000000"])
-    assert p.getString([b.vr["noiseSeed"]]) == [b"-9000000000000000000"]
     with pytest.raises(FMICallException):
-        p.setString([b.vr["noiseSeed"]], ["12abc"])
-    with pytest.raises(FMICallException):
-        p.getInteger([b.vr["noiseSeed"]])
+        p.setString([vr], ["12"])
 
 
 def test_last_successful_time_is_reported_and_nothing_is_ever_pending(slave, both):
@@ -507,3 +537,36 @@ def test_the_fmusim_final_fmu_state_file_sequence_with_the_state_itself_freed_do
     assert free(f.component, state) == 1  # fmi2Warning / fmi3Warning, no crash
     again = f.getFMUState()
     f.freeFMUState(again)
+
+
+# ----------------------------------------------------------------------------------------
+# Display units (issue 15.5)
+# ----------------------------------------------------------------------------------------
+
+DISPLAY = {
+    "KesoAsmc": {"y": "mm", "x_ref": "mm", "x1_hat": "mm", "x2_hat": "mm/s", "e": "mm", "beta_e": "MPa"},
+    "EhaPlant": {"y": "mm", "x": "mm", "v": "mm/s", "p_L": "bar", "p_A": "bar", "p_B": "bar",
+                 "omega": "rpm", "F_rope": "kN", "F_L": "kN", "f_f": "kN"},
+    "TrapezoidReference": {"x_ref": "mm", "dx_ref": "mm/s"},
+}
+
+
+@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("version", [2, 3])
+def test_display_units_are_declared_in_the_unit_and_used_by_the_variables(both, name, version):
+    b = both(name)
+    root = etree.fromstring(zipfile.ZipFile(b.path2 if version == 2 else b.path3).read("modelDescription.xml"))
+    units = {u.get("name"): u for u in root.iterfind("UnitDefinitions/Unit")}
+    used = {}
+    for v in root.iter("ScalarVariable" if version == 2 else "Float64"):
+        e = v.find("Real") if version == 2 else v
+        if e is not None and e.get("displayUnit"):
+            unit = units[e.get("unit")]
+            assert e.get("displayUnit") in [d.get("name") for d in unit.iterfind("DisplayUnit")], v.get("name")
+            used[v.get("name")] = e.get("displayUnit")
+    assert DISPLAY[name].items() <= used.items(), used
+    if "m" in units:
+        (mm,) = [d for d in units["m"].iterfind("DisplayUnit") if d.get("name") == "mm"]
+        assert float(mm.get("factor")) == 1000.0
+    if version == 2 and "1" in units:
+        assert units["1"].find("BaseUnit") is not None  # dimensionless, said explicitly

@@ -88,9 +88,6 @@ fn the_switching_gain_falls_back_to_k_min_and_never_below_it() {
         "k_s went below k_min: {}",
         after.iter().cloned().fold(f64::MAX, f64::min)
     );
-    assert!(
-        after.contains(&config.min_gain),
-        "k_s never reached k_min"
-    );
+    assert!(after.contains(&config.min_gain), "k_s never reached k_min");
     assert!((k.last().unwrap() - config.min_gain).abs() <= config.rate_constant * TS);
 }
