@@ -23,7 +23,7 @@ fn library() -> Library {
             let status = Command::new(env!("CARGO"))
                 .current_dir(&root)
                 .args([
-                    "build",
+                    "rustc",
                     "--quiet",
                     "--release",
                     "-p",
@@ -31,6 +31,8 @@ fn library() -> Library {
                     "--features",
                     "fmi3",
                 ])
+                // The lib as a cdylib (the crate declares an rlib), as xtask builds it.
+                .args(["--lib", "--crate-type", "cdylib"])
                 .status()
                 .expect("cargo");
             assert!(status.success(), "building the FMU binary failed");
