@@ -456,7 +456,7 @@ pub unsafe fn free_state<M: Model, S: Sink>(
     if h.is_live_state(as_state) {
         h.drop_state(as_state);
         return Ok(Success::Warning(
-            "got the FMU state itself instead of a pointer to it (an importer bug):              freed it; the importer's variable still holds the freed pointer"
+            "got the FMU state itself instead of a pointer to it (an importer bug): freed it; the importer's variable still holds the freed pointer"
                 .into(),
         ));
     }
