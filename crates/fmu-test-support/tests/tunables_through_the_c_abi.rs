@@ -36,12 +36,22 @@ fn run<M: Model>(pair: [&Abi<M>; 2], k0: usize, n: usize, inputs: &[(u32, f64)])
 #[test]
 fn keso_asmc_a_lambda_set_between_steps_changes_the_next_command() {
     for &front in FRONTS {
-        let (a, b) = (started::<KesoAsmcModel>(front), started::<KesoAsmcModel>(front));
+        let (a, b) = (
+            started::<KesoAsmcModel>(front),
+            started::<KesoAsmcModel>(front),
+        );
         // A 5 mm tracking error: the law's command depends on lambda (S_c = [lambda^2, 2 lambda, 1]).
-        let inputs = [(vr::<KesoAsmcModel>("y"), 0.0), (vr::<KesoAsmcModel>("x_ref"), 5e-3)];
+        let inputs = [
+            (vr::<KesoAsmcModel>("y"), 0.0),
+            (vr::<KesoAsmcModel>("x_ref"), 5e-3),
+        ];
         run([&a, &b], 0, 20, &inputs);
         let u = vr::<KesoAsmcModel>("u");
-        assert_eq!(a.get(u).to_bits(), b.get(u).to_bits(), "{front:?}: alike before the set");
+        assert_eq!(
+            a.get(u).to_bits(),
+            b.get(u).to_bits(),
+            "{front:?}: alike before the set"
+        );
         assert_eq!(b.set(vr::<KesoAsmcModel>("lambda"), 80.0), OK, "{front:?}");
         run([&a, &b], 20, 1, &inputs);
         let (ua, ub) = (a.get(u), b.get(u));
@@ -54,12 +64,19 @@ fn keso_asmc_a_lambda_set_between_steps_changes_the_next_command() {
 #[test]
 fn eha_plant_a_friction_set_between_steps_changes_the_next_state() {
     for &front in FRONTS {
-        let (a, b) = (started::<EhaPlantModel>(front), started::<EhaPlantModel>(front));
+        let (a, b) = (
+            started::<EhaPlantModel>(front),
+            started::<EhaPlantModel>(front),
+        );
         // Drive the pump so the piston moves: viscous friction then acts on the velocity.
         let inputs = [(vr::<EhaPlantModel>("u"), 5.0)];
         run([&a, &b], 0, 200, &inputs);
         let v = vr::<EhaPlantModel>("v");
-        assert_eq!(a.get(v).to_bits(), b.get(v).to_bits(), "{front:?}: alike before the set");
+        assert_eq!(
+            a.get(v).to_bits(),
+            b.get(v).to_bits(),
+            "{front:?}: alike before the set"
+        );
         assert!(a.get(v).abs() > 1e-3, "{front:?}: the piston moves");
         let viscous = vr::<EhaPlantModel>("viscousFriction");
         let old = a.get(viscous);
@@ -68,6 +85,9 @@ fn eha_plant_a_friction_set_between_steps_changes_the_next_state() {
         let (va, vb) = (a.get(v), b.get(v));
         assert_ne!(va, vb, "{front:?}: the set did not reach the next step");
         // More viscous friction slows the piston.
-        assert!(vb.abs() < va.abs(), "{front:?}: v = {va} before, {vb} with more friction");
+        assert!(
+            vb.abs() < va.abs(),
+            "{front:?}: v = {va} before, {vb} with more friction"
+        );
     }
 }

@@ -35,7 +35,11 @@ fn the_first_order_hold_on_y_leaves_no_half_sample_bias_on_a_ramp() {
     );
     // And the velocity estimate is the ramp's slope (the hold convention is not a lag).
     let d = c.diagnostics();
-    assert!((d.velocity_estimate - v).abs() < 1e-3 * v, "{}", d.velocity_estimate);
+    assert!(
+        (d.velocity_estimate - v).abs() < 1e-3 * v,
+        "{}",
+        d.velocity_estimate
+    );
 }
 
 /// Drives the adaptive gain of (19)-(20) with a sliding variable s_k: returns k_s per sample.
@@ -71,19 +75,19 @@ fn the_switching_gain_falls_back_to_k_min_and_never_below_it() {
     let config = AdaptationConfig::default();
     assert_eq!(config.min_gain, config.base_gain);
     let rise = (0..300).map(|k| 2e3 * k as f64 * TS);
-    let hold = std::iter::repeat(2e3 * 300.0 * TS).take(20_000);
+    let hold = std::iter::repeat_n(2e3 * 300.0 * TS, 20_000);
     let k = gains(&config, rise.chain(hold));
     let peak = k.iter().cloned().fold(f64::MIN, f64::max);
-    assert!(peak > config.min_gain + 100.0, "the gain did not rise: {peak}");
+    assert!(
+        peak > config.min_gain + 100.0,
+        "the gain did not rise: {peak}"
+    );
     let after = &k[300..];
     assert!(
         after.iter().all(|&g| g >= config.min_gain),
         "k_s went below k_min: {}",
         after.iter().cloned().fold(f64::MAX, f64::min)
     );
-    assert!(
-        after.iter().any(|&g| g == config.min_gain),
-        "k_s never reached k_min"
-    );
+    assert!(after.contains(&config.min_gain), "k_s never reached k_min");
     assert!((k.last().unwrap() - config.min_gain).abs() <= config.rate_constant * TS);
 }
