@@ -103,7 +103,15 @@ impl<M: Model, S: Sink> Handle<M, S> {
         }
     }
 
-    fn report(&self, call: &str, outcome: Outcome) -> S::Status {
+    /// The status of a call that did not simply succeed, logged (the slow path of
+    /// [`with_instance`], kept out of line so that the success path stays short): an Error
+    /// takes the instance to the version's error state first.
+    #[cold]
+    #[inline(never)]
+    fn report(&mut self, call: &str, outcome: Outcome) -> S::Status {
+        if let Err(f) = &outcome {
+            self.inner.failed(f);
+        }
         let status = status_of::<S>(&outcome);
         match &outcome {
             Ok(Success::Ok) => {}
@@ -115,6 +123,35 @@ impl<M: Model, S: Sink> Handle<M, S> {
             ),
         }
         status
+    }
+
+    /// A call on a poisoned instance: refused with a log line (out of line, see
+    /// [`Self::report`]).
+    #[cold]
+    #[inline(never)]
+    fn refuse_poisoned(&self, call: &str) -> S::Status {
+        self.log(
+            S::ERROR,
+            log::ERROR,
+            &format!(
+                "{call}: the instance had a fatal error; only {} is allowed",
+                S::FREE_INSTANCE
+            ),
+        );
+        S::ERROR
+    }
+
+    /// A caught panic: the instance is poisoned, the call returns Fatal with a log line.
+    #[cold]
+    #[inline(never)]
+    fn poison(&mut self, call: &str, payload: &(dyn std::any::Any + Send)) -> S::Status {
+        self.poisoned = true;
+        self.log(
+            S::FATAL,
+            log::FATAL,
+            &format!("{call}: internal error (panic: {})", panic_text(payload)),
+        );
+        S::FATAL
     }
 }
 
@@ -166,33 +203,13 @@ pub unsafe fn with_instance<M: Model, S: Sink>(
         return S::ERROR;
     }
     if inst.poisoned {
-        inst.log(
-            S::ERROR,
-            log::ERROR,
-            &format!(
-                "{call}: the instance had a fatal error; only {} is allowed",
-                S::FREE_INSTANCE
-            ),
-        );
-        return S::ERROR;
+        return inst.refuse_poisoned(call);
     }
     match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
-        Ok(outcome) => {
-            if let Err(f) = &outcome {
-                // An Error takes the instance to the version's error state.
-                inst.inner.failed(f);
-            }
-            inst.report(call, outcome)
-        }
-        Err(payload) => {
-            inst.poisoned = true;
-            inst.log(
-                S::FATAL,
-                log::FATAL,
-                &format!("{call}: internal error (panic: {})", panic_text(&*payload)),
-            );
-            S::FATAL
-        }
+        // The success path: no message, nothing to log, no state change.
+        Ok(Ok(Success::Ok)) => S::OK,
+        Ok(outcome) => inst.report(call, outcome),
+        Err(payload) => inst.poison(call, &*payload),
     }
 }
 
@@ -218,21 +235,28 @@ pub unsafe fn free_instance<M: Model, S: Sink>(ptr: *mut c_void) {
     let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
 }
 
+/// Why an array argument was refused: NULL with a non-zero count, or misaligned.
+#[cold]
+#[inline(never)]
+fn array_failure(null: bool, n: usize, name: &str) -> Failure {
+    if null {
+        Failure::error(format!("{name} is NULL but its count is {n}"))
+    } else {
+        Failure::error(format!("{name} is not aligned"))
+    }
+}
+
 /// A slice from a C array (`n == 0` allows NULL).
 ///
 /// # Safety
 /// A non-NULL `p` points to `n` initialized `T` valid for `'a` and not mutated meanwhile.
+#[inline]
 pub unsafe fn slice<'a, T>(p: *const T, n: usize, name: &str) -> Result<&'a [T], Failure> {
     if n == 0 {
         return Ok(&[]);
     }
-    if p.is_null() {
-        return Err(Failure::error(format!(
-            "{name} is NULL but its count is {n}"
-        )));
-    }
-    if !p.is_aligned() {
-        return Err(Failure::error(format!("{name} is not aligned")));
+    if p.is_null() || !p.is_aligned() {
+        return Err(array_failure(p.is_null(), n, name));
     }
     // SAFETY: non-NULL, aligned, and by contract `n` valid elements.
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
@@ -242,17 +266,13 @@ pub unsafe fn slice<'a, T>(p: *const T, n: usize, name: &str) -> Result<&'a [T],
 ///
 /// # Safety
 /// A non-NULL `p` points to `n` writable `T` valid for `'a` and not aliased meanwhile.
+#[inline]
 pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, name: &str) -> Result<&'a mut [T], Failure> {
     if n == 0 {
         return Ok(&mut []);
     }
-    if p.is_null() {
-        return Err(Failure::error(format!(
-            "{name} is NULL but its count is {n}"
-        )));
-    }
-    if !p.is_aligned() {
-        return Err(Failure::error(format!("{name} is not aligned")));
+    if p.is_null() || !p.is_aligned() {
+        return Err(array_failure(p.is_null(), n, name));
     }
     // SAFETY: non-NULL, aligned, and by contract `n` writable, unaliased elements.
     Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
@@ -271,13 +291,20 @@ pub unsafe fn string(p: *const c_char) -> Option<String> {
     }
 }
 
+#[cold]
+#[inline(never)]
+fn null_failure(name: &str) -> Failure {
+    Failure::error(format!("{name} is NULL"))
+}
+
 /// Write through an out-pointer, refusing NULL.
 ///
 /// # Safety
 /// A non-NULL `p` is valid for a write of `T`.
+#[inline]
 pub unsafe fn put<T>(p: *mut T, value: T, name: &str) -> Result<(), Failure> {
     if p.is_null() || !p.is_aligned() {
-        return Err(Failure::error(format!("{name} is NULL")));
+        return Err(null_failure(name));
     }
     // SAFETY: non-NULL, aligned and writable by contract.
     unsafe { p.write(value) };
