@@ -167,6 +167,9 @@ pub struct SlotCounts {
     pub boolean: usize,
 }
 
+/// The [`ModelInfo::vr_index`] entry of a value reference no variable has.
+pub const NO_VARIABLE: u16 = u16::MAX;
+
 /// A model's whole interface: everything modelDescription.xml says.
 #[derive(Debug)]
 pub struct ModelInfo {
@@ -188,17 +191,30 @@ pub struct ModelInfo {
     pub enumerations: &'static [EnumerationType],
     /// Sorted by value reference.
     pub variables: &'static [Variable],
+    /// Entry `vr`: the index in [`Self::variables`] of the variable with value reference
+    /// `vr`, or [`NO_VARIABLE`]; one entry per value reference up to the largest (generated).
+    /// Empty when the value references are too sparse for such a table: [`Self::variable`]
+    /// then searches [`Self::variables`].
+    pub vr_index: &'static [u16],
     pub counts: SlotCounts,
 }
 
 impl ModelInfo {
-    /// The variable with value reference `vr`.
+    /// The variable with value reference `vr`: one load from [`Self::vr_index`], or a binary
+    /// search of the sorted table where there is no index.
     #[inline]
     pub fn variable(&self, vr: u32) -> Option<&'static Variable> {
         let vars: &'static [Variable] = self.variables;
-        vars.binary_search_by_key(&vr, |v| v.vr)
-            .ok()
-            .map(|i| &vars[i])
+        if self.vr_index.is_empty() {
+            return vars
+                .binary_search_by_key(&vr, |v| v.vr)
+                .ok()
+                .map(|i| &vars[i]);
+        }
+        // An index past the table (a value reference beyond the largest) or NO_VARIABLE
+        // (a gap) is no variable: `get` gives None for both.
+        let row = *self.vr_index.get(vr as usize)?;
+        vars.get(usize::from(row))
     }
 
     /// The variable called `name`.

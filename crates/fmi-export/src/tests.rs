@@ -696,3 +696,32 @@ fn set_debug_logging_turns_event_lines_on_and_refuses_unknown_categories() {
         ERROR
     );
 }
+
+/// The generated direct index (vr -> row) finds exactly what a search of the sorted table
+/// finds, for every value reference up to past the largest; without an index (the generator
+/// leaves it empty for sparse value references) the search gives the same.
+#[test]
+fn the_value_reference_index_agrees_with_a_search_of_the_table() {
+    use super::model::ModelInfo;
+    let info = Lag::info();
+    assert!(
+        !info.vr_index.is_empty(),
+        "the fixture's value references are dense"
+    );
+    let searched = |vr: u32| {
+        info.variables
+            .binary_search_by_key(&vr, |v| v.vr)
+            .ok()
+            .map(|i| &info.variables[i])
+    };
+    let unindexed = ModelInfo {
+        vr_index: &[],
+        ..fixture::MODEL_INFO
+    };
+    let max = info.variables.iter().map(|v| v.vr).max().unwrap();
+    for vr in (0..=max + 3).chain([u32::MAX - 1, u32::MAX]) {
+        let want = searched(vr).map(|v| v.name);
+        assert_eq!(info.variable(vr).map(|v| v.name), want, "vr {vr}");
+        assert_eq!(unindexed.variable(vr).map(|v| v.name), want, "vr {vr}");
+    }
+}

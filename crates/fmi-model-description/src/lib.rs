@@ -450,6 +450,27 @@ fn generate(path: &Path) -> (String, String) {
     }
     out.push_str("];\n\n");
 
+    // The direct index vr -> row of VARIABLES that `ModelInfo::variable` reads in O(1): one
+    // u16 per value reference up to the largest, NO_VARIABLE in the gaps; left empty (the
+    // lookup then searches the sorted table) when the value references are too sparse.
+    let max_vr = vars.last().map_or(0, |v| v.vr) as usize;
+    let dense = vars.len() < usize::from(u16::MAX) && max_vr < 1024.max(16 * vars.len());
+    let _ = writeln!(out, "static VR_INDEX: &[u16] = &[");
+    if dense && !vars.is_empty() {
+        let mut index = vec![None; max_vr + 1];
+        for (row, v) in vars.iter().enumerate() {
+            index[v.vr as usize] = Some(row);
+        }
+        for chunk in index.chunks(16) {
+            let cells: Vec<String> = chunk
+                .iter()
+                .map(|c| c.map_or_else(|| "NO_VARIABLE".to_string(), |r| r.to_string()))
+                .collect();
+            let _ = writeln!(out, "    {},", cells.join(", "));
+        }
+    }
+    out.push_str("];\n\n");
+
     let _ = writeln!(
         out,
         "/// The model's interface, generated from its description.\n\
@@ -459,7 +480,7 @@ fn generate(path: &Path) -> (String, String) {
          can_handle_variable_communication_step_size: {},\n    can_get_and_set_fmu_state: {},\n    \
          can_serialize_fmu_state: {},\n    has_event_mode: {},\n    default_start_time: {},\n    \
          default_stop_time: {},\n    default_step_size: {},\n    units: UNITS,\n    \
-         enumerations: ENUMERATIONS,\n    variables: VARIABLES,\n    \
+         enumerations: ENUMERATIONS,\n    variables: VARIABLES,\n    vr_index: VR_INDEX,\n    \
          counts: SlotCounts {{ float64: {nf}, int64: {ni}, boolean: {nb} }},\n}};",
         str_lit(&m.name),
         str_lit(&m.model_identifier),
