@@ -199,6 +199,8 @@ pub struct Instance<M: Model> {
     core: Core<M>,
 }
 
+#[cold]
+#[inline(never)]
 fn illegal(call: &str, mode: &str) -> Failure {
     Failure::error(format!(
         "illegal call sequence: {call} is not allowed in {mode}"
@@ -219,6 +221,50 @@ fn kept_on_refusal(o: Outcome) -> Outcome {
     })
 }
 
+/// Can an accessor for type `ty` read or write a variable of type `var` (Int64 and
+/// enumerations share one)?
+#[inline(always)]
+fn type_matches(var: VarType, ty: VarType) -> bool {
+    match ty {
+        VarType::Int64 | VarType::Enumeration => {
+            matches!(var, VarType::Int64 | VarType::Enumeration)
+        }
+        t => var == t,
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn counts_failure(n_vr: usize, n_values: usize, call: &str) -> Failure {
+    Failure::error(format!(
+        "{call}: nValues ({n_values}) must equal nValueReferences ({n_vr}): all variables are scalars"
+    ))
+}
+
+/// Why a Float64 set of `x` into `var` is refused (a non-finite parameter, or out of range):
+/// a Discard, nothing is stored.
+#[cold]
+#[inline(never)]
+fn float_refused(call: &str, var: &Variable, x: f64) -> Failure {
+    if var.causality == Causality::Parameter && !x.is_finite() {
+        return Failure::discard(format!(
+            "{call}: parameter `{}` must be finite (got {x})",
+            var.name
+        ));
+    }
+    match (var.min, var.max) {
+        (Some(min), _) if x < min => Failure::discard(format!(
+            "{call}: `{}` = {x} is below its minimum {min}",
+            var.name
+        )),
+        (_, Some(max)) => Failure::discard(format!(
+            "{call}: `{}` = {x} is above its maximum {max}",
+            var.name
+        )),
+        _ => Failure::error(format!("{call}: internal: `{}` = {x} refused", var.name)),
+    }
+}
+
 fn store_name(v: &Variable) -> &'static str {
     v.name
 }
@@ -228,6 +274,7 @@ fn store_name(v: &Variable) -> &'static str {
 /// approx (parameters, and outputs or locals that declare one) and the inputs; in
 /// Initialization Mode those with `initial` = exact and the inputs; in Step Mode the inputs
 /// and the tunable parameters. `None`: never settable (message by causality).
+#[inline(always)]
 fn settable_in(var: &Variable, mode: Mode) -> Option<bool> {
     let before_run = matches!(mode, Mode::Instantiated | Mode::InitializationMode);
     let running = matches!(mode, Mode::StepMode | Mode::EventMode);
@@ -297,6 +344,7 @@ impl<M: Model> Instance<M> {
     }
     /// The mode of the state machine: the stored mode, or, while halted,
     /// [`Mode::StepFailed`] / [`Vocabulary::after_error`].
+    #[inline]
     pub fn mode(&self) -> Mode {
         match self.halt {
             None => self.core.mode,
@@ -318,6 +366,7 @@ impl<M: Model> Instance<M> {
         (self.voc.mode_name)(self.mode())
     }
 
+    #[inline]
     fn expect(&self, call: &str, allowed: &[Mode]) -> Result<(), Failure> {
         if allowed.contains(&self.mode()) {
             Ok(())
@@ -480,24 +529,27 @@ impl<M: Model> Instance<M> {
         OK
     }
 
+    /// The variable `vr` of an accessor for type `ty` (Int64 and enumerations share one).
+    #[inline(always)]
     fn lookup(&self, vr: u32, ty: VarType, call: &str) -> Result<&'static Variable, Failure> {
-        let var = M::info()
-            .variable(vr)
-            .ok_or_else(|| Failure::error(format!("{call}: unknown value reference {vr}")))?;
-        let type_ok = match ty {
-            VarType::Int64 | VarType::Enumeration => {
-                matches!(var.ty, VarType::Int64 | VarType::Enumeration)
-            }
-            t => var.ty == t,
-        };
-        if !type_ok {
-            return Err(Failure::error(format!(
+        match M::info().variable(vr) {
+            Some(var) if type_matches(var.ty, ty) => Ok(var),
+            found => Err(self.lookup_failure(vr, found, call)),
+        }
+    }
+
+    /// Why [`Self::lookup`] failed: an unknown value reference or a variable of another type.
+    #[cold]
+    #[inline(never)]
+    fn lookup_failure(&self, vr: u32, found: Option<&Variable>, call: &str) -> Failure {
+        match found {
+            None => Failure::error(format!("{call}: unknown value reference {vr}")),
+            Some(var) => Failure::error(format!(
                 "{call}: variable `{}` (value reference {vr}) is of type {}",
                 var.name,
                 (self.voc.type_name)(var.ty)
-            )));
+            )),
         }
-        Ok(var)
     }
 
     /// A variable of another type than the accessor's (e.g. fmi3GetInt8): report what it is.
@@ -515,19 +567,29 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    #[inline]
     fn check_counts(n_vr: usize, n_values: usize, call: &str) -> Result<(), Failure> {
         if n_vr == n_values {
             Ok(())
         } else {
-            Err(Failure::error(format!(
-                "{call}: nValues ({n_values}) must equal nValueReferences ({n_vr}): all variables are scalars"
-            )))
+            Err(counts_failure(n_vr, n_values, call))
         }
     }
 
     /// Before the run, refresh calculated values and initial outputs before they are read, if
     /// something they depend on changed (while running a set re-tunes the model at once).
+    /// Nothing to do unless something was set since the last refresh (the inline check; the
+    /// rest is out of line).
+    #[inline]
     fn refresh_for(&mut self, var: &Variable) -> Result<Success, Failure> {
+        if !self.core.dirty {
+            return Ok(Success::Ok);
+        }
+        self.refresh_dirty(var)
+    }
+
+    #[inline(never)]
+    fn refresh_dirty(&mut self, var: &Variable) -> Result<Success, Failure> {
         let c = &mut self.core;
         let before_run = matches!(c.mode, Mode::Instantiated | Mode::InitializationMode);
         let needs = matches!(
@@ -542,6 +604,7 @@ impl<M: Model> Instance<M> {
         Ok(s)
     }
 
+    #[inline]
     fn get_with<T: Copy>(
         &mut self,
         vrs: &[u32],
@@ -559,7 +622,9 @@ impl<M: Model> Instance<M> {
         let mut status = Success::Ok;
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
             let var = self.lookup(vr, ty, call)?;
-            status = worse(status, self.refresh_for(var)?);
+            if self.core.dirty {
+                status = worse(status, self.refresh_for(var)?);
+            }
             *o = read(&self.core.values, var, self.core.time);
         }
         Ok(status)
@@ -591,34 +656,47 @@ impl<M: Model> Instance<M> {
     }
 
     /// May `var` be set now? (See [`settable_in`]; a halted instance takes no set.)
+    #[inline(always)]
     fn check_settable(&self, var: &Variable, call: &str) -> Result<(), Failure> {
+        // The common set first: an input of a running instance (the same answer as
+        // `settable_in`, without its match).
+        let running = self.halt.is_none() && self.core.mode == Mode::StepMode;
+        if (running && var.causality == Causality::Input)
+            || settable_in(var, self.mode()) == Some(true)
+        {
+            Ok(())
+        } else {
+            Err(self.not_settable(var, call))
+        }
+    }
+
+    /// Why [`Self::check_settable`] refused `var`.
+    #[cold]
+    #[inline(never)]
+    fn not_settable(&self, var: &Variable, call: &str) -> Failure {
         let mode = self.mode();
         let Some(ok) = settable_in(var, mode) else {
-            return Err(Failure::error(format!(
+            return Failure::error(format!(
                 "{call}: variable `{}` has causality {} and cannot be set",
                 store_name(var),
                 var.causality.as_str()
-            )));
+            ));
         };
-        if !ok
-            && var.causality == Causality::Parameter
+        debug_assert!(!ok);
+        if var.causality == Causality::Parameter
             && var.variability == Variability::Fixed
             && matches!(mode, Mode::StepMode | Mode::EventMode)
         {
-            return Err(Failure::error(format!(
+            return Failure::error(format!(
                 "illegal call sequence: {call}: `{}` is a fixed parameter and can only be set before {}",
                 var.name, self.voc.exit_initialization_mode
-            )));
+            ));
         }
-        if ok {
-            Ok(())
-        } else {
-            Err(Failure::error(format!(
-                "illegal call sequence: {call}: `{}` cannot be set in {}",
-                var.name,
-                self.mode_name()
-            )))
-        }
+        Failure::error(format!(
+            "illegal call sequence: {call}: `{}` cannot be set in {}",
+            var.name,
+            self.mode_name()
+        ))
     }
 
     /// Store what a set wrote (`write`). A set that changes parameters while running is
@@ -626,6 +704,7 @@ impl<M: Model> Instance<M> {
     /// the one check) and on a failure the set is refused with the model's message (naming
     /// the parameters set) and the previous values kept; on success the re-tuned model is
     /// taken into use at once ([`Model::apply_retuned`]).
+    #[inline]
     fn commit(
         &mut self,
         call: &str,
@@ -636,35 +715,7 @@ impl<M: Model> Instance<M> {
         let c = &mut self.core;
         let running = matches!(c.mode, Mode::StepMode | Mode::EventMode);
         if param && running {
-            let mut probe = c.values.clone();
-            write(&mut probe);
-            match c.model.retune(&probe) {
-                Ok(retuned) => {
-                    c.values = probe;
-                    c.model.apply_retuned(retuned, &mut c.values);
-                    return OK;
-                }
-                Err(f) => {
-                    let mut names: Vec<String> = Vec::new();
-                    for &vr in vrs {
-                        if let Some(v) = M::info().variable(vr) {
-                            let quoted = format!("`{}`", v.name);
-                            if v.causality == Causality::Parameter && !names.contains(&quoted) {
-                                names.push(quoted);
-                            }
-                        }
-                    }
-                    return Err(Failure {
-                        severity: f.severity,
-                        message: format!(
-                            "{call}: refused, the previous values are kept (set: {}): {}",
-                            names.join(", "),
-                            f.message
-                        )
-                        .into(),
-                    });
-                }
-            }
+            return self.commit_retuned(call, vrs, write);
         }
         write(&mut c.values);
         // Before the run, calculated values and initial outputs are recomputed when read.
@@ -674,39 +725,82 @@ impl<M: Model> Instance<M> {
         OK
     }
 
+    /// [`Self::commit`] of a set that changes parameters while running: re-tune first.
+    #[inline(never)]
+    fn commit_retuned(&mut self, call: &str, vrs: &[u32], write: impl Fn(&mut Values)) -> Outcome {
+        let c = &mut self.core;
+        let mut probe = c.values.clone();
+        write(&mut probe);
+        match c.model.retune(&probe) {
+            Ok(retuned) => {
+                c.values = probe;
+                c.model.apply_retuned(retuned, &mut c.values);
+                OK
+            }
+            Err(f) => {
+                let mut names: Vec<String> = Vec::new();
+                for &vr in vrs {
+                    if let Some(v) = M::info().variable(vr) {
+                        let quoted = format!("`{}`", v.name);
+                        if v.causality == Causality::Parameter && !names.contains(&quoted) {
+                            names.push(quoted);
+                        }
+                    }
+                }
+                Err(Failure {
+                    severity: f.severity,
+                    message: format!(
+                        "{call}: refused, the previous values are kept (set: {}): {}",
+                        names.join(", "),
+                        f.message
+                    )
+                    .into(),
+                })
+            }
+        }
+    }
+
+    /// The checks of a Float64 set of `x` into `vr` (nothing is stored): the variable, its
+    /// type, whether it is settable now, a finite parameter, min and max. `Ok(true)`: `vr` is a
+    /// parameter (the set may need a re-tune).
+    #[inline(always)]
+    fn check_float64(
+        &self,
+        vr: u32,
+        x: f64,
+        call: &str,
+    ) -> Result<(&'static Variable, bool), Failure> {
+        let var = self.lookup(vr, VarType::Float64, call)?;
+        self.check_settable(var, call)?;
+        let param = var.causality == Causality::Parameter;
+        if param && !x.is_finite() {
+            return Err(float_refused(call, var, x));
+        }
+        // NaN inputs pass: the model treats them as a faulty signal.
+        if var.min.is_some_and(|min| x < min) || var.max.is_some_and(|max| x > max) {
+            return Err(float_refused(call, var, x));
+        }
+        Ok((var, param))
+    }
+
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
         let call = self.voc.set_float64;
         Self::check_counts(vrs.len(), values.len(), call)?;
+        if let ([vr], [x]) = (vrs, values) {
+            // One value (the common call of a master): checked and stored in one pass.
+            let (var, param) = self.check_float64(*vr, *x, call)?;
+            let c = &mut self.core;
+            if !(param && matches!(c.mode, Mode::StepMode | Mode::EventMode)) {
+                c.values.float64[var.slot] = *x;
+                if matches!(c.mode, Mode::Instantiated | Mode::InitializationMode) {
+                    c.dirty = true;
+                }
+                return OK;
+            }
+        }
         let mut param = false;
         for (&vr, &x) in vrs.iter().zip(values) {
-            let var = self.lookup(vr, VarType::Float64, call)?;
-            self.check_settable(var, call)?;
-            if var.causality == Causality::Parameter {
-                param = true;
-                if !x.is_finite() {
-                    return Err(Failure::discard(format!(
-                        "{call}: parameter `{}` must be finite (got {x})",
-                        var.name
-                    )));
-                }
-            }
-            // NaN inputs pass: the model treats them as a faulty signal.
-            if let Some(min) = var.min {
-                if x < min {
-                    return Err(Failure::discard(format!(
-                        "{call}: `{}` = {x} is below its minimum {min}",
-                        var.name
-                    )));
-                }
-            }
-            if let Some(max) = var.max {
-                if x > max {
-                    return Err(Failure::discard(format!(
-                        "{call}: `{}` = {x} is above its maximum {max}",
-                        var.name
-                    )));
-                }
-            }
+            param |= self.check_float64(vr, x, call)?.1;
         }
         kept_on_refusal(self.commit(call, vrs, param, |store| {
             for (&vr, &x) in vrs.iter().zip(values) {
