@@ -798,6 +798,13 @@ impl<M: Model> Instance<M> {
                 return OK;
             }
         }
+        self.set_float64_all(vrs, values, call)
+    }
+
+    /// [`Self::set_float64`] of any number of values: all checked, then all stored (out of
+    /// line, so that the one-value path stays small).
+    #[inline(never)]
+    fn set_float64_all(&mut self, vrs: &[u32], values: &[f64], call: &str) -> Outcome {
         let mut param = false;
         for (&vr, &x) in vrs.iter().zip(values) {
             param |= self.check_float64(vr, x, call)?.1;
