@@ -578,18 +578,7 @@ impl<M: Model> Instance<M> {
 
     /// Before the run, refresh calculated values and initial outputs before they are read, if
     /// something they depend on changed (while running a set re-tunes the model at once).
-    /// Nothing to do unless something was set since the last refresh (the inline check; the
-    /// rest is out of line).
-    #[inline]
     fn refresh_for(&mut self, var: &Variable) -> Result<Success, Failure> {
-        if !self.core.dirty {
-            return Ok(Success::Ok);
-        }
-        self.refresh_dirty(var)
-    }
-
-    #[inline(never)]
-    fn refresh_dirty(&mut self, var: &Variable) -> Result<Success, Failure> {
         let c = &mut self.core;
         let before_run = matches!(c.mode, Mode::Instantiated | Mode::InitializationMode);
         let needs = matches!(
@@ -615,16 +604,37 @@ impl<M: Model> Instance<M> {
     ) -> Outcome {
         Self::check_counts(vrs.len(), out.len(), call)?;
         // (A call with no value references reads nothing and passes in every state.)
-        if !vrs.is_empty() && self.mode() == Mode::Instantiated && !self.voc.getters_in_instantiated
+        if !self.voc.getters_in_instantiated && !vrs.is_empty() && self.mode() == Mode::Instantiated
         {
             return Err(illegal(call, self.mode_name()));
         }
+        if self.core.dirty {
+            return self.get_refreshed(vrs, out, ty, call, read);
+        }
+        // Nothing set since the last refresh: the values are read as stored (a read sets
+        // nothing, so this holds for the whole call).
+        for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
+            let var = self.lookup(vr, ty, call)?;
+            *o = read(&self.core.values, var, self.core.time);
+        }
+        OK
+    }
+
+    /// [`Self::get_with`] after a set: calculated values and initial outputs are refreshed
+    /// before they are read (out of line).
+    #[inline(never)]
+    fn get_refreshed<T: Copy>(
+        &mut self,
+        vrs: &[u32],
+        out: &mut [T],
+        ty: VarType,
+        call: &str,
+        read: impl Fn(&Values, &Variable, f64) -> T,
+    ) -> Outcome {
         let mut status = Success::Ok;
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
             let var = self.lookup(vr, ty, call)?;
-            if self.core.dirty {
-                status = worse(status, self.refresh_for(var)?);
-            }
+            status = worse(status, self.refresh_for(var)?);
             *o = read(&self.core.values, var, self.core.time);
         }
         Ok(status)
