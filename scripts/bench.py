@@ -56,6 +56,11 @@ TARGETS = {
     "plant_10s": (50e-3, "s", "<="),  # the plant's share of a 10 s closed loop
     "plant_speedup": (10.0, "x", ">="),  # over the 10 us RK4
     "controller_step": (200.0, "ns", "<="),  # KesoAsmc fmi3DoStep
+    # Issue 12, part 2 (the FMI call path): ratios to the minimal C binary of the same run.
+    "set1": (4.0, "x", "<="),  # KesoAsmc fmi3SetFloat64 of one value / the minimal's
+    "get1": (4.0, "x", "<="),  # KesoAsmc fmi3GetFloat64 of one value / the minimal's
+    # KesoAsmc fmi3DoStep minus one controller sample (criterion), / the minimal's fmi3DoStep
+    "step_overhead": (4.0, "x", "<="),
     "ecos_fmi3": (100.0, "x", ">="),  # real time, one core
     "instantiate": (200e3, "ns", "<="),
     "control_sample": (100.0, "ns", "<="),
@@ -315,16 +320,25 @@ def render_fmi(d: dict) -> str:
     rows = []
 
     def row(what, key, ns, minimal=None):
-        t, ok = target_cells(key, ns) if key else ("–", "–")
         base = minimal if minimal is not None else floor
+        ratio_target = key in TARGETS and TARGETS[key][1] == "x"
+        t, ok = target_cells(key, ns / base if ratio_target else ns) if key else ("–", "–")
         rows.append(f"| {what} | {t} | {fmt_time(ns)} | {ns / base:.1f}× | {ok} |")
 
     row("minimal C: `fmi3DoStep`", None, m["doStep"])
     row("minimal C: `fmi3SetFloat64` (1 value)", None, m["set1"], m["set1"])
     row("minimal C: `fmi3GetFloat64` (1 value)", None, m["get1"], m["get1"])
     row("KesoAsmc `fmi3DoStep`, h = Ts (one KESO-ASMC sample)", "controller_step", c["doStep"])
-    row("KesoAsmc `fmi3SetFloat64` (1 value) / minimal C's", None, c["set1"], m["set1"])
-    row("KesoAsmc `fmi3GetFloat64` (1 value) / minimal C's", None, c["get1"], m["get1"])
+    sample = find(d.get("criterion", {}), "controller sample")
+    if sample is not None:
+        t, ok = target_cells("step_overhead", (c["doStep"] - sample) / floor)
+        if "criterion_from" in d:  # the sample was timed in another run, under another load
+            ok = "not judged (the sample is from another run)"
+        rows.append(f"| KesoAsmc `fmi3DoStep` minus one controller sample (criterion, {fmt_time(sample)}): "
+                    f"the FMI call path | {t} | {fmt_time(c['doStep'] - sample)} | "
+                    f"{(c['doStep'] - sample) / floor:.1f}× | {ok} |")
+    row("KesoAsmc `fmi3SetFloat64` (1 value) / minimal C's", "set1", c["set1"], m["set1"])
+    row("KesoAsmc `fmi3GetFloat64` (1 value) / minimal C's", "get1", c["get1"], m["get1"])
     row("EhaPlant `fmi3DoStep`, h = 1 ms, in the closed loop (DormandPrince45, default)", "plant_step", dp["plant"])
     row("EhaPlant `fmi3DoStep`, h = 1 ms, in the closed loop (RK4, maxStep = 10 µs)", None, rk["plant"])
     t, ok = target_cells("plant_10s", dp["plant"] * 1e4 / 1e9)
