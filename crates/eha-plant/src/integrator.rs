@@ -82,53 +82,6 @@ const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
 // Step-size controller.
-/// `x^a` for finite x > 0 from IEEE basic operations only (+, -, *, /), so that the step
-/// sizes, hence every output, are the same bits on every platform: `f64::powf` calls the
-/// platform's libm, and Windows' (msvcrt, also under wine) rounds differently from glibc,
-/// which made the Windows plant differ from Linux in the last bits (the platform smoke test
-/// compares bit for bit). Relative error about 1e-15, far below what step-size control needs.
-pub fn portable_pow(x: f64, a: f64) -> f64 {
-    if !(x > 0.0 && x.is_finite()) {
-        return if x == 0.0 && a > 0.0 { 0.0 } else { f64::NAN };
-    }
-    // x = m 2^e with m in [1, 2) (x normal: the error norms here are far above 1e-300).
-    let bits = x.to_bits();
-    let e = ((bits >> 52) & 0x7ff) as i64 - 1023;
-    let m = f64::from_bits((bits & ((1u64 << 52) - 1)) | (1023u64 << 52));
-    // log2(m) = 2 atanh(z) / ln 2, z = (m - 1) / (m + 1) in [0, 1/3): the series in z^2.
-    let z = (m - 1.0) / (m + 1.0);
-    let z2 = z * z;
-    let mut term = z;
-    let mut atanh = 0.0;
-    let mut k = 1.0;
-    while k < 60.0 {
-        atanh += term / k;
-        term *= z2;
-        k += 2.0;
-    }
-    let log2_x = e as f64 + 2.0 * atanh * std::f64::consts::LOG2_E;
-    // 2^t = 2^n 2^f, n = floor(t), f in [0, 1): exp(f ln 2) by its Taylor series.
-    let t = a * log2_x;
-    let n = t.floor();
-    let g = (t - n) * std::f64::consts::LN_2;
-    let mut sum = 1.0;
-    let mut term = 1.0;
-    let mut i = 1.0;
-    while i < 30.0 {
-        term *= g / i;
-        sum += term;
-        i += 1.0;
-    }
-    let n = n as i64;
-    if n < -1000 {
-        return 0.0;
-    }
-    if n > 1000 {
-        return f64::INFINITY;
-    }
-    sum * f64::from_bits(((n + 1023) as u64) << 52)
-}
-
 const SAFETY: f64 = 0.9;
 const BETA: f64 = 0.04;
 const EXPO1: f64 = 0.2 - BETA * 0.75;
@@ -361,7 +314,7 @@ pub(crate) fn integrate(
         }
         if err > 1.0 {
             counters.rejected += 1;
-            let fac11 = portable_pow(err, EXPO1);
+            let fac11 = crate::portable::pow(err, EXPO1);
             h = h_try / (1.0 / FAC_MIN).min(fac11 / SAFETY);
             rejected_last = true;
             continue;
@@ -428,8 +381,9 @@ pub(crate) fn integrate(
         }
         counters.accepted += 1;
         // PI step-size control.
-        let fac11 = portable_pow(err, EXPO1);
-        let fac = (fac11 / portable_pow(facold, BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+        let fac11 = crate::portable::pow(err, EXPO1);
+        let fac = (fac11 / crate::portable::pow(facold, BETA) / SAFETY)
+            .clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
         let mut h_new = h_try / fac;
         facold = err.max(INITIAL_ERROR_MEMORY);
         if rejected_last {
@@ -465,29 +419,4 @@ pub(crate) fn integrate(
     mem.error = facold;
     mem.sides = sides.0;
     Ok(())
-}
-
-#[cfg(test)]
-mod portable_pow_tests {
-    use super::portable_pow;
-
-    #[test]
-    fn portable_pow_agrees_with_powf_to_a_few_ulps() {
-        for &x in &[
-            1e-300_f64, 1e-12, 0.003, 0.5, 1.0, 1.7, 2.0, 3.9, 1e3, 1e12, 1e300,
-        ] {
-            for &a in &[0.17, 0.04, -0.2, 0.2, 1.0, 2.5, -1.0] {
-                let want = x.powf(a);
-                let got = portable_pow(x, a);
-                if want.is_finite() && want > 1e-290 && want < 1e290 {
-                    assert!(
-                        ((got - want) / want).abs() < 1e-14,
-                        "{x}^{a}: {got} vs {want}"
-                    );
-                }
-            }
-        }
-        assert_eq!(portable_pow(0.0, 0.17), 0.0);
-        assert!(portable_pow(-1.0, 0.17).is_nan());
-    }
 }

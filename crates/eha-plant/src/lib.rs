@@ -103,6 +103,7 @@ pub mod integrator;
 mod model;
 pub mod noise;
 mod params;
+pub mod portable;
 pub mod reference;
 
 pub use model::{

@@ -267,7 +267,7 @@ pub(crate) fn evaluate_with<S: Sides>(
         - one_way(RELIEF_BA, p.relief_conductance, -pl - p.relief_pressure);
     let (q_fl_a, q_fl_b) = if p.flushing_conductance > 0.0 {
         // Shuttle: weight 1 on the lower-pressure side.
-        let w_a = 0.5 * (1.0 - (pl / p.flushing_shift_pressure).tanh());
+        let w_a = 0.5 * (1.0 - crate::portable::tanh(pl / p.flushing_shift_pressure));
         let g = p.flushing_conductance;
         (
             one_way(FLUSH_A, g * w_a, pa - p.flushing_pressure),
@@ -281,8 +281,9 @@ pub(crate) fn evaluate_with<S: Sides>(
 
     // Friction: Stribeck curve times tanh-smoothed sign, plus viscous.
     let vs = v / p.stribeck_velocity;
-    let f_fric = (p.coulomb_friction + (p.static_friction - p.coulomb_friction) * (-vs * vs).exp())
-        * (v / p.friction_smoothing_velocity).tanh()
+    let f_fric = (p.coulomb_friction
+        + (p.static_friction - p.coulomb_friction) * crate::portable::exp(-vs * vs))
+        * crate::portable::tanh(v / p.friction_smoothing_velocity)
         + p.viscous_friction * v;
 
     // End stops: one-sided spring-damper, pushing only.
