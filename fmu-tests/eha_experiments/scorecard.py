@@ -147,53 +147,55 @@ def rows(summary) -> list[Row]:
 
 # The verdict each row has on each scenario (measured; see the module docstring). A row missing
 # here fails the tests, so a new row has to be given its verdict.
-# Measured by `python -m eha_experiments scenarios` (the comments are the numbers then).
+# Measured by `python -m eha_experiments scenarios`; the numbers behind each verdict are in the
+# report and in the generated scorecard of docs/src/experiments.md (copies here went stale with
+# every rebuild of the plant).
 EXPECTED = {
     "long-rope": {
-        "T2.clean.x1": True,  # LESO 0.0754, K1 0.2494 mm
-        "T2.noisy.best": False,  # x1: 0.2820, 0.1682, 0.7189 mm; x2: 0.0119, 0.0134, 0.0382 m/s
-        "T2.noisy.leso": True,  # x2 0.0382 vs 0.0119 m/s, x3 5.006 vs 0.644 m/s²
-        "T2.noisy.K2": True,  # K2 0.7189, K1 0.2820 mm
-        "F7.K2.smooth": True,  # d̂ high-pass std K2 0.0006615, K1 0.005801 V
-        "F6.leso.noise": True,  # ratios of high-pass std x̂2, x̂3, d̂: 18.1, 5.3, 108.8
-        "F7.cutoff": True,  # x̂3 high-pass std 0.301 vs 0.452 m/s², x1 9.019 vs 3.618 mm
-        "F8.order": True,  # 5.733, 7.316, 21.719 mm
-        "F9.peak": True,  # 4 swaps in cycles 3-4, k_s there: 802, 602, 802, 605; peak 802
-        "F10.mirror": True,  # correlation -0.86
-        "D1.e_gt_x1": False,  # 4.447 vs 1.497 mm
-        "F12.ks_lower": True,  # 374 with KESO vs 802 known state
-        "T3.order.MAAE": False,  # 4.462, 4.399, 17.605
-        "T3.order.MAE": False,  # 0.497, 0.489, 4.766
-        "T3.order.IAE": False,  # 4.970, 4.894, 47.657
-        "T3.pid3x": True,  # 9.6x
-        "F14.u_noise": True,  # 0.2026 vs 0.0346 V
-        "D2.cap": False,  # max k_s 2504 at t = 0.043 s (e(0) = 80 mm, 0 ms at the cap)
-        "D2.cap.large": True,  # max k_s 8000 at t = 0.026 s (39 ms at the cap)
-        "S.order.MAE": True,  # 1.185, 1.253, 7.069
-        "S.order.IAE": True,  # 11.854, 12.526, 70.691
+        "T2.clean.x1": True,
+        "T2.noisy.best": False,
+        "T2.noisy.leso": True,
+        "T2.noisy.K2": True,
+        "F7.K2.smooth": True,
+        "F6.leso.noise": True,
+        "F7.cutoff": True,
+        "F8.order": True,
+        "F9.peak": True,
+        "F10.mirror": True,
+        "D1.e_gt_x1": False,
+        "F12.ks_lower": True,
+        "T3.order.MAAE": False,
+        "T3.order.MAE": False,
+        "T3.order.IAE": False,
+        "T3.pid3x": True,
+        "F14.u_noise": True,
+        "D2.cap": False,
+        "D2.cap.large": True,
+        "S.order.MAE": True,
+        "S.order.IAE": True,
     },
     "no-rope": {
-        "T2.clean.x1": False,  # LESO 0.0596, K1 0.0228 mm
-        "T2.noisy.best": True,  # x1: 0.0900, 0.1608, 0.2198 mm; x2: 0.0014, 0.0028, 0.0341 m/s
-        "T2.noisy.leso": True,  # x2 0.0341 vs 0.0014 m/s, x3 4.234 vs 0.030 m/s²
-        "T2.noisy.K2": True,  # K2 0.2198, K1 0.0900 mm
-        "F7.K2.smooth": True,  # d̂ high-pass std K2 0.0005209, K1 0.005187 V
-        "F6.leso.noise": True,  # ratios of high-pass std x̂2, x̂3, d̂: 44.1, 21.0, 120.5
-        "F7.cutoff": True,  # x̂3 high-pass std 0.094 vs 0.311 m/s², x1 9.019 vs 3.621 mm
-        "F8.order": False,  # 0.215, 0.085, 0.242 mm
-        "F9.peak": False,  # 0 swaps in cycles 3-4, k_s there: –; peak 302
-        "F10.mirror": True,  # correlation -0.71
-        "D1.e_gt_x1": False,  # 0.610 vs 0.280 mm
-        "F12.ks_lower": True,  # 236 with KESO vs 302 known state
-        "T3.order.MAAE": False,  # 2.364, 2.314, 14.582
-        "T3.order.MAE": False,  # 0.160, 0.154, 4.927
-        "T3.order.IAE": False,  # 1.600, 1.542, 49.273
-        "T3.pid3x": True,  # 30.8x
-        "F14.u_noise": True,  # 0.2008 vs 0.0326 V
-        "D2.cap": False,  # max k_s 2558 at t = 0.044 s (e(0) = 80 mm, 0 ms at the cap)
-        "D2.cap.large": True,  # max k_s 8000 at t = 0.026 s (47 ms at the cap)
-        "S.order.MAE": True,  # 0.905, 1.028, 7.641
-        "S.order.IAE": True,  # 9.048, 10.276, 76.409
+        "T2.clean.x1": False,
+        "T2.noisy.best": True,
+        "T2.noisy.leso": True,
+        "T2.noisy.K2": True,
+        "F7.K2.smooth": True,
+        "F6.leso.noise": True,
+        "F7.cutoff": True,
+        "F8.order": False,
+        "F9.peak": False,
+        "F10.mirror": True,
+        "D1.e_gt_x1": False,
+        "F12.ks_lower": True,
+        "T3.order.MAAE": False,
+        "T3.order.MAE": False,
+        "T3.order.IAE": False,
+        "T3.pid3x": True,
+        "F14.u_noise": True,
+        "D2.cap": False,
+        "D2.cap.large": True,
+        "S.order.MAE": True,
+        "S.order.IAE": True,
     },
 }
 
