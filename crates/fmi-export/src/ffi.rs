@@ -213,6 +213,46 @@ pub unsafe fn with_instance<M: Model, S: Sink>(
     }
 }
 
+/// The fast path of the call a master makes most: one Float64 input of a running instance
+/// set through one value reference (`fmi3SetFloat64`/`fmi2SetReal` with one value). `true`:
+/// the value is stored, the answer is OK. `false`: nothing was done and the call goes the
+/// checked way ([`with_instance`]), which gives every message. Everything the checked way
+/// checks is checked here too (handle, counts, NULL, alignment, state, causality, type, min
+/// and max), so the two agree on what is accepted. Nothing here can panic (no indexing, no
+/// allocation, no formatting), which is why this path needs no panic barrier.
+///
+/// # Safety
+/// As [`with_instance`]; non-NULL `vrs` and `values` point to `n_vrs` and `n_values`
+/// elements.
+#[inline(always)]
+pub unsafe fn try_set_input_float64<M: Model, S: Sink>(
+    ptr: *mut c_void,
+    vrs: *const u32,
+    n_vrs: usize,
+    values: *const f64,
+    n_values: usize,
+) -> bool {
+    if n_vrs != 1
+        || n_values != 1
+        || ptr.is_null()
+        || vrs.is_null()
+        || values.is_null()
+        || !vrs.is_aligned()
+        || !values.is_aligned()
+    {
+        return false;
+    }
+    // SAFETY: as in `with_instance`: a non-NULL `ptr` is a live `Handle<M, S>` (the tag is
+    // checked before anything else is read).
+    let inst = unsafe { &mut *ptr.cast::<Handle<M, S>>() };
+    if inst.tag != S::TAG || inst.poisoned {
+        return false;
+    }
+    // SAFETY: non-NULL, aligned, and by contract one element each.
+    let (vr, x) = unsafe { (*vrs, *values) };
+    inst.inner.try_set_input_float64(vr, x)
+}
+
 /// Free the handle behind `ptr` (NULL or a foreign pointer does nothing).
 ///
 /// # Safety

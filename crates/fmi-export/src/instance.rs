@@ -793,6 +793,33 @@ impl<M: Model> Instance<M> {
         Ok((var, param))
     }
 
+    /// The one-value set of a Float64 input while running ([`crate::ffi::try_set_input_float64`]):
+    /// `true` if stored; `false` (nothing stored) for anything [`Self::set_float64`] would
+    /// treat otherwise or refuse. Cannot panic: lookups by `get`, no formatting.
+    #[inline(always)]
+    pub fn try_set_input_float64(&mut self, vr: u32, x: f64) -> bool {
+        if self.halt.is_some() || self.core.mode != Mode::StepMode {
+            return false;
+        }
+        let Some(var) = M::info().variable(vr) else {
+            return false;
+        };
+        if var.causality != Causality::Input || !type_matches(var.ty, VarType::Float64) {
+            return false;
+        }
+        // NaN passes, as in `check_float64`: the model treats it as a faulty signal.
+        if var.min.is_some_and(|min| x < min) || var.max.is_some_and(|max| x > max) {
+            return false;
+        }
+        match self.core.values.float64.get_mut(var.slot) {
+            Some(slot) => {
+                *slot = x;
+                true
+            }
+            None => false,
+        }
+    }
+
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
         let call = self.voc.set_float64;
         Self::check_counts(vrs.len(), values.len(), call)?;

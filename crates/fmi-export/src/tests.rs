@@ -725,3 +725,40 @@ fn the_value_reference_index_agrees_with_a_search_of_the_table() {
         assert_eq!(unindexed.variable(vr).map(|v| v.name), want, "vr {vr}");
     }
 }
+
+#[test]
+fn a_one_value_input_set_while_running_is_stored_and_still_refused_when_halted_or_poisoned() {
+    // The one-input set of a running instance has its own fast path (ffi::try_set_input_float64):
+    // it must store exactly what the checked path stores and refuse what it refuses.
+    let x = Fixture::running();
+    assert_eq!(x.set(fixture::vr::U, 2.0), OK);
+    assert_eq!(x.get(fixture::vr::U), 2.0);
+    assert_eq!(x.step(0.0, 0.1), OK);
+    assert_eq!(x.get(fixture::vr::Y), 0.2, "alpha K u = 0.1 * 1 * 2");
+    // An output through the same one-value call is still refused with the checked message.
+    assert_eq!(x.set(fixture::vr::Y, 1.0), ERROR);
+    assert!(x.last_message().contains("`y`"), "{}", x.last_message());
+    // After an Error of doStep the instance is halted: the input set is refused, not stored.
+    assert_eq!(x.step(0.05, 0.1), ERROR);
+    assert_eq!(x.set(fixture::vr::U, 5.0), ERROR);
+    assert!(
+        x.last_message().contains("illegal call sequence"),
+        "{}",
+        x.last_message()
+    );
+
+    let y = Fixture::running();
+    let vr = fixture::vr::PANIC;
+    assert_eq!(unsafe { f::set_boolean::<Lag>(y.p, &vr, 1, &true, 1) }, OK);
+    assert_eq!(y.step(0.0, 0.1), FATAL);
+    assert_eq!(
+        y.set(fixture::vr::U, 1.0),
+        ERROR,
+        "a poisoned instance takes no set"
+    );
+    assert!(
+        y.last_message().contains("fatal error"),
+        "{}",
+        y.last_message()
+    );
+}
