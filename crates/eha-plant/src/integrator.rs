@@ -294,6 +294,7 @@ pub(crate) fn integrate(
     let mut t = 0.0_f64;
     let mut h = mem.step;
     let mut facold = mem.error;
+    let mut ln_facold = crate::portable::ln(facold);
     let mut k1 = evaluate_with(p, y, u, f, sides).0;
     counters.evaluations += 1;
     let mut rejected_last = false;
@@ -314,7 +315,7 @@ pub(crate) fn integrate(
         }
         if err > 1.0 {
             counters.rejected += 1;
-            let fac11 = crate::portable::pow(err, EXPO1);
+            let fac11 = crate::portable::exp(EXPO1 * crate::portable::ln(err));
             h = h_try / (1.0 / FAC_MIN).min(fac11 / SAFETY);
             rejected_last = true;
             continue;
@@ -381,11 +382,17 @@ pub(crate) fn integrate(
         }
         counters.accepted += 1;
         // PI step-size control.
-        let fac11 = crate::portable::pow(err, EXPO1);
-        let fac = (fac11 / crate::portable::pow(facold, BETA) / SAFETY)
+        // err^EXPO1 / facold^BETA in one exp, with ln(facold) carried from the last step.
+        let ln_err = crate::portable::ln(err);
+        let fac = (crate::portable::exp(EXPO1 * ln_err - BETA * ln_facold) / SAFETY)
             .clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
         let mut h_new = h_try / fac;
         facold = err.max(INITIAL_ERROR_MEMORY);
+        ln_facold = if err >= INITIAL_ERROR_MEMORY {
+            ln_err
+        } else {
+            crate::portable::ln(INITIAL_ERROR_MEMORY)
+        };
         if rejected_last {
             h_new = h_new.min(h_try);
         }

@@ -28,28 +28,66 @@ pub fn exp(x: f64) -> f64 {
     if x < -746.0 {
         return 0.0;
     }
-    // x = n ln 2 + r, |r| <= ln 2 / 2, with ln 2 split so that n ln2_hi is exact (fdlibm's
-    // constants, written with fdlibm's digits).
-    #[allow(clippy::excessive_precision)]
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
-    #[allow(clippy::excessive_precision)]
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
-    let n = (x * std::f64::consts::LOG2_E).round();
-    let r = (x - n * LN2_HI) - n * LN2_LO;
-    scale(1.0 + expm1_small(r), n as i64)
+    let (n, r) = reduce(x);
+    scale(1.0 + expm1_reduced(r), n as i64)
 }
 
-/// e^y - 1 for |y| <= 0.75 by its Taylor series (no cancellation).
-fn expm1_small(y: f64) -> f64 {
-    let mut term = y;
-    let mut sum = y;
-    let mut k = 2.0;
-    while k < 24.0 {
-        term *= y / k;
-        sum += term;
-        k += 1.0;
+/// ln 2 split so that n ln2_hi is exact for |n| < 2^11 (fdlibm's constants, written with
+/// fdlibm's digits).
+#[allow(clippy::excessive_precision)]
+const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
+#[allow(clippy::excessive_precision)]
+const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+
+/// x = n ln 2 + r with n an integer and |r| <= ln 2 / 2 (plus rounding).
+#[inline(always)]
+fn reduce(x: f64) -> (f64, f64) {
+    // Round to the nearest integer by adding and removing 1.5 * 2^52 (exact for |t| < 2^51,
+    // plain IEEE arithmetic: `f64::round` is a libm call on x86-64 and costs more here).
+    const ROUNDER: f64 = 6_755_399_441_055_744.0;
+    let n = (x * std::f64::consts::LOG2_E + ROUNDER) - ROUNDER;
+    (n, (x - n * LN2_HI) - n * LN2_LO)
+}
+
+/// Terms of the Taylor series of e^r - 1 kept for |r| <= 0.35: 0.35^15 / 15! < 1e-19.
+const TERMS: usize = 14;
+
+/// 1/k! for k = 1..=TERMS, computed at compile time by exact IEEE operations (the same bits
+/// on every platform).
+const INVERSE_FACTORIALS: [f64; TERMS] = {
+    let mut c = [0.0; TERMS];
+    let mut f = 1.0;
+    let mut k = 0;
+    while k < TERMS {
+        f *= (k + 1) as f64;
+        c[k] = 1.0 / f;
+        k += 1;
     }
-    sum
+    c
+};
+
+/// e^r - 1 for |r| <= 0.35 by its Taylor series in Horner form (no cancellation, no
+/// division: the series' constant coefficients are precomputed).
+#[inline(always)]
+fn expm1_reduced(r: f64) -> f64 {
+    let mut p = INVERSE_FACTORIALS[TERMS - 1];
+    let mut k = TERMS - 1;
+    while k > 0 {
+        k -= 1;
+        p = p * r + INVERSE_FACTORIALS[k];
+    }
+    p * r
+}
+
+/// e^y - 1 for finite y <= 0, accurate also near 0 (for tanh).
+fn expm1_nonpositive(y: f64) -> f64 {
+    let (n, r) = reduce(y);
+    if n == 0.0 {
+        expm1_reduced(r)
+    } else {
+        // |y| > 0.34 here, so e^y - 1 <= -0.29: the subtraction loses no relative accuracy.
+        scale(1.0 + expm1_reduced(r), n as i64) - 1.0
+    }
 }
 
 /// tanh(x) = -expm1(-2|x|) / (2 + expm1(-2|x|)), with the sign of x.
@@ -61,19 +99,32 @@ pub fn tanh(x: f64) -> f64 {
     if a > 20.0 {
         return 1.0_f64.copysign(x);
     }
-    let y = -2.0 * a;
-    let em1 = if y >= -0.75 {
-        expm1_small(y)
-    } else {
-        exp(y) - 1.0
-    };
+    let em1 = expm1_nonpositive(-2.0 * a);
     (-em1 / (2.0 + em1)).copysign(x)
 }
 
-/// x^a for finite x > 0 (0 for x = 0 and a > 0, NaN otherwise).
-pub fn pow(x: f64, a: f64) -> f64 {
+/// Terms of the series of atanh(z)/z kept in [`ln`]: |z| <= 0.1716, so the next term,
+/// z^22 / 23, is below 1e-18.
+const ATANH_TERMS: usize = 11;
+
+/// 1/(2k+1) for k = 0..ATANH_TERMS, at compile time.
+const INVERSE_ODDS: [f64; ATANH_TERMS] = {
+    let mut c = [0.0; ATANH_TERMS];
+    let mut k = 0;
+    while k < ATANH_TERMS {
+        c[k] = 1.0 / (2 * k + 1) as f64;
+        k += 1;
+    }
+    c
+};
+
+/// ln(x): -inf for x = 0, NaN for x < 0, NaN or +inf.
+pub fn ln(x: f64) -> f64 {
+    if x == 0.0 {
+        return f64::NEG_INFINITY;
+    }
     if !(x > 0.0 && x.is_finite()) {
-        return if x == 0.0 && a > 0.0 { 0.0 } else { f64::NAN };
+        return f64::NAN;
     }
     // x = m 2^e with m in [1, 2) (subnormal x first scaled into the normal range).
     let (x, shift) = if x < f64::MIN_POSITIVE {
@@ -82,21 +133,32 @@ pub fn pow(x: f64, a: f64) -> f64 {
         (x, 0)
     };
     let bits = x.to_bits();
-    let e = ((bits >> 52) & 0x7ff) as i64 - 1023 + shift;
-    let m = f64::from_bits((bits & ((1u64 << 52) - 1)) | (1023u64 << 52));
-    // ln(m) = 2 atanh(z), z = (m - 1) / (m + 1) in [0, 1/3): the series in z^2.
+    let mut e = ((bits >> 52) & 0x7ff) as i64 - 1023 + shift;
+    let mut m = f64::from_bits((bits & ((1u64 << 52) - 1)) | (1023u64 << 52));
+    // Then m in [sqrt(1/2), sqrt(2)) (halving is exact), so |z| <= 0.1716 below.
+    if m > std::f64::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    // ln(m) = 2 atanh(z), z = (m - 1) / (m + 1): atanh(z) = z (1 + z^2/3 + z^4/5 + ...).
     let z = (m - 1.0) / (m + 1.0);
     let z2 = z * z;
-    let mut term = z;
-    let mut atanh = 0.0;
-    let mut k = 1.0;
-    while k < 60.0 {
-        atanh += term / k;
-        term *= z2;
-        k += 2.0;
+    let mut series = INVERSE_ODDS[ATANH_TERMS - 1];
+    let mut k = ATANH_TERMS - 1;
+    while k > 0 {
+        k -= 1;
+        series = series * z2 + INVERSE_ODDS[k];
     }
-    let ln_x = e as f64 * std::f64::consts::LN_2 + 2.0 * atanh;
-    exp(a * ln_x)
+    let e = e as f64;
+    e * LN2_HI + (2.0 * z * series + e * LN2_LO)
+}
+
+/// x^a for finite x > 0 (0 for x = 0 and a > 0, NaN otherwise).
+pub fn pow(x: f64, a: f64) -> f64 {
+    if !(x > 0.0 && x.is_finite()) {
+        return if x == 0.0 && a > 0.0 { 0.0 } else { f64::NAN };
+    }
+    exp(a * ln(x))
 }
 
 #[cfg(test)]
@@ -108,18 +170,18 @@ mod tests {
     }
 
     #[test]
-    fn exp_tanh_and_pow_agree_with_std_within_1e_14() {
+    fn exp_and_tanh_agree_with_std_within_1e_15_and_pow_within_1e_13() {
         for i in -2000..=2000 {
             let x = i as f64 * 0.3517;
             assert!(
-                close(exp(x), x.exp(), 1e-14),
+                close(exp(x), x.exp(), 1e-15),
                 "exp({x}): {} vs {}",
                 exp(x),
                 x.exp()
             );
             let t = i as f64 * 1.3e-3;
             assert!(
-                close(tanh(t), t.tanh(), 1e-14),
+                close(tanh(t), t.tanh(), 1e-15),
                 "tanh({t}): {} vs {}",
                 tanh(t),
                 t.tanh()
@@ -139,6 +201,20 @@ mod tests {
                 }
             }
         }
+        for i in 1..=4000 {
+            let x = i as f64 * 0.0137;
+            assert!(
+                (ln(x) - x.ln()).abs() <= 1e-15 * x.ln().abs().max(1.0),
+                "ln({x}): {} vs {}",
+                ln(x),
+                x.ln()
+            );
+        }
+        assert_eq!(
+            (ln(1.0), ln(0.0), ln(1e-310).round()),
+            (0.0, f64::NEG_INFINITY, -714.0)
+        );
+        assert!(ln(-1.0).is_nan() && ln(f64::INFINITY).is_nan());
         assert_eq!((exp(0.0), tanh(0.0), pow(0.0, 0.17)), (1.0, 0.0, 0.0));
         assert_eq!((exp(1000.0), exp(-1000.0)), (f64::INFINITY, 0.0));
         assert_eq!((tanh(30.0), tanh(-30.0)), (1.0, -1.0));

@@ -88,3 +88,82 @@ fn keso_asmc_closed_loop_stays_within_1_um_and_0_01_mpa_of_rk4() {
 fn known_state_smc_closed_loop_stays_within_1_um_and_0_01_mpa_of_rk4() {
     check(ControllerKind::FixedSmc, 200.0, true);
 }
+
+/// The commands a closed loop gave the RK4 plant (one 5 s cycle): u[k] over [t_k, t_k+1).
+fn commands(kind: ControllerKind, k_s: f64, known: bool) -> Vec<f64> {
+    let config = ControllerConfig {
+        controller: kind,
+        fixed_switching_gain: k_s,
+        reference_derivatives: keso_control::ReferenceDerivatives::Supplied,
+        ..ControllerConfig::default()
+    };
+    let mut controller = Controller::new(&config).unwrap();
+    let mut plant = Plant::new(PlantParameters {
+        integrator: Integrator::Rk4,
+        ..PlantParameters::default()
+    })
+    .unwrap();
+    let reference = ReferenceTrajectory::default();
+    (0..5000)
+        .map(|k| {
+            let o = plant.outputs();
+            let r = reference.sample(k as f64 * 1e-3);
+            let u = controller.step(&Measurement {
+                y: o.measured_position,
+                reference: Reference {
+                    position: r.position,
+                    velocity: r.velocity,
+                    acceleration: r.acceleration,
+                    jerk: r.jerk,
+                },
+                known_state: known.then_some([o.position, o.velocity, o.acceleration]),
+            });
+            plant.advance(1e-3, u).unwrap();
+            u
+        })
+        .collect()
+}
+
+fn replay(p: PlantParameters, u: &[f64]) -> Vec<[f64; 3]> {
+    let mut plant = Plant::new(p).unwrap();
+    u.iter()
+        .map(|&uk| {
+            let o = plant.outputs();
+            plant.advance(1e-3, uk).unwrap();
+            [o.position, o.pressure_a, o.pressure_b]
+        })
+        .collect()
+}
+
+#[test]
+fn replaying_a_sensitive_loops_commands_the_default_stays_within_1_um_and_0_01_mpa_of_rk4() {
+    // The known-state SMC k_s = 500 loop is not converged in closed loop (RK4 at 5 and 10 us
+    // differ by tenths of a mm, fmu-tests/test_plant_accuracy.py); with its commands replayed
+    // open loop only the integration error is left, and it is held to the bound.
+    let u = commands(ControllerKind::FixedSmc, 500.0, true);
+    let rk4 = replay(
+        PlantParameters {
+            integrator: Integrator::Rk4,
+            ..PlantParameters::default()
+        },
+        &u,
+    );
+    let adaptive = replay(PlantParameters::default(), &u);
+    let mut max = [0.0f64; 3];
+    for (a, b) in adaptive.iter().zip(&rk4) {
+        for i in 0..3 {
+            max[i] = max[i].max((a[i] - b[i]).abs());
+        }
+    }
+    eprintln!(
+        "replayed: |dx| {:.2e} m, |dp_A| {:.2e} Pa, |dp_B| {:.2e} Pa",
+        max[0], max[1], max[2]
+    );
+    assert!(max[0] <= 1e-6, "x {:e}", max[0]);
+    assert!(
+        max[1] <= 1e4 && max[2] <= 1e4,
+        "p_A {:e}, p_B {:e}",
+        max[1],
+        max[2]
+    );
+}
