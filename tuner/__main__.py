@@ -1,11 +1,10 @@
-"""python -m tuner {tune,montecarlo,report,family,bench} ...: see docs/src/guide/tuning-tool.md."""
+"""python -m tuner {tune,montecarlo,report,family,bench,map} ...: see docs/src/guide/tuning-tool.md."""
 from __future__ import annotations
 
 import argparse
 import datetime
 import json
 import os
-import subprocess
 import sys
 import time
 
@@ -135,23 +134,13 @@ def cmd_family(a):
     print(json.dumps(verdict, indent=2))
 
 
-def cpu_model():
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name:"):
-                return line.split(":", 1)[1].strip()
-    except (OSError, subprocess.CalledProcessError):
-        pass
-    return "unknown CPU"
-
-
 def cmd_bench(a):
     """Evaluations per minute of the 10 s closed loop: fmpy (a Python master) against the native
     engine, one process, then the native engine on a LocalCluster of --workers workers."""
-    from . import engines, study
+    from . import study
     from .cluster import Runner
     from .evaluate import run_task
+    from .maps import cpu_model
     from .tune import tasks_for
 
     o = _overrides(a)
@@ -191,6 +180,32 @@ def cmd_bench(a):
     print("\n".join(text))
 
 
+def cmd_map(a):
+    """The tuning map: a grid of Q/R x lambda, MAE and command activity at each point."""
+    from . import maps, study
+    from .cluster import Runner
+
+    if a.check:
+        return maps.check()
+    if a.render:
+        maps.render_docs()
+        return 0
+    o = _overrides(a)
+    cfg = study.load_study(a.study, o)
+    qrs = [float(x) for x in a.qr.split(",")] if a.qr else None
+    lambdas = [float(x) for x in a.lambdas.split(",")] if a.lambdas else None
+    with Runner(a.scheduler, a.workers) as runner:
+        runner.set_loop(cfg.loop)
+        d = maps.measure(cfg, runner, qrs, lambdas, progress=not a.no_progress)
+    for path in maps.write(d, a.out, a.docs):
+        print(f"wrote {path}")
+    failed = [p for p in d["points"] if "error" in p]
+    if failed:
+        print(f"{len(failed)} points failed, e.g. {failed[0]['error']}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m tuner", description=__doc__)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -227,15 +242,24 @@ def main(argv=None):
     _common(p)
     p.add_argument("--evals", type=int, default=5, help="evaluations per engine (and per worker on dask)")
     p.set_defaults(fn=cmd_bench)
+    p = sub.add_parser("map", help="the tuning map: Q/R x lambda against error and command activity")
+    _common(p)
+    p.add_argument("--qr", help="comma-separated Q/R values (default: 1.72e5 ... 1.72e10 by decades)")
+    p.add_argument("--lambdas", help="comma-separated lambda values [1/s] (default: 10, 20, 40, 80, 160)")
+    p.add_argument("--out", default="out/tuner-map")
+    p.add_argument("--docs", action="store_true", help="also write the tuning guide's map (JSON, figure, block)")
+    p.add_argument("--check", action="store_true", help="only check the guide's block against its JSON")
+    p.add_argument("--render", action="store_true", help="only rewrite the guide's block from its JSON")
+    p.set_defaults(fn=cmd_map)
     a = ap.parse_args(argv)
     from .study import StudyError
 
     try:
-        a.fn(a)
+        rc = a.fn(a)
     except StudyError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    return 0
+    return rc or 0
 
 
 if __name__ == "__main__":
