@@ -22,18 +22,23 @@ def rel(path) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m eha_experiments", description=__doc__)
     parser.add_argument("experiment", choices=["observers", "switching", "closed-loop", "startup", "all",
-                                               "scenarios", "pid-tune", "readme", "fingerprint"],
+                                               "scenarios", "pid-tune", "readme", "fingerprint",
+                                               "calibrate", "asmc-grid"],
                         help="IV.B observers, IV.C switching gain, IV.D closed loop, IV.D.2 from a start "
                              "offset, all four, all four on every plant scenario (side by side), the PID "
                              "tuned per scenario (Ziegler-Nichols ultimate gain + refinement on IAE), "
                              "the measured tables of docs/src/experiments.md (runs all four), or the "
-                             "bit-exact fingerprints of every output (golden/fingerprints.json)")
+                             "bit-exact fingerprints of every output (golden/fingerprints.json), the plant "
+                             "calibration to the paper's numbers (fmu-tests/calibration/), or ASMC against "
+                             "fixed k_s = 500 over a grid of lambda and w_s (known state, plain-Rust loop)")
     parser.add_argument("--out", default=str(ROOT / "out"), help="report directory (default: out/)")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: up to 2)")
     parser.add_argument("--check", action="store_true",
                         help="readme: fail if the tables in docs/src/experiments.md are stale; "
                         "fingerprint: fail if an output differs from golden/fingerprints.json (the default)")
     parser.add_argument("--write", action="store_true", help="fingerprint: (re)write golden/fingerprints.json")
+    parser.add_argument("--evaluations", type=int, default=900, help="calibrate: number of plant evaluations")
+    parser.add_argument("--seed", type=int, default=1, help="calibrate: seed of the CMA-ES search")
     parser.add_argument("--no-report", action="store_true", help="print the tables only")
     parser.add_argument("--plant", action="append", default=[], metavar="NAME=VALUE",
                         help="an EhaPlant parameter for every run, e.g. --plant integrator=RK4 "
@@ -62,6 +67,14 @@ def main(argv=None) -> int:
             overrides[name] = value  # an enumeration item or a boolean name
     if overrides and args.experiment in ("readme", "fingerprint"):
         parser.error("--plant changes the runs: not with readme or fingerprint")
+    if args.experiment == "calibrate":
+        from . import calibrate
+
+        return calibrate.main(evaluations=args.evaluations, seed=args.seed)
+    if args.experiment == "asmc-grid":
+        from . import asmcgrid
+
+        return asmcgrid.main(scenario=names[0], overrides=overrides)
     if args.experiment == "fingerprint":
         if args.write and args.check:
             parser.error("fingerprint: --write or --check, not both")
