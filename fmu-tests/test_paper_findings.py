@@ -69,11 +69,13 @@ def cl(summary):
 # ----------------------------------------------------------------------------------------
 
 
-def test_the_chambers_swap_twice_per_cycle_in_the_known_state_runs(results):
-    """IV.C's disturbance: p_L changes sign twice in each of the four 5 s cycles."""
+def test_the_chambers_swap_four_times_per_cycle_in_the_known_state_runs(results):
+    """IV.C's disturbance on the calibrated plant: p_L changes sign four times in each of the four
+    5 s cycles (start of the rise, start of the fall, twice at the set-down on the buffer; the
+    long-rope plant swaps twice, at the pick-up and the landing)."""
     swaps = pressure_swaps(results["C.ASMC"])
     per_cycle = [sum(1 for t in swaps if c * CYCLE <= t < (c + 1) * CYCLE) for c in range(4)]
-    assert per_cycle == [2, 2, 2, 2], swaps
+    assert per_cycle == [4, 4, 4, 4], swaps
 
 
 def test_noise_is_on_exactly_in_the_noisy_runs(results):
@@ -171,10 +173,13 @@ def test_a_lower_prefilter_cutoff_filters_more_noise_but_lags_more(obs):
 # ----------------------------------------------------------------------------------------
 
 
+@pytest.mark.xfail(not scorecard.EXPECTED[scenarios.DEFAULT]["F9.peak"], strict=True,
+                   reason="scorecard F9.peak: on the calibrated plant the uncertainty at the swaps stays "
+                   "below 300 m/s^3, so k_s0 = |delta| + k_b stays below 500")
 def test_the_adaptive_gain_rises_above_500_at_every_chamber_swap(sw):
     """Fig. 9: k_s goes past the fixed 500 within 0.3 s after each pressure transition."""
     asmc = sw["C.ASMC"]
-    assert len(asmc["swaps"]) == 4  # two per cycle, cycles 3-4
+    assert len(asmc["swaps"]) == 8  # four per cycle, cycles 3-4
     assert all(k > 500 for k in asmc["ks_at_swaps"]), asmc["ks_at_swaps"]
 
 
@@ -190,6 +195,9 @@ def test_the_adaptive_gain_falls_back_between_the_transitions(results):
     assert np.max(r["k_s"][quiet]) < 0.5 * peak
 
 
+@pytest.mark.xfail(not scorecard.EXPECTED[scenarios.DEFAULT]["F8.order"], strict=True,
+                   reason="scorecard F8.order: with the boundary layer a fixed k_s = 500 above the adaptive "
+                   "gain tracks tighter (python -m eha_experiments asmc-grid)")
 def test_max_tracking_error_adaptive_le_fixed_500_le_fixed_200(sw):
     """Fig. 8: max |e| with the adaptive gain <= with k_s = 500 <= with k_s = 200."""
     e200, e500, ea = (sw[k]["max_e"] for k in ("C.SMC200", "C.SMC500", "C.ASMC"))
@@ -269,9 +277,11 @@ def test_the_scorecard_has_a_verdict_for_every_row_of_every_scenario(summaries):
 
 def test_the_no_rope_scenario_has_no_rope_and_no_chamber_swap(summaries, summary):
     """The scenarios reach the plant: without the rope the load pressure keeps its sign (no swap in
-    IV.C's cycles 3-4), with it the chambers swap four times there."""
+    IV.C's cycles 3-4), with it the chambers swap there: four times on the long-rope plant, eight
+    on the calibrated default."""
     assert summaries["no-rope"]["switching"]["C.ASMC"]["swaps"] == []
-    assert len(summary["switching"]["C.ASMC"]["swaps"]) == 4
+    assert len(summaries["long-rope"]["switching"]["C.ASMC"]["swaps"]) == 4
+    assert len(summary["switching"]["C.ASMC"]["swaps"]) == 8
 
 
 def test_the_start_offset_runs_start_off_the_reference(results):
@@ -352,30 +362,32 @@ def test_the_tables_put_the_papers_numbers_beside_ours(summary):
 # ----------------------------------------------------------------------------------------
 # Absolute bounds on our plant (regression guards)
 # ----------------------------------------------------------------------------------------
-# Measured with the controller defaults of commit 9161a85 by `python -m eha_experiments all`
+# Measured with the controller defaults on the calibrated default plant (issue 13) by
+# `python -m eha_experiments all`
 # (the IV.B bound re-measured with the observe-only comparison driven by the known-state ASMC)
 # (deterministic: fixed noise seed, bitwise-repeatable FMUs); each bound is the measured value
 # plus about 20-30 % so that a legitimate retune passes and a real degradation does not.
 
 
-def test_keso_asmc_start_transient_stays_below_5_5_mm(cl):
-    """IV.D, first two cycles: MAAE measured 4.46 mm (the paper's 35 mm comes from its own
-    start-up; ours starts at rest with the rope slack)."""
-    assert cl["D.ASMC"]["MAAE"] <= 5.5, cl["D.ASMC"]
+def test_keso_asmc_start_transient_stays_below_2_mm(cl):
+    """IV.D, first two cycles: MAAE measured 1.62 mm on the calibrated plant (the paper's 35 mm
+    comes from its own start-up; ours starts at rest on the reference; long-rope plant: 4.46 mm)."""
+    assert cl["D.ASMC"]["MAAE"] <= 2.0, cl["D.ASMC"]
 
 
-def test_keso_asmc_steady_cycles_error_stays_below_5_5_mm(cl):
-    """IV.D.1, cycles 3-4: max |e| measured 4.45 mm (at the rope pick-up and landing)."""
-    assert cl["D1"]["max_e"] <= 5.5, cl["D1"]
+def test_keso_asmc_steady_cycles_error_stays_below_2_1_mm(cl):
+    """IV.D.1, cycles 3-4: max |e| measured 1.67 mm on the calibrated plant (long-rope: 4.45 mm)."""
+    assert cl["D1"]["max_e"] <= 2.1, cl["D1"]
 
 
-def test_known_state_asmc_error_at_the_chamber_swaps_stays_below_7_mm(sw):
-    """IV.C, cycles 3-4: max |e| measured 5.83 mm (paper 0.04 mm on its gentler Amesim swap)."""
-    assert sw["C.ASMC"]["max_e"] <= 7.0, sw["C.ASMC"]
+def test_known_state_asmc_error_at_the_chamber_swaps_stays_below_0_27_mm(sw):
+    """IV.C, cycles 3-4: max |e| measured 0.216 mm on the calibrated plant (paper 0.04 mm;
+    long-rope plant: 5.73 mm)."""
+    assert sw["C.ASMC"]["max_e"] <= 0.27, sw["C.ASMC"]
 
 
-def test_keso_k1_position_observation_error_stays_below_0_3_and_0_35_mm(obs):
-    """IV.B, mean |x1_hat - x1| measured 0.250 mm without and 0.281 mm with noise, with the
-    known-state ASMC driving the plant (re-measured when the comparison stopped running under
-    the PID law, which gave 0.152 and 0.190 mm: the plant's motion differs, not the observer)."""
-    assert obs["B.clean.K1"]["x1"][0] <= 0.3 and obs["B.noisy.K1"]["x1"][0] <= 0.35
+def test_keso_k1_position_observation_error_stays_below_0_09_and_0_155_mm(obs):
+    """IV.B, mean |x1_hat - x1| measured 0.0735 mm without and 0.123 mm with noise on the
+    calibrated plant, with the known-state ASMC driving the plant (long-rope plant: 0.250 and
+    0.283 mm)."""
+    assert obs["B.clean.K1"]["x1"][0] <= 0.09 and obs["B.noisy.K1"]["x1"][0] <= 0.155

@@ -17,7 +17,14 @@ from eha_experiments.fmus import ROOT
 
 
 def test_the_default_scenario_is_the_fmus_defaults():
-    assert scenarios.DEFAULT == "long-rope" and scenarios.parameters("long-rope") == {}
+    assert scenarios.DEFAULT == "calibrated" and scenarios.parameters("calibrated") == {}
+
+
+def test_the_long_rope_scenario_spells_out_the_plant_before_the_calibration():
+    """PlantParameters::long_rope(): every value that differs from the calibrated default."""
+    p = scenarios.parameters("long-rope")
+    assert p == scenarios.LONG_ROPE and p["carriageMass"] == 200.0 and p["loadMass"] == 1100.0
+    assert p["ropeStiffness"] == 1e6 and p["ropePickupPosition"] == 0.02 and p["floorStiffness"] == 5e6
 
 
 def test_every_scenario_parameter_is_an_ehaplant_variable():
@@ -45,7 +52,7 @@ def test_apply_lays_the_scenario_under_the_overrides_and_the_runs_own_parameters
     assert got.plant["carriageGravityFactor"] == scenarios.SCENARIOS["no-rope"]["carriageGravityFactor"]
     assert got.plant["maxStep"] == 1e-6
     assert spec.plant == {"initialPosition": 0.08, "loadMass": 5.0}  # not mutated
-    assert scenarios.apply([spec], "long-rope")[0] == spec
+    assert scenarios.apply([spec], "calibrated")[0] == spec
 
 
 def test_an_unknown_scenario_is_refused_with_the_known_names():

@@ -29,7 +29,7 @@ CASES = [
     ("units: plant's y in mm fed as m (y_gain = 1000)", {"y_gain": 1000.0}, {}),
     ("model: controller A_p 20 % low", {}, {"A_p": 0.8 * A_P}),
     ("model: controller K_a x2", {}, {"K_a": 2 * K_A}),
-    ("model: controller m_p = 200 kg (carriage only)", {}, {"m_p": 200.0}),
+    ("model: controller m_p = 500 kg (carriage only)", {}, {"m_p": 500.0}),
     ("model: controller m_p x2", {}, {"m_p": 2 * M_P}),
 ]
 

@@ -18,8 +18,11 @@ END = "<!-- END paper experiments -->"
 
 
 def section(summary) -> str:
+    from .report import targets_table
+
     card = scorecard.table({DEFAULT: summary})
     return (f"{BEGIN}\n### Scorecard of the paper's findings (plant scenario {DEFAULT})\n{card}\n\n"
+            f"### Issue 13's targets (plant scenario {DEFAULT})\n{targets_table(summary)}\n\n"
             f"{tables.all_tables(summary)}{END}")
 
 

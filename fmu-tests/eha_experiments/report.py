@@ -7,17 +7,17 @@ import pathlib
 
 from . import scenarios as plant_scenarios
 from . import scorecard, tables
-from .experiments import PAPER_SWAPS, PAPER_TABLE3, START_OFFSET
+from .experiments import PAPER_SWAPS, PAPER_SWITCHING, PAPER_TABLE3, START_OFFSET
 
 PLANT_NOTE = (
-    "Our plant is the Rust model of `src/plant/` (wrapped as EhaPlant.fmu), not the paper's Amesim "
-    "model: a closed-circuit EHA with both chamber pressures, leakage, make-up check valves, relief "
-    "valves, Stribeck friction and a 1100 kg load lifted by rope from a 200 kg carriage. The rope goes "
-    "slack near the bottom of the stroke, so the chambers swap twice per cycle, at about 0.7 s and 4.8 s "
-    f"of our 5 s cycle (the paper's trajectory, not given in full, swaps at {PAPER_SWAPS[0]} s and "
-    f"{PAPER_SWAPS[1]} s), and the moving mass jumps between 200 kg and 1300 kg there. Our trajectory "
-    "(trapezoidal velocity, 1 m stroke, 0.67 m/s cruise, 0.5 s ramps and dwells) is ours, since the "
-    "paper does not print its own."
+    "Our plant is the Rust model of `crates/eha-plant` (wrapped as EhaPlant.fmu), not the paper's Amesim "
+    "model: a closed-circuit EHA with both chamber pressures, leakage, make-up check valves, relief valves, "
+    "Stribeck friction and a load lifted by an elastic rope over a sheave from the cylinder's carriage, the "
+    "load landing on a pad at the bottom of the stroke. The chambers swap (the load pressure changes sign) "
+    "where the net force on the piston changes sign: at the load's pick-up and set-down and, where the carriage "
+    "counterweights the load (the calibrated plant), at the ramps of the motion. The paper's trajectory, not "
+    f"given in full, swaps at {PAPER_SWAPS[0]} s and {PAPER_SWAPS[1]} s; ours (trapezoidal velocity, 1 m stroke, "
+    "0.67 m/s cruise, 0.5 s ramps and dwells) is ours, since the paper does not print its own."
 )
 
 
@@ -66,9 +66,10 @@ def observers_text(summary):
         "poles at -100 rad/s, about the plant's own hydraulic natural frequency (104 rad/s). The model-based "
         f"LESO (not in the paper) does far better: x1 {lm['x1'][0]:.4f} mm, x3 {lm['x3'][0]:.3f} m/s² without noise. "
         "The absolute numbers also differ from Table 2 because the disturbance is our plant's, not Amesim's "
-        "(the rope snatch and landing impact at the chamber swaps, a moving mass of 200 kg below the rope "
-        "pick-up, chamber volumes that change with stroke), and so does the known-state law's motion: its "
-        "tracking error reaches several mm at our chamber swaps (IV.C), against the paper's 0.04 mm."
+        "(the load's pick-up from and set-down on its pad, the rope's elasticity, chamber volumes that change "
+        "with stroke), and so does the known-state law's motion"
+        + (f": its largest tracking error is {summary['switching']['C.ASMC']['max_e']:.3f} mm (IV.C), against "
+           "the paper's 0.04 mm." if "switching" in summary else ".")
     )
 
 
@@ -83,10 +84,12 @@ def switching_text(summary):
         f"{'holds' if order else 'does NOT hold'} on our plant. The adaptive gain peaks at "
         f"{s['C.ASMC']['max_ks']:.0f} (paper 749); at our chamber swaps it reaches "
         + ", ".join(f"{k:.0f}" for k in peaks)
-        + ". Our swaps come at different instants and with a different shape (a rope snatch on pick-up, a "
-        "landing impact), so the peak errors occur elsewhere in the cycle and with other magnitudes; our "
-        "law also uses a boundary layer (0.5 m/s²) instead of sgn and the discrete form of eq. (19) "
-        "described in the docs book (docs/src/experiments.md)."
+        + ". Our swaps come at other instants and with another shape than the paper's, so the peak errors occur "
+        "elsewhere in the cycle and with other magnitudes. Our law also uses a boundary layer (0.5 m/s²) instead "
+        "of sgn, and inside the layer the error scales as 1/k_s: a fixed k_s = 500 that lies above the adaptive "
+        "gain wins whenever the uncertainty the law measures stays below 500 − k_b; with sgn as printed the "
+        "adaptive law beats k_s = 500 over a band of w_s (the ASMC grid under the calibration, "
+        "`python -m eha_experiments asmc-grid`)."
     )
 
 
@@ -113,14 +116,13 @@ def closed_loop_text(summary):
         f"the reference, so the tracking error is mostly the observation error, as the paper explains. "
         + (
             f"Our MAAE ({a['MAAE']:.2f} mm) is no start-up effect, unlike the paper's 35 mm: cycles 3-4 reach "
-            f"{d1['max_e']:.2f} mm too, at the rope pick-up and landing; our plant starts at rest with the load on "
-            "its pad and the rope slack, so the start is gentle."
+            f"{d1['max_e']:.2f} mm too, at the chamber swaps; our plant starts at rest on the reference, so the "
+            "start is gentle."
             if d1["max_e"] >= 0.8 * a["MAAE"]
             else f"Our MAAE ({a['MAAE']:.2f} mm) comes from the start-up transient, as the paper's does "
             f"(cycles 3-4: {d1['max_e']:.2f} mm)."
         )
-        + " The paper's IV.D.1 errors (1.03 mm, 0.77 mm) are smaller than ours because its chamber swaps "
-        "are gentler than our rope snatch and landing impact (compare IV.C)."
+        + " The paper's IV.D.1 errors are 1.03 mm and 0.77 mm (compare IV.C for the effect of our chamber swaps)."
     )
 
 
@@ -245,6 +247,73 @@ def key_numbers_table(summaries):
     return "\n".join(lines)
 
 
+def targets_table(summary):
+    """Markdown: issue 13's targets on a plant: measured, target, met / not met."""
+    rows = ["| target | ours | target | met |", "|---|---|---|---|"]
+    ok = lambda b: "met" if b else "**not met**"
+    if "switching" in summary:
+        s = summary["switching"]
+        for k, paper in PAPER_SWITCHING.items():
+            e = s[k]["max_e"]
+            rows.append(f"| IV.C max \\|e\\| {k[2:]} within 3x of the paper's {paper} mm | {e:.3f} mm | "
+                        f"<= {3 * paper:.2f} mm | {ok(e <= 3 * paper)} |")
+        e = [s[k]["max_e"] for k in ("C.ASMC", "C.SMC500", "C.SMC200")]
+        rows.append(f"| IV.C order adaptive <= 500 <= 200 | {e[0]:.3f}, {e[1]:.3f}, {e[2]:.3f} mm | ordered | "
+                    f"{ok(e[0] <= e[1] <= e[2])} |")
+    if "observers" in summary:
+        x = summary["observers"]["B.clean.K1"]["x1"][0]
+        rows.append(f"| IV.B KESO (K1) noise-free x1 error mean within 2x of 0.0659 mm | {x:.4f} mm | <= 0.13 mm | "
+                    f"{ok(x <= 0.13)} |")
+    if "closed-loop" in summary:
+        c = summary["closed-loop"]
+        for m in ("MAE", "IAE"):
+            v = [c[k][m] for k in ("D.ASMC", "D.SMC", "D.PID")]
+            rows.append(f"| Table 3 {m}: KESO-ASMC < KESO-SMC < PID | {v[0]:.3f}, {v[1]:.3f}, {v[2]:.3f} | ordered | "
+                        f"{ok(v[0] < v[1] < v[2])} |")
+    return "\n".join(rows)
+
+
+def calibration_section(summaries, out):
+    """The calibration's fit (fmu-tests/calibration/result.json), the targets on the default plant and
+    the ASMC grid (fmu-tests/calibration/asmc_grid_<default>.md), if those files exist."""
+    import shutil
+
+    from . import calibrate
+
+    parts = ["## Calibration of the default plant", ""]
+    cal = calibrate.load()
+    if cal is None:
+        return parts + ["Not calibrated yet (`python -m eha_experiments calibrate`).", ""]
+    figure = calibrate.OUT / "history.png"
+    if figure.exists():
+        shutil.copy(figure, pathlib.Path(out) / "calibration.png")
+    parts += [
+        f"`python -m eha_experiments calibrate` ({cal['evaluations']} evaluations, {cal['optimizer']}) searched "
+        "these bounded physical parameters of EhaPlant for the plant on which the paper's numbers come out "
+        "closest (residuals: log10 of ours over the paper's, weighted; plus the orders of Fig. 8 and Table 3 and "
+        "the largest IV.C errors at a chamber swap). Each evaluation is the plain-Rust closed loop "
+        "`crates/eha-plant/examples/calibration_eval.rs`; the default plant is the best point rounded to two or "
+        "three digits (PlantParameters::default, scenario `calibrated`).",
+        "",
+        calibrate.parameter_table(cal),
+        "",
+        calibrate.fit_table(cal),
+        "",
+        "![calibration](calibration.png)" if figure.exists() else "",
+        "",
+    ]
+    default = plant_scenarios.DEFAULT
+    if default in summaries:
+        parts += [f"Issue 13's targets on the default plant ({default}), measured by this co-simulation:", "",
+                  targets_table(summaries[default]), ""]
+    grid = calibrate.OUT / f"asmc_grid_{default}.md"
+    if grid.exists():
+        text = grid.read_text().split("\n", 1)[1].strip()
+        parts += [f"### ASMC against fixed k_s = 500 over lambda and w_s (known state, plant {default})", "",
+                  "`python -m eha_experiments asmc-grid` (plain-Rust loop):", "", text, ""]
+    return parts
+
+
 def write_scenarios(summaries, figures, out):
     """report.md for one or more plant scenarios: the scorecard on top (a column per scenario),
     the key numbers side by side, then each scenario's sections."""
@@ -271,13 +340,13 @@ def write_scenarios(summaries, figures, out):
     ]
     if len(names) > 1:
         parts += ["## Key numbers side by side", "", key_numbers_table(summaries), ""]
-    parts += [PLANT_NOTE + " (This describes the long-rope plant; the no-rope scenario has no slack rope.)", ""]
+    parts += calibration_section(summaries, out)
+    parts += [PLANT_NOTE + " (The no-rope scenario has no rope and no pad.)", ""]
     for n in names:
         level = 2
         if len(names) > 1:
             parts += [f"## Plant scenario {n}", "", plant_scenarios.DESCRIPTIONS.get(n, n),
-                      "(The explanatory prose below was written for the long-rope plant; its numbers are this "
-                      "scenario's.)" if n != plant_scenarios.DEFAULT else "", ""]
+                      "", ""]
             level = 3
         parts += body(summaries[n], figures[n], level)
     path = out / "report.md"

@@ -151,6 +151,29 @@ def rows(summary) -> list[Row]:
 # report and in the generated scorecard of docs/src/experiments.md (copies here went stale with
 # every rebuild of the plant).
 EXPECTED = {
+    "calibrated": {
+        "T2.clean.x1": True,
+        "T2.noisy.best": True,
+        "T2.noisy.leso": True,
+        "T2.noisy.K2": True,
+        "F7.K2.smooth": True,
+        "F6.leso.noise": True,
+        "F7.cutoff": True,
+        "F8.order": False,
+        "F9.peak": False,
+        "F10.mirror": True,
+        "D1.e_gt_x1": False,
+        "F12.ks_lower": True,
+        "T3.order.MAAE": False,
+        "T3.order.MAE": False,
+        "T3.order.IAE": False,
+        "T3.pid3x": True,
+        "F14.u_noise": True,
+        "D2.cap": False,
+        "D2.cap.large": True,
+        "S.order.MAE": True,
+        "S.order.IAE": True,
+    },
     "long-rope": {
         "T2.clean.x1": True,
         "T2.noisy.best": False,

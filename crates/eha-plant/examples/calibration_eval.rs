@@ -206,7 +206,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let (j, peak) = argmax_abs(ks);
                 let sw: Vec<String> = swaps(&tr)
                     .into_iter()
-                    .filter(|&s| s >= 2.0 * CYCLE && s < 4.0 * CYCLE)
+                    .filter(|s| (2.0 * CYCLE..4.0 * CYCLE).contains(s))
                     .map(|s| format!("{:.4}", s % CYCLE))
                     .collect();
                 let (_, peak0) = argmax_abs(&tr.k_s0[w.clone()]);

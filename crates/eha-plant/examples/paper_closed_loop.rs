@@ -88,8 +88,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(path) = path {
         let report = format!(
             "# Section IV.D.2: tracking from simulation start, two cycles, noisy measurement\n\n\
-             Plant: `keso_asmc::plant` with its defaults (Table 1, rope-lifted 1100 kg load on a \
-             200 kg carriage, friction, relief valves, measurement noise of Section IV.B.2). \
+             Plant: `keso_asmc::plant` with its defaults (Table 1, rope-lifted 800 kg load on a \
+             500 kg carriage, friction, relief valves, measurement noise of Section IV.B.2). \
              Controller: `ControllerConfig::default()` with supplied reference derivatives.\n\n{table}"
         );
         std::fs::write(&path, report)?;

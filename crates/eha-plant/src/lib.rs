@@ -48,29 +48,36 @@
 //! # Load (Fig. 3, pulley and wire rope)
 //!
 //! The moving mass m_p = 1300 kg of Table 1 is split into the carriage (piston,
-//! rods and rope anchor, 200 kg) and a hanging load (1100 kg). The cylinder
-//! stands vertically and pulls the rope down over an overhead sheave: `+x`
-//! lifts the load, and the carriage weight acts along `+x`. The rope only
-//! pulls: tension `max(0, k s + c s')` for stretch `s = x - x_pickup - z > 0`,
-//! else 0. The load (height `z`) obeys `m_L z'' = T - m_L g + F_floor` with a
-//! one-sided spring-damper floor (landing pad) at `z = 0`. The carriage obeys
-//! eq. (3): `m_c x'' = A_p p_L - F_L - f_f`, `F_L = T - m_c g - F_stop - F_ext`,
-//! with Stribeck/Coulomb friction smoothed by `tanh(v / 1 mm/s)`, viscous
-//! friction, and stiff spring-damper end stops at `x_mid -+ L/2`.
+//! rods and rope anchor, 500 kg by default) and a hanging load (800 kg). The
+//! cylinder stands vertically and pulls the rope down over an overhead sheave:
+//! `+x` lifts the load, and the carriage weight acts along `+x` (a partial
+//! counterweight). The rope only pulls: tension `max(0, k s + c s')` for
+//! stretch `s = x - x_pickup - z > 0`, else 0. The load (height `z`) obeys
+//! `m_L z'' = T - m_L g + F_floor` with a one-sided spring-damper floor
+//! (landing pad or buffer) at `z = 0`. The carriage obeys eq. (3):
+//! `m_c x'' = A_p p_L - F_L - f_f`, `F_L = T - m_c g - F_stop - F_ext`, with
+//! Stribeck/Coulomb friction smoothed by `tanh(v / 1 mm/s)`, viscous friction,
+//! and stiff spring-damper end stops at `x_mid -+ L/2`.
 //!
-//! **Why the chambers swap twice per cycle.** Below `x_pickup` = 0.02 m the
-//! load rests on the floor and the rope is slack: the pressure must hold up the
-//! carriage alone, `p_L ~ -m_c g / A_p = -0.25 MPa` (chamber B high). Early in
-//! the rise the rope tightens, lifts the load off the pad, and `p_L` jumps to
-//! about `(m_L - m_c) g / A_p = +1.12 MPa` (chamber A high): first swap. Late in
-//! the fall the load lands, the rope goes slack and `p_L` returns to negative
-//! values (friction adds to the carriage weight while moving down): second
-//! swap. Both happen while moving (about 0.23 m/s), with a rope snatch on
-//! pick-up and a pressure impact on landing, and the effective moving mass
-//! jumps between 200 kg and 1300 kg — the "model discontinuity and pressure
-//! impact" the paper reports at its chamber transitions. With the default
-//! reference the swaps come at about 0.7 s and 4.8 s of each 5 s cycle (the
-//! paper's unspecified trajectory gives 1.1 s and 4.1 s).
+//! **Why the chambers swap.** The load pressure `p_L` changes sign wherever
+//! the net force on the piston does. In the default plant (calibrated to the
+//! paper's numbers, `python -m eha_experiments calibrate` in `fmu-tests/`) the
+//! 500 kg carriage counterweights most of the 800 kg load, and at the bottom
+//! the load rests partly on a soft spring buffer: the net force changes sign at
+//! the start of the rise (about 0.58 s of each 5 s cycle, load lifted off the
+//! buffer over the first 0.06 m), at the start of the fall (3.07 s, the
+//! downward acceleration), and twice near the end of the fall (4.50 s and 4.74
+//! s, where the load is set down on the buffer). In the long-rope plant
+//! ([`PlantParameters::long_rope`]: 200 kg carriage, 1100 kg load, stiff pad)
+//! below `x_pickup` = 0.02 m the load rests on the floor and the rope is slack:
+//! the pressure holds up the carriage alone, `p_L ~ -m_c g / A_p = -0.25 MPa`
+//! (chamber B high); early in the rise the rope tightens with a snatch, lifts
+//! the load off the pad, and `p_L` jumps to about `(m_L - m_c) g / A_p = +1.12
+//! MPa`; late in the fall the load lands with a pressure impact; the swaps come
+//! at about 0.7 s and 4.8 s and the effective moving mass jumps between 200 kg
+//! and 1300 kg there. Either is a "model discontinuity and pressure impact" of
+//! the kind the paper reports at its chamber transitions (its unspecified
+//! trajectory gives them at 1.1 s and 4.1 s).
 //!
 //! # Integration
 //!

@@ -65,13 +65,15 @@ pub struct PlantParameters {
     pub mid_stroke_position: f64,
     /// Dead volume of each side (cylinder end, ports, hoses, pump port) [m^3].
     /// Chamber volumes are `V_A = V0 + A_p (stroke/2 + x - x_mid)` and
-    /// `V_B = V0 + A_p (stroke/2 - x + x_mid)`. Default `0.4 A_p` = 3.1416e-3
-    /// m^3, chosen so that the series compliance of the two chambers at
-    /// mid-stroke, `V_A V_B / (V_A + V_B) = (V0 + A_p stroke/2)/2`, equals Table
-    /// 1's `V_c = 0.5 A_p` exactly; then the plant linearised at mid-stroke is the
-    /// paper's nominal model (a1, a2, b). (A single-chamber reading of V_c is
-    /// impossible: the high-pressure chamber of a cylinder with >= 1 m stroke and
-    /// a positive dead volume exceeds 0.5 A_p at mid-stroke.)
+    /// `V_B = V0 + A_p (stroke/2 - x + x_mid)`. Default 3.8e-3 m^3 (0.484 A_p,
+    /// calibrated: `python -m eha_experiments calibrate`): 3.8 L of cylinder end,
+    /// ports and a few metres of hose per side. With `0.4 A_p` (the long-rope
+    /// plant, [`PlantParameters::long_rope`]) the series compliance of the two
+    /// chambers at mid-stroke, `V_A V_B / (V_A + V_B) = (V0 + A_p stroke/2)/2`,
+    /// equals Table 1's `V_c = 0.5 A_p` exactly; the calibrated value makes the
+    /// oil column 8 % softer than the paper's nominal model. (A single-chamber
+    /// reading of V_c is impossible: the high-pressure chamber of a cylinder with
+    /// >= 1 m stroke and a positive dead volume exceeds 0.5 A_p at mid-stroke.)
     pub dead_volume: f64,
     /// Charge (auxiliary source) pressure \[Pa\]. Default 1 MPa, a usual charge
     /// pressure for closed circuits; check valves keep both sides above it.
@@ -122,11 +124,14 @@ pub struct PlantParameters {
 
     // ---- mechanics (eq. (3)) and the rope-and-pulley load (Fig. 3) ----
     /// Mass of the piston, rods and the carriage carrying the rope anchor \[kg\].
-    /// Default 200 kg; together with `load_mass` it makes Table 1's m_p = 1300
-    /// kg, the mass the nominal model assumes while the rope is taut.
+    /// Default 500 kg (calibrated): a carriage heavy enough to counterweight
+    /// part of the load over the sheave; together with `load_mass` it makes
+    /// Table 1's m_p = 1300 kg, the mass the nominal model assumes while the
+    /// rope is taut. (Long-rope plant: 200 kg.)
     pub carriage_mass: f64,
-    /// Mass of the hanging load lifted through the rope \[kg\]. Default 1100 kg.
-    /// 0 removes the rope and the load entirely.
+    /// Mass of the hanging load lifted through the rope \[kg\]. Default 800 kg
+    /// (1300 kg - carriage; long-rope plant: 1100 kg). 0 removes the rope and
+    /// the load entirely.
     pub load_mass: f64,
     /// Gravitational acceleration [m/s^2]. Default 9.81.
     pub gravity: f64,
@@ -136,9 +141,12 @@ pub struct PlantParameters {
     /// carriage weight helps lifting and, with a slack rope, must be held by a
     /// negative load pressure. Range [-1, 1]; 0 for a horizontal cylinder.
     pub carriage_gravity_factor: f64,
-    /// Coulomb friction force F_c \[N\] (seals and carriage guides). Default 1000 N.
+    /// Coulomb friction force F_c \[N\] (seals and carriage guides). Default 1500 N
+    /// (calibrated; 1.2 % of the 130 kN force of 16.5 MPa on A_p, usual for
+    /// piston and rod seals plus guides; long-rope plant: 1000 N).
     pub coulomb_friction: f64,
-    /// Break-away (Stribeck peak) friction force F_s >= F_c \[N\]. Default 1200 N.
+    /// Break-away (Stribeck peak) friction force F_s >= F_c \[N\]. Default 1800 N
+    /// (1.2 F_c, as in the long-rope plant's 1200 N).
     pub static_friction: f64,
     /// Stribeck velocity [m/s]: friction falls from F_s to F_c as
     /// exp(-(v/v_st)^2). Default 0.01 m/s.
@@ -147,7 +155,8 @@ pub struct PlantParameters {
     /// 1 mm/s: small against the reference speeds, and the resulting slope
     /// (1.2e6 N s/m) is still well inside the RK4 stability region at 10 us.
     pub friction_smoothing_velocity: f64,
-    /// Viscous friction coefficient [N s/m]. Default 2000 N s/m.
+    /// Viscous friction coefficient [N s/m]. Default 1900 N s/m (calibrated;
+    /// seals and guides, 1.3 kN at cruise speed; long-rope plant: 2000 N s/m).
     pub viscous_friction: f64,
     /// Stiffness of the end stops [N/m]. Default 1e8 N/m (about 2 mm
     /// penetration at 25 MPa on A_p).
@@ -155,22 +164,29 @@ pub struct PlantParameters {
     /// Damping of the end stops [N s/m] (acting only while in contact and only
     /// pushing). Default 1e5 N s/m.
     pub end_stop_damping: f64,
-    /// Rope stiffness [N/m]. Default 1e6 N/m: EA / L of about 10 m of 16 mm
-    /// steel wire rope (EA about 1e7 N) including the sling; static stretch 10.8
-    /// mm under the load, rope-load mode about 30 rad/s (4.8 Hz).
+    /// Rope stiffness [N/m]. Default 5.1e5 N/m (calibrated): EA / L of about
+    /// 20 m of 16 mm steel wire rope (EA about 1e7 N) including the sling, a
+    /// long lift; static stretch 15 mm under the 800 kg load, rope-load mode
+    /// about 25 rad/s (4 Hz). (Long-rope plant: 1e6 N/m, 10 m.)
     pub rope_stiffness: f64,
-    /// Rope damping [N s/m] (structural, about 3 % of critical with the load).
-    /// Default 2000 N s/m. Tension = max(0, k s + c s') while stretched.
+    /// Rope damping [N s/m]. Default 6600 N s/m (calibrated; about 16 % of
+    /// critical with the load: rope, sling and the sheave's bearing and bending
+    /// losses; long-rope plant: 2000 N s/m, 3 %). Tension = max(0, k s + c s')
+    /// while stretched.
     pub rope_damping: f64,
     /// Carriage position at which the rope is just tight with the load touching
     /// the unloaded floor \[m\]. Below it the load rests on the floor and the rope
-    /// is slack. Default 0.02 m: the load is picked up early in the acceleration
-    /// ramp of the rise (at about 0.23 m/s) and set down late in the fall.
+    /// is slack. Default 0.044 m (calibrated): with the soft pad the load at the
+    /// bottom hangs partly on the rope (1.5 kN), which takes up the rest of the
+    /// load over the first 0.06 m of the rise (long-rope plant: 0.02 m, a stiff pad, a
+    /// slack rope at the bottom).
     pub rope_pickup_position: f64,
-    /// Floor (landing pad) contact stiffness [N/m]. Default 5e6 N/m (rubber
-    /// pad; 2.2 mm static compression).
+    /// Floor (landing pad) contact stiffness [N/m]. Default 1.33e5 N/m
+    /// (calibrated): a spring buffer under the load, as in lift pits, 59 mm
+    /// compression under the full load (long-rope plant: 5e6 N/m rubber pad).
     pub floor_stiffness: f64,
-    /// Floor contact damping [N s/m]. Default 3e4 N s/m (20 % of critical).
+    /// Floor contact damping [N s/m]. Default 1.1e4 N s/m (calibrated; about
+    /// 53 % of critical with the load on the buffer; long-rope plant: 3e4 N s/m).
     pub floor_damping: f64,
     /// Carriage position at `reset` \[m\]. Default 0 (bottom of the reference).
     pub initial_position: f64,
@@ -215,7 +231,7 @@ impl Default for PlantParameters {
             external_leakage: 0.0,
             stroke: 1.2,
             mid_stroke_position: 0.5,
-            dead_volume: 0.4 * piston_area,
+            dead_volume: 3.8e-3,
             charge_pressure: 1.0e6,
             check_valve_conductance: 1e-7,
             relief_pressure: 25e6,
@@ -227,22 +243,22 @@ impl Default for PlantParameters {
             speed_gain: 25.13,
             speed_time_constant: 3e-3,
             max_pump_speed: 4000.0 * core::f64::consts::PI / 30.0,
-            carriage_mass: 200.0,
-            load_mass: 1100.0,
+            carriage_mass: 500.0,
+            load_mass: 800.0,
             gravity: 9.81,
             carriage_gravity_factor: 1.0,
-            coulomb_friction: 1000.0,
-            static_friction: 1200.0,
+            coulomb_friction: 1500.0,
+            static_friction: 1800.0,
             stribeck_velocity: 0.01,
             friction_smoothing_velocity: 1e-3,
-            viscous_friction: 2000.0,
+            viscous_friction: 1900.0,
             end_stop_stiffness: 1e8,
             end_stop_damping: 1e5,
-            rope_stiffness: 1e6,
-            rope_damping: 2000.0,
-            rope_pickup_position: 0.02,
-            floor_stiffness: 5e6,
-            floor_damping: 3e4,
+            rope_stiffness: 5.1e5,
+            rope_damping: 6600.0,
+            rope_pickup_position: 0.044,
+            floor_stiffness: 1.33e5,
+            floor_damping: 1.1e4,
             initial_position: 0.0,
             integrator: Integrator::DormandPrince,
             max_step: 1e-5,
@@ -281,6 +297,28 @@ pub struct NominalModel {
 }
 
 impl PlantParameters {
+    /// The long-rope plant (the default before the calibration of issue 13, the
+    /// `long-rope` scenario of the experiments): a 200 kg carriage lifting an
+    /// 1100 kg load on a 1e6 N/m rope (about 10 m), the load landing on a stiff
+    /// 5e6 N/m rubber pad below x = 0.02 m (rope slack), dead volumes 0.4 A_p,
+    /// 1000 N Coulomb friction.
+    pub fn long_rope() -> Self {
+        Self {
+            dead_volume: 0.4 * 7.854e-3,
+            carriage_mass: 200.0,
+            load_mass: 1100.0,
+            coulomb_friction: 1000.0,
+            static_friction: 1200.0,
+            viscous_friction: 2000.0,
+            rope_stiffness: 1e6,
+            rope_damping: 2000.0,
+            rope_pickup_position: 0.02,
+            floor_stiffness: 5e6,
+            floor_damping: 3e4,
+            ..Self::default()
+        }
+    }
+
     /// Chamber volumes (V_A, V_B) [m^3] at piston position `x` \[m\] (not floored).
     pub fn chamber_volumes(&self, x: f64) -> (f64, f64) {
         let xr = x - self.mid_stroke_position;

@@ -10,11 +10,12 @@ const A1: f64 = -10874.8;
 const A2: f64 = -91.673;
 const B: f64 = 591.52;
 
-/// Default plant with the pump lag and friction switched off and the rope load
-/// lumped into the carriage (m = 1300 kg rigidly coupled), as the nominal model
-/// assumes.
+/// The long-rope plant (dead volumes 0.4 A_p, so V_c = 0.5 A_p at mid-stroke as
+/// in Table 1; the calibrated default's are larger) with the pump lag and friction
+/// switched off and the rope load lumped into the carriage (m = 1300 kg rigidly
+/// coupled), as the nominal model assumes.
 fn lumped() -> PlantParameters {
-    let d = PlantParameters::default();
+    let d = PlantParameters::long_rope();
     PlantParameters {
         speed_time_constant: 0.0,
         coulomb_friction: 0.0,
@@ -68,7 +69,7 @@ fn rel(a: f64, b: f64) -> f64 {
 
 #[test]
 fn table1_defaults_give_the_papers_nominal_model() {
-    let p = PlantParameters::default();
+    let p = PlantParameters::long_rope();
     assert!(
         rel(
             p.effective_volume(p.mid_stroke_position),

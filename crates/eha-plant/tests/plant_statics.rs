@@ -30,15 +30,26 @@ fn at_reset_the_load_hangs_or_rests_with_the_static_pressures() {
     assert!((o.load_pressure - pl).abs() < 1e-6, "{}", o.load_pressure);
     assert!(o.acceleration.abs() < 1e-9);
 
-    // Bottom of the stroke: the load rests on the pad, the rope is slack, and
-    // the pressure holds the carriage weight alone (chamber B high).
-    let p = PlantParameters::default();
+    // Long-rope plant at the bottom of the stroke: the load rests on the pad,
+    // the rope is slack, and the pressure holds the carriage weight alone
+    // (chamber B high).
+    let p = PlantParameters::long_rope();
     let plant = Plant::new(p).unwrap();
     let o = plant.outputs();
     assert_eq!(o.rope_tension, 0.0);
     assert!((o.floor_force - p.load_mass * g).abs() < 1e-6);
     assert!((o.load_pressure + p.carriage_mass * g / p.piston_area).abs() < 1e-6);
     assert!(o.pressure_b > o.pressure_a);
+
+    // The calibrated default at the bottom: the soft buffer and the rope share
+    // the load, and the pressure holds the carriage weight less the tension.
+    let p = PlantParameters::default();
+    let plant = Plant::new(p).unwrap();
+    let o = plant.outputs();
+    assert!(o.rope_tension > 0.0 && o.floor_force > 0.0);
+    assert!((o.rope_tension + o.floor_force - p.load_mass * g).abs() < 1e-6);
+    let pl = (o.rope_tension - p.carriage_mass * g) / p.piston_area;
+    assert!((o.load_pressure - pl).abs() < 1e-6, "{}", o.load_pressure);
 }
 
 #[test]
