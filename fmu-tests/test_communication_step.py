@@ -25,9 +25,10 @@ def runs(loop):
 
 def test_h_equal_to_ts_tracks_as_before_and_logs_no_warning(runs):
     r = runs[(1e-3, 1e-3)]
-    # The issue's numbers at h = Ts = 1 ms: MAE 0.59 mm, max |e| 5.0 mm.
-    assert r.mae == pytest.approx(0.59e-3, abs=0.01e-3)
-    assert r.max_e == pytest.approx(5.0e-3, abs=0.05e-3)
+    # At h = Ts = 1 ms on the calibrated default plant: MAE 0.411 mm, max |e| 1.83 mm (issue 11
+    # measured 0.59 mm and 5.0 mm on the long-rope plant, the default then).
+    assert r.mae == pytest.approx(0.411e-3, abs=0.01e-3)
+    assert r.max_e == pytest.approx(1.83e-3, abs=0.05e-3)
     assert r.warnings == []
 
 
@@ -38,12 +39,14 @@ def test_a_step_of_several_ts_tracks_within_the_issues_bound(runs, ratio, bound)
     assert not r.end_stop
 
 
-@pytest.mark.parametrize("case", [(10e-3, 1e-3), (1e-3, 0.7e-3), (0.5e-3, 1e-3)])
-def test_ten_ts_and_a_ts_that_is_no_divisor_stay_stable_without_end_stop_contact(runs, case):
+# MAE bound relative to h = Ts: at 10 Ts the cost of sampling at 10 ms is about 0.5 mm absolute,
+# 2.3 x the calibrated plant's 0.411 mm (1.8 x the long-rope plant's 0.59 mm); 3 x as at 5 Ts.
+@pytest.mark.parametrize("case,bound", [((10e-3, 1e-3), 3.0), ((1e-3, 0.7e-3), 2.0), ((0.5e-3, 1e-3), 2.0)])
+def test_ten_ts_and_a_ts_that_is_no_divisor_stay_stable_without_end_stop_contact(runs, case, bound):
     r = runs[case]
     assert not r.end_stop
     assert r.max_e < 10e-3, r.max_e  # the 1 m stroke tracked within 10 mm (before: 1100 mm)
-    assert r.mae < 2 * runs[(1e-3, 1e-3)].mae
+    assert r.mae < bound * runs[(1e-3, 1e-3)].mae
 
 
 def test_every_run_with_h_other_than_ts_logs_a_warning_that_says_how_to_match(runs):

@@ -286,9 +286,10 @@ def test_the_three_fmus_in_a_closed_loop_track_one_cycle(packaged, new_slave):
     controller's inputs, step it (t_k, Ts), read u, set the plant's u, step the plant and the
     reference (t_k, Ts). Defaults everywhere (KESO-ASMC, Table 1; plant without noise).
 
-    Measured on this build: max |x - x_ref| = 5.0 mm (at the rope pick-up and landing, where
-    the moving mass jumps between 200 and 1300 kg), RMS 0.97 mm, 2.4 mm in the last 0.5 s,
-    |u| <= 14.4 V (limit 15 V). The bounds below leave 50 % margin; an open loop or a
+    Measured on the long-rope plant (the default when this test was written): max |x - x_ref| =
+    5.0 mm (at the rope pick-up and landing, where the moving mass jumps between 200 and 1300
+    kg), RMS 0.97 mm, 2.4 mm in the last 0.5 s, |u| <= 14.4 V (limit 15 V); the bounds below
+    leave 50 % margin on those, more on the calibrated default (max 1.83 mm, |u| <= 13.1 V); an open loop or a
     one-sample mix-up in the coupling would miss them by orders of magnitude (the reference
     moves 1 m at 0.667 m/s)."""
     rv, cv, pv = (packaged(n).vr for n in ("TrapezoidReference", "KesoAsmc", "EhaPlant"))
@@ -312,8 +313,10 @@ def test_the_three_fmus_in_a_closed_loop_track_one_cycle(packaged, new_slave):
     assert np.sqrt(np.mean(err**2)) < 1.5e-3
     assert np.max(np.abs(err[-500:])) < 3.6e-3  # back at the bottom, settling
     assert np.max(np.abs(u_all)) <= 15.0
-    # The rope picks the load up and sets it down: the load pressure changes sign twice.
-    assert np.count_nonzero(np.diff(np.sign(p_l)) != 0) == 2
+    # The load pressure changes sign where the net force on the piston does: on the calibrated
+    # plant (the 500 kg carriage counterweights the 800 kg load) 8 times in this cycle (2 on the
+    # long-rope plant: the rope's pick-up and the landing).
+    assert np.count_nonzero(np.diff(np.sign(p_l)) != 0) == 8
 
 
 def advised_closed_loop(packaged, new_slave, seconds, sign=1.0):
