@@ -510,9 +510,15 @@ def test_ecos_and_libcosim_at_several_ts_give_the_fmpy_numbers_within_1_percent(
     fmpy_rows = jacobi(tmp_path, 2, t_of=lambda k: k * h, h_of=lambda k: h, n=n)
     mae, max_e = tracking(fmpy_rows)
     print(f"\nh = {ratio} Ts: fmpy (Jacobi) MAE {mae * 1e3:.4f} mm, max |e| {max_e * 1e3:.3f} mm")
+    # The table of docs/src/guide/communication-step.md ("Other engines") shows these rows.
+    rows_of_page = [f"| {ratio} Ts | fmpy, Jacobi, FMI 2.0 | {mae * 1e3:.4f} | {max_e * 1e3:.3f} |"]
     for engine, rows in engine_runs_at(ecos, cosim, vrs, ratio).items():
         m, x = tracking(rows)
         print(f"h = {ratio} Ts: {engine}: MAE {m * 1e3:.4f} mm, max |e| {x * 1e3:.3f} mm")
+        rows_of_page.append(f"| {ratio} Ts | {engine} | {m * 1e3:.4f} | {x * 1e3:.3f} |")
         assert m == pytest.approx(mae, rel=0.01), engine
         assert x == pytest.approx(max_e, rel=0.01), engine
         assert np.max(np.abs(rows[:, SIGNALS.index("plant.x")] - 0.5)) < 0.6, engine
+    page = (pathlib.Path(__file__).resolve().parent.parent / "docs" / "src" / "guide" / "communication-step.md").read_text()
+    for row in rows_of_page:
+        assert row in page, f"communication-step.md lacks (or has a stale) row: {row}"

@@ -8,7 +8,7 @@ controller's defaults except Ts. Measured at each communication point: e = x - x
 plant's TRUE position, after each step (t = h, 2h, ..., 5 s); MAE = mean |e|, max |e|; end-stop contact (|x - midStrokePosition| >=
 stroke / 2 anywhere); and the warnings the controller logged (logging on).
 
-    cd fmu-tests && python -m eha_experiments.commstep      # prints the table with CPU and date
+    cd fmu-tests && python -m eha_experiments.commstep [--docs]   # prints the tables (--docs: writes them into the page)
 
 `fmu-tests/test_communication_step.py` asserts the issue's targets on the same runs, and
 `docs/src/guide/communication-step.md` shows the table this command prints.
@@ -16,8 +16,10 @@ stroke / 2 anywhere); and the warnings the controller logged (logging on).
 from __future__ import annotations
 
 import datetime
+import pathlib
 import platform
 import subprocess
+import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -161,7 +163,40 @@ def table(results) -> str:
     return "\n".join(lines)
 
 
-def main() -> int:
+def bandwidth_table(runs) -> str:
+    """The w_ref rows at h = Ts = 1 ms, from {w_ref: Result}."""
+    lines = ["| w_ref [rad/s] | w_ref Ts | MAE [mm] | max \\|e\\| [mm] | warnings |", "|---|---|---|---|---|"]
+    for w, r in runs.items():
+        lines.append(f"| {w:g} | {w * 1e-3:g} | {r.mae * 1e3:.3f} | {r.max_e * 1e3:.2f} | {len(r.warnings)} |")
+    return "\n".join(lines)
+
+
+def bandwidth_runs(loop) -> dict:
+    return {w: run(loop, 1e-3, 1e-3, controller={"w_ref": w}) for w in BANDWIDTHS}
+
+
+PAGE = pathlib.Path(__file__).resolve().parents[2] / "docs" / "src" / "guide" / "communication-step.md"
+MARKERS = {name: (f"<!-- BEGIN commstep {name} (generated: python -m eha_experiments.commstep --docs; "
+                  "checked by fmu-tests/test_communication_step.py) -->", f"<!-- END commstep {name} -->")
+           for name in ("steps", "bandwidths")}
+
+
+def block(page: str, name: str) -> str:
+    """The text between the markers of table `name` on the page."""
+    begin, end = MARKERS[name]
+    if begin not in page or end not in page:
+        raise SystemExit(f"{PAGE}: the markers of the {name} table are missing")
+    return page.split(begin, 1)[1].split(end, 1)[0].strip("\n")
+
+
+def with_block(page: str, name: str, text: str) -> str:
+    begin, end = MARKERS[name]
+    head, rest = page.split(begin, 1)
+    return head + begin + "\n" + text + "\n" + end + rest.split(end, 1)[1]
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     t0 = time.perf_counter()
     results = run_cases(progress=lambda line: print(line, flush=True))
     print()
@@ -169,7 +204,8 @@ def main() -> int:
           f"{STOP:g} s, no noise, controller defaults; {cpu()}, "
           f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC")
     print()
-    print(table(results))
+    steps = table(results)
+    print(steps)
     print()
     for r in results:
         for w in r.warnings[:1]:
@@ -177,16 +213,17 @@ def main() -> int:
     print()
     print("the reference differentiator's bandwidth at h = Ts = 1 ms (w_ref Ts > 2 is refused):")
     print()
-    print("| w_ref [rad/s] | w_ref Ts | MAE [mm] | max \\|e\\| [mm] | warnings |")
-    print("|---|---|---|---|---|")
     with tempfile.TemporaryDirectory(prefix="commstep-") as workdir:
-        loop = _Loop(workdir)
-        for w in BANDWIDTHS:
-            r = run(loop, 1e-3, 1e-3, controller={"w_ref": w})
-            print(f"| {w:g} | {w * 1e-3:g} | {r.mae * 1e3:.3f} | {r.max_e * 1e3:.2f} | {len(r.warnings)} |")
+        bandwidths = bandwidth_table(bandwidth_runs(_Loop(workdir)))
+    print(bandwidths)
+    if "--docs" in argv:
+        page = PAGE.read_text()
+        page = with_block(with_block(page, "steps", steps), "bandwidths", bandwidths)
+        PAGE.write_text(page)
+        print(f"wrote the tables of {PAGE}")
     print(f"done in {time.perf_counter() - t0:.1f} s")
     return 0
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    sys.exit(main())
