@@ -63,8 +63,7 @@ TARGETS = {
     "step_overhead": (4.0, "x", "<="),
     "ecos_fmi3": (100.0, "x", ">="),  # real time, one core
     "instantiate": (200e3, "ns", "<="),
-    "control_sample": (100.0, "ns", "<="),
-    "riccati": (100e3, "ns", "<="),
+    "control_sample": (60.0, "ns", "<="),  # issue 12, part 3 (Controller::new and the Riccati solve: no target)
 }
 
 

@@ -117,7 +117,8 @@ def cmd_family(a):
         best = tune.best_trial(st)
         outputs.write_all(st, cfg, a.out)
         # held-out family members: the draws after the training ones
-        held = study.Variations(var.factors, seed=var.seed + 1, samples=a.n or var.samples, fixed=var.fixed)
+        held = study.Variations(var.factors, seed=var.seed + 1, samples=a.n or var.samples, fixed=var.fixed,
+                                members=var.members)
         base = montecarlo.run(cfg, held, runner, {}, held.samples, os.path.join(a.out, "mc_current"),
                               progress=not a.no_progress)
         tuned = montecarlo.run(cfg, held, runner, best.params if best else {}, held.samples,

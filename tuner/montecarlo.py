@@ -28,7 +28,8 @@ def run(study_cfg, variations, runner, params: dict, n: int, out_dir: str, progr
     path = os.path.join(out_dir, "results.jsonl")
     meta = {"params": params, "stop_time": study_cfg.stop_time, "engine": study_cfg.engine,
             "loop": study_cfg.loop.digest(), "start": study_cfg.start, "variations_seed": variations.seed,
-            "factors": [[f.name, f.dist, f.args, f.targets] for f in variations.factors], "fixed": variations.fixed}
+            "factors": [[f.name, f.dist, f.args, f.targets] for f in variations.factors], "fixed": variations.fixed,
+            "members": variations.members}
     meta = json.loads(json.dumps(meta))
     meta_path = os.path.join(out_dir, "meta.json")
     if os.path.exists(path) and os.path.exists(meta_path):

@@ -269,20 +269,28 @@ class Variations:
     seed: int = 1
     samples: int = 8
     fixed: dict = field(default_factory=dict)  # plant start values of every variation (e.g. noiseEnabled)
+    # Named base plants of a family ([members.NAME] tables): sample i is built on member
+    # i mod len(members), the factors then vary it (a scaled parameter scales the member's value).
+    members: dict = field(default_factory=dict)
 
     def draw(self, study: Study, n: int | None = None, offset: int = 0):
         """n variations [(factor values, plant start values)], sample i drawn from its own
         generator (seed, i): the same i gives the same plant whatever n is."""
         out = []
+        names = list(self.members)
         for i in range(offset, offset + (n or self.samples)):
             rng = np.random.default_rng([self.seed, i])
             values, plant = {}, dict(self.fixed)
+            if names:
+                member = names[i % len(names)]
+                values["member"] = member
+                plant.update(self.members[member])
             for f in self.factors:
                 x = f.sample(rng)
                 values[f.name] = x
                 for t in f.targets:
                     if f.scale:
-                        base = study.value_of(study.plant, t)
+                        base = plant[t] if t in plant else study.value_of(study.plant, t)
                         plant[t] = float(base) * x
                     else:
                         plant[t] = x
@@ -320,4 +328,13 @@ def load_variations(path: str, study: Study) -> Variations:
     for t in fixed:
         if t not in pm.variables:
             raise StudyError(f"{path}: plant.{t}: the plant {study.plant!r} has no parameter {t!r}")
-    return Variations(factors, seed=int(cfg.get("seed", 1)), samples=int(cfg.get("samples", 8)), fixed=fixed)
+    members = {}
+    for name, values in cfg.get("members", {}).items():
+        if not isinstance(values, dict):
+            raise StudyError(f"{path}: members.{name} is a table of plant parameters")
+        for t in values:
+            if t not in pm.variables:
+                raise StudyError(f"{path}: members.{name}.{t}: the plant {study.plant!r} has no parameter {t!r}")
+        members[name] = dict(values)
+    return Variations(factors, seed=int(cfg.get("seed", 1)), samples=int(cfg.get("samples", 8)), fixed=fixed,
+                      members=members)

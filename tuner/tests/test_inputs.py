@@ -59,11 +59,30 @@ def test_variations_are_seeded_per_sample_and_scale_the_loop_values(dist, tmp_pa
     var = study.load_variations(str(p), cfg)
     a, b = var.draw(cfg, 4), var.draw(cfg, 6)
     assert a == b[:4]  # sample i does not depend on n
+    coulomb, static = (float(cfg.value_of(cfg.plant, n)) for n in ("coulombFriction", "staticFriction"))
+    assert coulomb > 0 and static > coulomb  # the loop's values (the plant FMU's start values)
     for values, plant in a:
         f = values["friction"]
         assert 0.5 <= f <= 2.0
-        assert plant["coulombFriction"] == pytest.approx(1000.0 * f)
-        assert plant["staticFriction"] == pytest.approx(1200.0 * f)
+        assert plant["coulombFriction"] == pytest.approx(coulomb * f)
+        assert plant["staticFriction"] == pytest.approx(static * f)
+
+
+def test_family_members_take_turns_and_their_values_are_what_the_factors_scale(dist, tmp_path):
+    cfg = study.load_study(None, {})
+    p = tmp_path / "v.toml"
+    p.write_text('[members.default]\n[members.heavy]\ncarriageMass = 900.0\n'
+                 '[vary.mass]\nscale = ["carriageMass"]\ndist = "uniform"\nlow = 0.7\nhigh = 1.3\n')
+    var = study.load_variations(str(p), cfg)
+    draws = var.draw(cfg, 4)
+    assert [v["member"] for v, _ in draws] == ["default", "heavy", "default", "heavy"]
+    base = float(cfg.value_of(cfg.plant, "carriageMass"))
+    for values, plant in draws:
+        member_mass = 900.0 if values["member"] == "heavy" else base
+        assert plant["carriageMass"] == pytest.approx(member_mass * values["mass"])
+    p.write_text('[members.bad]\nplantMass = 1.0\n')
+    with pytest.raises(study.StudyError, match="members.bad.plantMass"):
+        study.load_variations(str(p), cfg)
 
 
 def test_the_ssv_is_valid_ssp_1_0_and_the_validator_can_fail(tmp_path):
