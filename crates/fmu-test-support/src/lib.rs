@@ -12,3 +12,22 @@
 
 pub mod abi;
 pub mod loader;
+
+/// Asserts that the docs page `page` (a path under `docs/src/`) states `phrase` word for word.
+/// The tests that count something a page quotes (the misuse matrix's calls, the refused
+/// parameter values) build the phrase from their own count, so the page cannot keep a number
+/// the code no longer gives.
+pub fn assert_the_docs_state(page: &str, phrase: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../docs/src")
+        .join(page);
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    assert!(
+        text.contains(phrase),
+        "docs/src/{page} does not state \"{phrase}\" (the count this test made): update the page"
+    );
+}

@@ -289,23 +289,43 @@ fn during_the_run<M: Model>(front: Front, table: &[Case], input: &str, level: f6
 #[test]
 fn every_invalid_parameter_value_is_refused_naming_it_before_the_run() {
     for &front in FRONTS {
-        let (n, set, exit) = before_the_run::<KesoAsmcModel>(front, KESO_ASMC);
-        println!("{front:?} KesoAsmc: {n} cases, {set} refused at the set, {exit} at exitInitializationMode");
-        assert!(exit > 0 && set > 0);
-        let (n, set, exit) = before_the_run::<EhaPlantModel>(front, EHA_PLANT);
-        println!("{front:?} EhaPlant: {n} cases, {set} refused at the set, {exit} at exitInitializationMode");
-        assert!(exit > 0 && set > 0);
+        let counts = [
+            ("KesoAsmc", before_the_run::<KesoAsmcModel>(front, KESO_ASMC)),
+            ("EhaPlant", before_the_run::<EhaPlantModel>(front, EHA_PLANT)),
+        ];
+        for (model, (n, set, exit)) in counts {
+            println!("{front:?} {model}: {n} cases, {set} refused at the set, {exit} at exitInitializationMode");
+            assert!(exit > 0 && set > 0);
+            // The hardening page quotes these counts (the same for both front ends).
+            fmu_test_support::assert_the_docs_state(
+                "developer/hardening.md",
+                &format!("{model} {n} cases ({set} refused at the set, {exit} at exitInitializationMode)"),
+            );
+        }
     }
 }
 
 #[test]
 fn an_invalid_tunable_set_in_step_mode_is_refused_at_the_set_and_changes_nothing() {
     for &front in FRONTS {
-        let n = during_the_run::<KesoAsmcModel>(front, KESO_ASMC, "x_ref", 0.01);
-        println!("{front:?} KesoAsmc: {n} tunable cases refused at the set");
-        assert!(n > 0);
-        let n = during_the_run::<EhaPlantModel>(front, EHA_PLANT, "u", 1.0);
-        println!("{front:?} EhaPlant: {n} tunable cases refused at the set");
-        assert!(n > 0);
+        let counts = [
+            (
+                "KesoAsmc",
+                during_the_run::<KesoAsmcModel>(front, KESO_ASMC, "x_ref", 0.01),
+            ),
+            (
+                "EhaPlant",
+                during_the_run::<EhaPlantModel>(front, EHA_PLANT, "u", 1.0),
+            ),
+        ];
+        for (model, n) in counts {
+            println!("{front:?} {model}: {n} tunable cases refused at the set");
+            assert!(n > 0);
+            // Quoted by the hardening page (the same for both front ends).
+            fmu_test_support::assert_the_docs_state(
+                "developer/hardening.md",
+                &format!("{model} in Step Mode: {n} tunable cases refused at the set"),
+            );
+        }
     }
 }

@@ -463,6 +463,28 @@ fn misuse_matrix() {
                 );
             }
         }
+        // The hardening page quotes the size of each matrix: functions x states reached, calls.
+        let states = |poisoned: bool| {
+            STATES
+                .into_iter()
+                .filter(|&s| reaches(front, s) && (poisoned || s != St::Poisoned))
+                .count()
+        };
+        let version = match front {
+            Front::Fmi3 => "FMI 3.0",
+            #[cfg(feature = "fmi2")]
+            Front::Fmi2 => "FMI 2.0",
+        };
+        fmu_test_support::assert_the_docs_state(
+            "developer/hardening.md",
+            &format!(
+                "{version}: fixture {} functions x {} states, {n1} calls; KesoAsmc {} functions x {} states, {n2} calls",
+                m1.len(),
+                states(true),
+                m2.len(),
+                states(false)
+            ),
+        );
         text.clear();
         text.push_str(&render(
             front,
