@@ -172,3 +172,56 @@ fn every_observer_can_be_re_discretized_for_tiny_and_long_intervals() {
         }
     }
 }
+
+#[test]
+fn a_bandwidth_lowered_for_a_longer_interval_is_the_one_both_differentiators_use() {
+    // Both differentiators at the limit for Ts: a 4 Ts interval lowers them to a quarter.
+    let w = MAX_BANDWIDTH_PERIOD_PRODUCT / 1e-3;
+    let mut cfg = ControllerConfig {
+        reference_differentiator_bandwidth: w,
+        ..ControllerConfig::default()
+    };
+    cfg.adaptation.differentiator_bandwidth = w;
+    let mut moved = Controller::new(&cfg).unwrap();
+    moved.set_period(4e-3).unwrap();
+    let [w_ref, w_s] = moved.bandwidths();
+    assert!(w_ref < w / 3.9 && w_s < w / 3.9, "{w_ref} {w_s}");
+    // The same as a controller configured with the lowered bandwidths at 4 Ts.
+    let mut lowered = ControllerConfig {
+        sample_period: 4e-3,
+        reference_differentiator_bandwidth: w_ref,
+        ..cfg
+    };
+    lowered.adaptation.differentiator_bandwidth = w_s;
+    let built = Controller::new(&lowered).unwrap();
+    assert_eq!(
+        closed_loop(moved, 4e-3, 2000),
+        closed_loop(built, 4e-3, 2000)
+    );
+}
+
+#[test]
+fn reconfiguring_keeps_an_interval_set_by_set_period_unless_the_sample_period_changes() {
+    let cfg = ControllerConfig::default();
+    let mut c = Controller::new(&cfg).unwrap();
+    c.set_period(4e-3).unwrap();
+    // A re-tune that leaves Ts alone keeps the 4 Ts interval ...
+    let retuned = ControllerConfig {
+        surface_lambda: 50.0,
+        ..cfg
+    };
+    c.reconfigure(&retuned).unwrap();
+    assert_eq!(c.period(), 4e-3);
+    assert_eq!(c.config().surface_lambda, 50.0);
+    // ... one that changes Ts discretizes for the new Ts.
+    let faster = ControllerConfig {
+        sample_period: 0.5e-3,
+        ..retuned
+    };
+    c.reconfigure(&faster).unwrap();
+    assert_eq!(c.period(), 0.5e-3);
+    // And without set_period, a re-tune at Ts stays at Ts.
+    let mut plain = Controller::new(&cfg).unwrap();
+    plain.reconfigure(&retuned).unwrap();
+    assert_eq!(plain.period(), cfg.sample_period);
+}
