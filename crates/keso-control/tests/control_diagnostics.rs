@@ -229,3 +229,31 @@ fn observe_only_reports_the_applied_command_the_estimates_and_the_initial_gain()
     assert_eq!(observing.diagnostics().command, applied);
     assert!(applied.abs() > 0.1);
 }
+
+#[test]
+fn starting_at_rest_on_the_reference_gives_no_kick_with_the_differentiator_and_the_prefilter() {
+    let mut with_prefilter = ControllerConfig::default();
+    with_prefilter.observer.prefilter_cutoff_hz = Some(50.0);
+    for cfg in [ControllerConfig::default(), with_prefilter] {
+        // The plant rests at 0.3 m with the reference there: the tracking differentiator and
+        // the low-pass must start there at rest (seeded), not ramp up from 0.
+        let mut c = Controller::new(&cfg).unwrap();
+        for _ in 0..3 {
+            let u = c.step(&Measurement {
+                y: 0.3,
+                reference: Reference::position(0.3),
+                known_state: None,
+            });
+            assert!(u.abs() < 1e-9, "{cfg:?}: u = {u}");
+            assert!(c.diagnostics().sliding_variable.abs() < 1e-9);
+        }
+        // Likewise after a reset at a new resting position.
+        c.reset(0.5);
+        let u = c.step(&Measurement {
+            y: 0.5,
+            reference: Reference::position(0.5),
+            known_state: None,
+        });
+        assert!(u.abs() < 1e-9, "{cfg:?}: after reset u = {u}");
+    }
+}

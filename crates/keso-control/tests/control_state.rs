@@ -85,3 +85,70 @@ fn export_writes_every_word_of_the_state_and_the_last_two_are_the_saturated_and_
     b.import_state(&words).unwrap();
     assert_eq!(b.diagnostics(), c.diagnostics());
 }
+
+#[test]
+fn import_refuses_a_flag_that_is_neither_0_nor_1_and_takes_any_finite_word_next_to_it() {
+    const PID: usize = ADAPTIVE + ADAPTIVE_STATE_LEN;
+    // The flags: the adaptation's and the PID's "has a previous sample", needs_seed and
+    // needs_reference_seed, saturated and fault.
+    let flags = [
+        PID - 1,
+        PID + 3,
+        PREVIOUS_COMMAND + 2,
+        PREVIOUS_COMMAND + 3,
+        STATE_LEN - 2,
+        STATE_LEN - 1,
+    ];
+    let mut c = Controller::new(&ControllerConfig::default()).unwrap();
+    c.step(&Measurement {
+        y: 0.01,
+        reference: trapezoidal_reference(0.0),
+        known_state: None,
+    });
+    let words = exported(&c);
+    for i in flags {
+        assert!(
+            words[i] == 0.0 || words[i] == 1.0,
+            "word {i} = {}",
+            words[i]
+        );
+        let mut bad = words;
+        bad[i] = 0.5;
+        assert!(
+            c.import_state(&bad).is_err(),
+            "flag word {i} = 0.5 accepted"
+        );
+    }
+    for i in (0..STATE_LEN).filter(|i| !flags.contains(i)) {
+        let mut other = words;
+        other[i] = 0.37;
+        assert!(c.import_state(&other).is_ok(), "word {i} = 0.37 refused");
+    }
+}
+
+#[test]
+fn export_and_import_with_the_prefilter_give_a_bitwise_identical_continuation() {
+    let mut cfg = ControllerConfig::default();
+    cfg.observer.prefilter_cutoff_hz = Some(50.0);
+    let mut a = Controller::new(&cfg).unwrap();
+    let mut eha = NominalEha::new(PhysicalParameters::TABLE_1.nominal().unwrap(), 0.0);
+    let mut step = |c: &mut Controller, eha: &NominalEha, k: usize| {
+        c.step(&Measurement {
+            y: eha.state[0] + 1e-5 * (k as f64 * 0.37).sin(),
+            reference: trapezoidal_reference(k as f64 * 1e-3),
+            known_state: None,
+        })
+    };
+    for k in 0..1200 {
+        let u = step(&mut a, &eha, k);
+        eha.advance(1e-3, 10, u, 0.1);
+    }
+    let mut b = Controller::new(&cfg).unwrap();
+    b.import_state(&exported(&a)).unwrap();
+    assert_eq!(exported(&b), exported(&a));
+    for k in 1200..1400 {
+        let (ua, ub) = (step(&mut a, &eha, k), step(&mut b, &eha, k));
+        assert_eq!(ua.to_bits(), ub.to_bits(), "k = {k}");
+        eha.advance(1e-3, 10, ua, 0.1);
+    }
+}

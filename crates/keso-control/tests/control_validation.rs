@@ -2,9 +2,10 @@
 //! of these checks that the other tests did not catch): each bad value is refused naming its
 //! parameter, each good value next to it is accepted.
 
+use keso_control::observer::leso_model_based_gain;
 use keso_control::{
-    Controller, ControllerConfig, ControllerKind, ReferenceDerivatives,
-    MAX_BANDWIDTH_PERIOD_PRODUCT,
+    ConfigError, Controller, ControllerConfig, ControllerKind, ObserverKind, PhysicalParameters,
+    ReferenceDerivatives, MAX_BANDWIDTH_PERIOD_PRODUCT,
 };
 
 fn refused_naming(cfg: &ControllerConfig) -> Vec<&'static str> {
@@ -76,4 +77,35 @@ fn the_bandwidth_limit_has_a_relative_rounding_margin_and_no_more() {
     };
     assert_eq!(ok.bandwidths_for(2.0 * ts)[0], limit / 2.0);
     assert!(Controller::new(&ok).is_ok());
+}
+
+#[test]
+fn an_observer_whose_discretization_has_a_pole_at_one_is_refused_as_unstable() {
+    // w0 = 1e-20 rad/s: the continuous poles are stable, but e^{-w0 Ts} rounds to 1.
+    for kind in [
+        ObserverKind::LesoIntegratorChain,
+        ObserverKind::LesoModelBased,
+    ] {
+        let mut cfg = ControllerConfig::default();
+        cfg.observer.kind = kind;
+        cfg.observer.bandwidth = 1e-20;
+        assert_eq!(
+            Controller::new(&cfg).err(),
+            Some(ConfigError::Unstable("discretized observer")),
+            "{kind:?}"
+        );
+        // A usable bandwidth is accepted.
+        cfg.observer.bandwidth = 100.0;
+        assert!(Controller::new(&cfg).is_ok(), "{kind:?}");
+    }
+}
+
+#[test]
+fn a_model_based_leso_gain_that_overflows_is_refused_as_a_non_finite_gain() {
+    let plant = PhysicalParameters::TABLE_1.nominal().unwrap();
+    assert_eq!(
+        leso_model_based_gain(&plant, 1e100).err(),
+        Some(ConfigError::Riccati("non-finite gain"))
+    );
+    assert!(leso_model_based_gain(&plant, 100.0).is_ok());
 }
