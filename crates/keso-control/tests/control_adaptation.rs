@@ -164,3 +164,49 @@ fn k_max_may_equal_k_b_and_k_min_but_not_be_below_either() {
         ["max_gain", "min_gain"]
     );
 }
+
+/// S_c M for a row vector S_c and a 3x3 matrix M.
+fn row_times(s: [f64; 3], m: [[f64; 3]; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|j| (0..3).map(|i| s[i] * m[i][j]).sum())
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[test]
+fn the_law_is_eq_15_with_s_c_equal_to_lambda_squared_two_lambda_one() {
+    use keso_control::smc::SlidingSurface;
+    let plant = keso_control::PhysicalParameters::TABLE_1.nominal().unwrap();
+    let lambda = 40.0;
+    let surface = SlidingSurface::new(lambda, plant).unwrap();
+    let s_c = [lambda * lambda, 2.0 * lambda, 1.0];
+    let a = [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, plant.a1, plant.a2]];
+    let b = [0.0, 0.0, plant.b];
+    let x_hat = [0.31, 0.42, -2.5];
+    // X_d' = [x_d', x_d'', x_d'''].
+    let xd_dot = [0.5, -3.0, 40.0];
+    let error = [0.002, -0.01, 0.3];
+    let (d_hat, k_s) = (0.8, 450.0);
+    // (14)
+    let s = surface.sliding_variable(error);
+    assert!((s - dot(s_c, error)).abs() < 1e-12 * s.abs().max(1.0));
+    // (15), term by term, then whole.
+    let reference_term = surface.reference_term(xd_dot[0], xd_dot[1], xd_dot[2]);
+    assert!((reference_term - dot(s_c, xd_dot)).abs() < 1e-9);
+    let model_term = surface.model_term(x_hat);
+    assert!((model_term - dot(row_times(s_c, a), x_hat)).abs() < 1e-9);
+    let s_c_b = dot(s_c, b);
+    for action in [k_s * LAYER.apply(s), k_s * SwitchingFunction::Sign.apply(s)] {
+        let u_eq = surface.equivalent_command(reference_term, model_term, d_hat);
+        let u = surface.command(u_eq, action);
+        let eq_15 = (dot(s_c, xd_dot) - dot(row_times(s_c, a), x_hat) - action) / s_c_b - d_hat;
+        assert!(
+            (u - eq_15).abs() < 1e-9 * eq_15.abs().max(1.0),
+            "{u} vs {eq_15}"
+        );
+        // The switching action a command delivers is the one it was made with.
+        let delivered = surface.delivered_switching(u_eq, u);
+        assert!((delivered - action).abs() < 1e-9 * action.abs().max(1.0));
+    }
+}
