@@ -1,0 +1,295 @@
+"""The mutation-testing report of docs/src/developer/mutation.md, summarised and generated.
+
+    scripts/mutants.sh             # run cargo-mutants (slow), then `mutants.py --write`
+    scripts/mutants.py --write     # summarise target/mutation/*/mutants.out into mutants.json, render
+    scripts/mutants.py --render    # regenerate the page's blocks from mutants.json only
+    scripts/mutants.py --check     # the page's blocks are what mutants.json renders to
+
+cargo-mutants writes, per part (`control`: crates/keso-control; `glue`: fmus/KesoAsmc/src/model.rs),
+target/mutation/<part>/mutants.out/outcomes.json: one record per mutant with its outcome
+(CaughtMutant, MissedMutant, Unviable = does not build, Timeout). `scripts/mutants.sh retest`
+re-tests the mutants the last full run missed (after new tests were written) into
+target/mutation/<part>-retest/. The compact summary docs/src/developer/mutants.json keeps the
+counts per file and outcome, the names of the missed and timed-out mutants, what the re-test
+gave for them, the run times, the mutants the configuration (.cargo/mutants.toml) excludes with
+their counts, the test that now kills each mutant the re-test caught, and, kept by hand from
+run to run, the `reasons`: for each mutant still missed, why it is equivalent. The blocks of the page are rendered from
+it between `<!-- BEGIN mutants NAME ... -->` and `<!-- END mutants NAME -->`; `--check` fails
+when they differ, or when a missed mutant has no reason.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import fnmatch
+import json
+import pathlib
+import re
+import subprocess
+import sys
+import tomllib
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+PAGE = ROOT / "docs" / "src" / "developer" / "mutation.md"
+DATA = ROOT / "docs" / "src" / "developer" / "mutants.json"
+OUT = ROOT / "target" / "mutation"  # (target/mutants/ is the `mutants` profile's build)
+CONFIG = ROOT / ".cargo" / "mutants.toml"
+COMMAND = "scripts/mutants.sh"
+
+# The parts of the run: what cargo-mutants is given (as in scripts/mutants.sh) and the title.
+PARTS = {
+    "control": (["-p", "keso-control"], "control core (crates/keso-control)"),
+    "glue": (["-p", "keso-asmc-fmu", "-f", "fmus/KesoAsmc/src/model.rs"], "KesoAsmc FMU glue (fmus/KesoAsmc/src/model.rs)"),
+}
+OUTCOMES = {"CaughtMutant": "caught", "MissedMutant": "missed", "Unviable": "unviable", "Timeout": "timeout"}
+COLUMNS = ["caught", "missed", "timeout", "unviable"]
+
+
+# ------------------------------------------------------------------------------------------
+# Summarising a run
+# ------------------------------------------------------------------------------------------
+
+
+def mutants_of(outcomes: dict) -> list[tuple[str, str, str]]:
+    """(file, name, outcome) of every mutant record of an outcomes.json."""
+    return [(f, n, o) for f, n, o, _ in records(outcomes)]
+
+
+def records(outcomes: dict) -> list[tuple[str, str, str, str | None]]:
+    """(file, name, outcome, log path) of every mutant record of an outcomes.json."""
+    rows = []
+    for o in outcomes["outcomes"]:
+        s = o["scenario"]
+        if not isinstance(s, dict) or "Mutant" not in s:
+            continue  # the baseline
+        m = s["Mutant"]
+        rows.append((m["file"], m["name"], OUTCOMES.get(o["summary"], o["summary"]), o.get("log_path")))
+    return rows
+
+
+FAIL = re.compile(r"^\s+FAIL \[[^\]]*\] \([^)]*\) (\S+) (\S+)\s*$")
+
+
+def first_failure(log: pathlib.Path) -> str | None:
+    """The first test nextest reports failing in a mutant's log, as `binary::test`."""
+    if not log.exists():
+        return None
+    for line in log.read_text(errors="replace").splitlines():
+        m = FAIL.match(line)
+        if m:
+            return f"{m.group(1).split('::', 1)[-1]}::{m.group(2)}"
+    return None
+
+
+def excluded(part: str) -> list[dict]:
+    """The mutants the configuration excludes, per exclusion, counted from the list cargo-mutants
+    gives without the configuration."""
+    cfg = tomllib.loads(CONFIG.read_text())
+    args, _ = PARTS[part]
+    listed = subprocess.run(["cargo", "mutants", "--list", "--no-config", *args], cwd=ROOT,
+                            capture_output=True, text=True, check=True).stdout.splitlines()
+    out = []
+    for glob in cfg.get("exclude_globs", []):
+        n = sum(1 for line in listed if fnmatch.fnmatch(line.split(":", 1)[0], glob))
+        if n:
+            out.append({"by": f"exclude_globs {glob}", "mutants": n})
+    for rx in cfg.get("exclude_re", []):
+        n = sum(1 for line in listed
+                if re.search(rx, line) and not any(fnmatch.fnmatch(line.split(":", 1)[0], g)
+                                                   for g in cfg.get("exclude_globs", [])))
+        if n:
+            out.append({"by": f"exclude_re {rx}", "mutants": n})
+    return out
+
+
+def seconds(outcomes: dict) -> int:
+    """The run's wall time, baseline build included."""
+    t = [datetime.datetime.fromisoformat(outcomes[k][:26].rstrip("Z") + "+00:00") for k in ("start_time", "end_time")]
+    return round((t[1] - t[0]).total_seconds())
+
+
+def summarise(part: str, old: dict) -> dict | None:
+    base = OUT / part / "mutants.out" / "outcomes.json"
+    if not base.exists():
+        return None
+    full = json.loads(base.read_text())
+    if not full.get("end_time"):
+        raise SystemExit(f"{base}: the run has not finished (no end_time)")
+    files: dict[str, dict[str, int]] = {}
+    names: dict[str, list[str]] = {"missed": [], "timeout": []}
+    for file, name, outcome in mutants_of(full):
+        counts = files.setdefault(file, {c: 0 for c in COLUMNS})
+        counts[outcome] = counts.get(outcome, 0) + 1
+        if outcome in names:
+            names[outcome].append(name)
+    d = {
+        "cargo_mutants": full["cargo_mutants_version"],
+        "start": full["start_time"][:19] + "Z",
+        "seconds": seconds(full),
+        "files": files,
+        "missed": sorted(names["missed"]),
+        "timeout": sorted(names["timeout"]),
+        "excluded": excluded(part),
+    }
+    retest = OUT / f"{part}-retest" / "mutants.out" / "outcomes.json"
+    if retest.exists():
+        r = json.loads(retest.read_text())
+        again = {name: (outcome, log) for _, name, outcome, log in records(r)}
+        d["retest"] = {
+            "start": r["start_time"][:19] + "Z",
+            "seconds": seconds(r),
+            "outcomes": {n: again[n][0] for n in d["missed"] + d["timeout"] if n in again},
+            # The test that now fails on each mutant the re-test caught.
+            "killed_by": {n: first_failure(retest.parent / again[n][1]) for n in d["missed"] + d["timeout"]
+                          if n in again and again[n][0] == "caught" and again[n][1]},
+        }
+    return d
+
+
+# ------------------------------------------------------------------------------------------
+# Rendering
+# ------------------------------------------------------------------------------------------
+
+
+def now(p: dict, name: str) -> str:
+    """The outcome of a mutant the full run missed or timed out, after the re-test if any."""
+    return p.get("retest", {}).get("outcomes", {}).get(name, "missed" if name in p["missed"] else "timeout")
+
+
+def pct(a: int, b: int) -> str:
+    return f"{100 * a / b:.1f} %" if b else "–"
+
+
+def minutes(s) -> str:
+    return f"{s / 60:.0f} min" if s is not None else "not recorded"
+
+
+def render_summary(d: dict) -> str:
+    lines = ["| part | file | mutants | caught | missed | timeout | unviable | caught of viable |",
+             "|---|---|---|---|---|---|---|---|"]
+    notes = []
+    for part, (_, title) in PARTS.items():
+        p = d["parts"].get(part)
+        if p is None:
+            lines.append(f"| {title} | – | not run | | | | | |")
+            continue
+        total = {c: 0 for c in COLUMNS}
+        for file in sorted(p["files"]):
+            c = p["files"][file]
+            for k in COLUMNS:
+                total[k] += c[k]
+            viable = c["caught"] + c["missed"] + c["timeout"]
+            lines.append(f"| {part} | `{file.rsplit('/', 1)[-1]}` | {sum(c.values())} | "
+                         + " | ".join(str(c[k]) for k in COLUMNS) + f" | {pct(c['caught'], viable)} |")
+        viable = total["caught"] + total["missed"] + total["timeout"]
+        lines.append(f"| **{part}** | **all** | **{sum(total.values())}** | "
+                     + " | ".join(f"**{total[k]}**" for k in COLUMNS) + f" | **{pct(total['caught'], viable)}** |")
+        rest = [n for n in p["missed"] + p["timeout"] if now(p, n) in ("missed", "timeout")]
+        line = (f"- {title}: cargo-mutants {p['cargo_mutants']}, started {p['start']}, "
+                f"{minutes(p['seconds'])} on one core")
+        if "retest" in p:
+            killed = len(p["missed"]) + len(p["timeout"]) - len(rest)
+            line += (f"; after the new tests, {killed} of the {len(p['missed']) + len(p['timeout'])} missed or "
+                     f"timed-out mutants are caught (re-test of {p['retest']['start']}): "
+                     f"{pct(total['caught'] + killed, viable)} of the viable mutants caught, {len(rest)} left "
+                     "(below, each with its reason)")
+        notes.append(line)
+    return "\n".join(lines) + "\n\n" + "\n".join(notes) + "\n"
+
+
+def render_missed(d: dict) -> str:
+    lines = ["| part | mutant | full run | after the new tests | why |", "|---|---|---|---|---|"]
+    reasons = d.get("reasons", {})
+    for part in PARTS:
+        p = d["parts"].get(part)
+        if p is None:
+            continue
+        for name in p["missed"] + p["timeout"]:
+            full = "missed" if name in p["missed"] else "timeout"
+            after = now(p, name) if "retest" in p else "not re-tested"
+            killer = p.get("retest", {}).get("killed_by", {}).get(name)
+            why = reasons.get(name) or (f"killed by `{killer}`" if killer else "**no reason given**")
+            lines.append(f"| {part} | `{name}` | {full} | {after} | {why} |")
+    if len(lines) == 2:
+        lines.append("| | none | | | |")
+    return "\n".join(lines) + "\n"
+
+
+def render_excluded(d: dict) -> str:
+    lines = ["| part | excluded by (.cargo/mutants.toml) | mutants |", "|---|---|---|"]
+    for part in PARTS:
+        p = d["parts"].get(part)
+        for e in (p or {}).get("excluded", []):
+            by = e["by"].replace("|", "\\|")  # a regex's | would split the table's cell
+            lines.append(f"| {part} | `{by}` | {e['mutants']} |")
+    return "\n".join(lines) + "\n"
+
+
+BLOCKS = {"summary": render_summary, "missed": render_missed, "excluded": render_excluded}
+
+
+def markers(name: str) -> tuple[str, str]:
+    return (f"<!-- BEGIN mutants {name} (generated: {COMMAND}; check: scripts/mutants.py --check) -->",
+            f"<!-- END mutants {name} -->")
+
+
+def rendered(page: str, d: dict) -> str:
+    for name, fn in BLOCKS.items():
+        start, end = markers(name)
+        if start not in page or end not in page:
+            raise SystemExit(f"{PAGE}: the markers of block `{name}` are missing ({start} ... {end})")
+        a = page.index(start) + len(start)
+        b = page.index(end)
+        page = page[:a] + "\n" + fn(d) + page[b:]
+    return page
+
+
+def unexplained(d: dict) -> list[str]:
+    """The missed or timed-out mutants that neither a new test kills nor a reason explains."""
+    reasons = d.get("reasons", {})
+    return [n for p in d["parts"].values() for n in p["missed"] + p["timeout"]
+            if not reasons.get(n) and now(p, n) != "caught"]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    g = ap.add_mutually_exclusive_group(required=True)
+    g.add_argument("--check", action="store_true", help="fail if the page's blocks are not what mutants.json renders to")
+    g.add_argument("--render", action="store_true", help="regenerate the page's blocks from mutants.json")
+    g.add_argument("--write", action="store_true", help="summarise target/mutation/ into mutants.json, then render")
+    args = ap.parse_args(argv)
+    old = json.loads(DATA.read_text()) if DATA.exists() else {"parts": {}, "reasons": {}}
+    if args.write:
+        d = {"parts": dict(old.get("parts", {})), "reasons": old.get("reasons", {})}
+        for part in PARTS:
+            p = summarise(part, old)
+            if p is not None:
+                d["parts"][part] = p
+        DATA.write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")
+        print(f"wrote {DATA.relative_to(ROOT)}")
+    else:
+        d = old
+    page = PAGE.read_text()
+    new = rendered(page, d)
+    if args.check:
+        if new != page:
+            print(f"{PAGE.relative_to(ROOT)}: the mutation blocks are not what {DATA.relative_to(ROOT)} "
+                  f"renders to; run scripts/mutants.py --render", file=sys.stderr)
+            return 1
+        missing = unexplained(d)
+        if missing:
+            print(f"{DATA.relative_to(ROOT)}: no reason given for " + "; ".join(missing), file=sys.stderr)
+            return 1
+        print(f"{PAGE.relative_to(ROOT)}: mutation blocks up to date with {DATA.relative_to(ROOT)}")
+        return 0
+    PAGE.write_text(new)
+    print(f"rendered {PAGE.relative_to(ROOT)}")
+    missing = unexplained(d)
+    if missing:
+        print(f"{len(missing)} missed mutants neither killed by a re-test nor explained (add a reason "
+              f"to `reasons` in {DATA.relative_to(ROOT)}), e.g. {missing[0]}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
