@@ -40,7 +40,11 @@ fn at(c: &AdaptationConfig, gain: f64, sliding: f64, action: f64) -> AdaptiveGai
 
 #[test]
 fn the_first_sample_has_nothing_to_pair_so_k_s0_is_k_b_and_k_s_stays() {
-    let c = AdaptationConfig::default();
+    // k_min below k_b, so that a fall would show.
+    let c = AdaptationConfig {
+        min_gain: 100.0,
+        ..AdaptationConfig::default()
+    };
     let mut a = AdaptiveGain::new(&c, TS).unwrap();
     assert_eq!(a.gain(), c.base_gain);
     a.update(0.3, &LAYER, false);
@@ -209,4 +213,47 @@ fn the_law_is_eq_15_with_s_c_equal_to_lambda_squared_two_lambda_one() {
         let delivered = surface.delivered_switching(u_eq, u);
         assert!((delivered - action).abs() < 1e-9 * action.abs().max(1.0));
     }
+}
+
+#[test]
+fn paired_k_s0_is_the_change_of_s_over_ts_plus_the_last_delivered_action_plus_k_b() {
+    let c = AdaptationConfig::default();
+    let (s_prev, s, action) = (0.1, 0.15, -120.0);
+    let delta = (s - s_prev) / TS + action;
+    // The differentiator settled on delta: its output is delta itself.
+    let mut a = at(&c, 200.0, s_prev, action);
+    let mut words = a.export();
+    words[2] = delta;
+    words[4] = delta;
+    a.import(words);
+    a.update(s, &LAYER, false);
+    let expected = delta.abs() + c.base_gain;
+    assert!(
+        (a.desired_gain() - expected).abs() < 1e-9,
+        "{} vs {expected}",
+        a.desired_gain()
+    );
+}
+
+#[test]
+fn literal_k_s0_is_the_derivative_of_s_plus_k_s_times_the_switching_function_plus_k_b() {
+    let c = AdaptationConfig::default();
+    // s ramps at 50 /s; the differentiator (s + w)^2 is in its ramp steady state (lag 2 slope / w,
+    // derivative = slope), which its ramp-exact discretization keeps.
+    let (slope, s_prev) = (50.0, 0.15);
+    let s = s_prev + slope * TS;
+    let mut a = AdaptiveGain::new(&c, TS).unwrap();
+    let mut words = a.export();
+    words[2] = s_prev - 2.0 * slope / c.differentiator_bandwidth;
+    words[3] = slope;
+    words[4] = s_prev;
+    a.import(words);
+    let k_s = a.gain();
+    a.update(s, &LAYER, true);
+    let expected = (slope + k_s * LAYER.apply(s)).abs() + c.base_gain;
+    assert!(
+        (a.desired_gain() - expected).abs() < 1e-6,
+        "{} vs {expected}",
+        a.desired_gain()
+    );
 }
