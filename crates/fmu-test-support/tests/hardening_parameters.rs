@@ -290,8 +290,14 @@ fn during_the_run<M: Model>(front: Front, table: &[Case], input: &str, level: f6
 fn every_invalid_parameter_value_is_refused_naming_it_before_the_run() {
     for &front in FRONTS {
         let counts = [
-            ("KesoAsmc", before_the_run::<KesoAsmcModel>(front, KESO_ASMC)),
-            ("EhaPlant", before_the_run::<EhaPlantModel>(front, EHA_PLANT)),
+            (
+                "KesoAsmc",
+                before_the_run::<KesoAsmcModel>(front, KESO_ASMC),
+            ),
+            (
+                "EhaPlant",
+                before_the_run::<EhaPlantModel>(front, EHA_PLANT),
+            ),
         ];
         for (model, (n, set, exit)) in counts {
             println!("{front:?} {model}: {n} cases, {set} refused at the set, {exit} at exitInitializationMode");

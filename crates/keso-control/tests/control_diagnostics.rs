@@ -96,13 +96,16 @@ fn a_command_clipped_by_a_rounding_error_only_is_not_reported_as_saturated() {
     }
 }
 
+/// Makes one value of a reference unusable.
+type Spoil = fn(&mut Reference);
+
 #[test]
 fn a_bad_reference_alone_holds_u_and_the_estimates_keep_following_y() {
     let supplied = ControllerConfig {
         reference_derivatives: ReferenceDerivatives::Supplied,
         ..ControllerConfig::default()
     };
-    let bad_references: [(ControllerConfig, fn(&mut Reference)); 5] = [
+    let bad_references: [(ControllerConfig, Spoil); 5] = [
         (ControllerConfig::default(), |r| r.position = f64::NAN),
         (supplied, |r| r.position = 1e300),
         (supplied, |r| r.velocity = f64::NAN),

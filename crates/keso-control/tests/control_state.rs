@@ -132,7 +132,7 @@ fn export_and_import_with_the_prefilter_give_a_bitwise_identical_continuation() 
     cfg.observer.prefilter_cutoff_hz = Some(50.0);
     let mut a = Controller::new(&cfg).unwrap();
     let mut eha = NominalEha::new(PhysicalParameters::TABLE_1.nominal().unwrap(), 0.0);
-    let mut step = |c: &mut Controller, eha: &NominalEha, k: usize| {
+    let step = |c: &mut Controller, eha: &NominalEha, k: usize| {
         c.step(&Measurement {
             y: eha.state[0] + 1e-5 * (k as f64 * 0.37).sin(),
             reference: trapezoidal_reference(k as f64 * 1e-3),
