@@ -872,6 +872,80 @@ mod tests {
         assert!(e.message.contains("k_max"), "{}", e.message);
     }
 
+    #[test]
+    fn zero_selects_sgn_no_prefilter_and_no_rate_limit_and_a_positive_value_uses_it() {
+        let mut values = Values::start(&MODEL_INFO);
+        values[BOUNDARYLAYER] = 0.0;
+        values[F_C] = 0.0;
+        values[DU_MAX] = 0.0;
+        let c = config_from(&values).unwrap();
+        assert_eq!(c.switching, SwitchingFunction::Sign);
+        assert_eq!(c.observer.prefilter_cutoff_hz, None);
+        assert_eq!(c.limits.max_rate, f64::INFINITY);
+        assert!(Controller::new(&c).is_ok());
+        values[BOUNDARYLAYER] = 0.3;
+        values[F_C] = 40.0;
+        values[DU_MAX] = 500.0;
+        let c = config_from(&values).unwrap();
+        assert_eq!(c.switching, SwitchingFunction::BoundaryLayer { width: 0.3 });
+        assert_eq!(c.observer.prefilter_cutoff_hz, Some(40.0));
+        assert_eq!(c.limits.max_rate, 500.0);
+    }
+
+    #[test]
+    fn each_kind_of_refusal_leads_with_the_fmu_variable_and_says_what_to_set() {
+        use keso_control::ConfigError as E;
+        let cases = [
+            (
+                E::NotFinite {
+                    name: "surface_lambda",
+                    value: f64::NAN,
+                },
+                "`lambda`",
+                "set `lambda` to a finite value",
+            ),
+            (
+                E::NotPositive {
+                    name: "surface_lambda",
+                    value: -1.0,
+                },
+                "`lambda`",
+                "set `lambda` > 0",
+            ),
+            (
+                E::Negative {
+                    name: "fixed_switching_gain",
+                    value: -1.0,
+                },
+                "`k_s_fixed`",
+                "set `k_s_fixed` >= 0",
+            ),
+            (
+                E::OutOfOrder {
+                    name: "max_gain",
+                    value: 100.0,
+                    other: "base_gain",
+                    other_value: 200.0,
+                },
+                "`k_max`",
+                "must be >= `k_b` = 200",
+            ),
+            (
+                E::OutOfRange {
+                    name: "reference_differentiator_bandwidth",
+                    value: 5000.0,
+                    reason: "too high",
+                },
+                "`w_ref`",
+                "is out of range: too high",
+            ),
+        ];
+        for (e, leads, says) in cases {
+            let m = config_failure(&e).message;
+            assert!(m.starts_with(leads) && m.contains(says), "{e:?}: {m}");
+        }
+    }
+
     /// Runs 300 samples of a sine reference with a lagging y and a true state that differs
     /// from what the observer can infer from y; returns the FMU's u and x1_hat per sample
     /// next to the plain controller's.
