@@ -893,6 +893,20 @@ mod tests {
     }
 
     #[test]
+    fn with_ts_0_bandwidths_and_a_cut_off_too_high_for_1_ms_still_build_before_the_first_step() {
+        // Above 2 / 1 ms (the differentiators) and 1 / (2 ms) (the low-pass): the provisional
+        // period is shortened for each, so the configuration's checks pass.
+        for (var, value) in [(W_REF, 5000.0), (W_S, 5000.0), (F_C, 600.0)] {
+            let mut values = Values::start(&MODEL_INFO);
+            values[TS] = 0.0;
+            values[var] = value;
+            let c = config_from(&values).unwrap();
+            assert!(c.sample_period < 1e-3, "{value}: {}", c.sample_period);
+            assert!(Controller::new(&c).is_ok(), "{value}");
+        }
+    }
+
+    #[test]
     fn each_kind_of_refusal_leads_with_the_fmu_variable_and_says_what_to_set() {
         use keso_control::ConfigError as E;
         let cases = [
