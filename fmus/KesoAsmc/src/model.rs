@@ -907,6 +907,31 @@ mod tests {
     }
 
     #[test]
+    fn steps_shorter_than_ts_sample_once_per_ts_like_the_plain_controller() {
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let ts = ControllerConfig::default().sample_period;
+        let h = ts / 4.0;
+        let mut plain = Controller::new(&ControllerConfig::default()).unwrap();
+        i.set_float64(&[vr::X_REF], &[0.01]).unwrap();
+        let mut expected = 0.0;
+        for k in 0..12 {
+            let y = 1e-4 * k as f64;
+            i.set_float64(&[vr::Y], &[y]).unwrap();
+            i.do_step(k as f64 * h, h).unwrap();
+            if k % 4 == 0 {
+                expected = plain.step(&Measurement {
+                    y,
+                    reference: Reference::position(0.01),
+                    known_state: None,
+                });
+            }
+            assert_eq!(i.values()[U].to_bits(), expected.to_bits(), "k = {k}");
+        }
+    }
+
+    #[test]
     fn each_kind_of_refusal_leads_with_the_fmu_variable_and_says_what_to_set() {
         use keso_control::ConfigError as E;
         let cases = [
