@@ -932,6 +932,23 @@ mod tests {
     }
 
     #[test]
+    fn back_at_ts_after_a_longer_step_the_controller_is_discretized_for_ts_exactly() {
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let ts = ControllerConfig::default().sample_period;
+        // t accumulates in doubles: the intervals after the 10 Ts step are Ts to rounding only.
+        let mut t = 0.0_f64;
+        for (k, h) in [ts, 10.0 * ts, ts, ts, ts].into_iter().enumerate() {
+            i.set_float64(&[vr::Y], &[1e-4 * k as f64]).unwrap();
+            i.do_step(t, h).unwrap();
+            t += h;
+        }
+        let c = i.model().controller.as_deref().unwrap();
+        assert_eq!(c.period(), ts);
+    }
+
+    #[test]
     fn each_kind_of_refusal_leads_with_the_fmu_variable_and_says_what_to_set() {
         use keso_control::ConfigError as E;
         let cases = [
