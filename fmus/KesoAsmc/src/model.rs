@@ -949,6 +949,32 @@ mod tests {
     }
 
     #[test]
+    fn an_advisor_fraction_weights_each_interval_up_to_a_whole_window_and_starts_above_the_limit() {
+        // Half a window holding: the fraction is 1/2, exactly at a limit of 1/2: no episode yet.
+        let mut e = Episode::new(0.0);
+        assert!(!e.fraction(true, 0.5 * ADVISOR_WINDOW, 0.5));
+        assert_eq!(e.measure, 0.5);
+        // A bit more: above the limit, the episode starts, once.
+        assert!(e.fraction(true, 0.1 * ADVISOR_WINDOW, 0.5));
+        assert!(!e.fraction(true, 0.1 * ADVISOR_WINDOW, 0.5));
+        // An interval longer than the window counts as one whole window.
+        let mut e = Episode::new(0.0);
+        assert!(e.fraction(true, 1.5 * ADVISOR_WINDOW, 0.5));
+        assert_eq!(e.measure, 1.0);
+        // Reported until the fraction falls below the hysteresis share of the limit.
+        let limit = 0.5;
+        let mut falls = 0;
+        while e.reported {
+            e.fraction(false, 0.05 * ADVISOR_WINDOW, limit);
+            falls += 1;
+            if e.reported {
+                assert!(e.measure >= ADVISOR_HYSTERESIS * limit);
+            }
+        }
+        assert!(e.measure < ADVISOR_HYSTERESIS * limit && falls > 1);
+    }
+
+    #[test]
     fn each_kind_of_refusal_leads_with_the_fmu_variable_and_says_what_to_set() {
         use keso_control::ConfigError as E;
         let cases = [
