@@ -975,6 +975,21 @@ mod tests {
     }
 
     #[test]
+    fn an_advisor_duration_starts_once_the_condition_has_held_for_the_limit_and_ends_with_it() {
+        let limit = 0.5;
+        let mut e = Episode::new(f64::NAN);
+        assert!(!e.duration(false, 0.5, limit));
+        assert!(!e.duration(true, 1.0, limit), "just began");
+        assert!(!e.duration(true, 1.25, limit), "held for half the limit");
+        assert!(e.duration(true, 1.5, limit), "held for the limit");
+        assert!(!e.duration(true, 2.0, limit), "reported once");
+        assert!(!e.duration(false, 2.1, limit));
+        assert!(e.measure.is_nan() && !e.reported);
+        assert!(!e.duration(true, 3.0, limit), "a new episode begins");
+        assert!(e.duration(true, 3.5, limit));
+    }
+
+    #[test]
     fn each_kind_of_refusal_leads_with_the_fmu_variable_and_says_what_to_set() {
         use keso_control::ConfigError as E;
         let cases = [
