@@ -989,6 +989,50 @@ mod tests {
         assert!(e.duration(true, 3.5, limit));
     }
 
+    /// The advisor's warnings after one sample closing `dt`, on the start values changed by `set`.
+    fn advised(dt: f64, set: impl Fn(&mut Values)) -> Vec<String> {
+        let mut values = Values::start(&MODEL_INFO);
+        set(&mut values);
+        let c = Controller::new(&config_from(&values).unwrap()).unwrap();
+        let mut said = Vec::new();
+        Advisor::new().observe(&values, &c, 0.0, dt, |m| said.push(m));
+        said
+    }
+
+    #[test]
+    fn the_stroke_warning_is_for_y_or_x_ref_strictly_beyond_it_x_ref_only_when_driving() {
+        let stroke = Values::start(&MODEL_INFO)[ADVISORSTROKE];
+        let says = |y: f64, x_ref: f64, observe_only: bool| {
+            advised(1e-3, |v| {
+                v[Y] = y;
+                v[X1_HAT] = y;
+                v[X_REF] = x_ref;
+                v[OBSERVEONLY] = observe_only;
+            })
+            .iter()
+            .any(|m| m.contains("beyond the plausible stroke"))
+        };
+        assert!(!says(stroke, stroke, false), "at the stroke");
+        assert!(says(2.0 * stroke, 0.0, false), "y alone");
+        assert!(says(0.0, 2.0 * stroke, false), "x_ref alone, driving");
+        assert!(!says(0.0, 2.0 * stroke, true), "x_ref is not used observing only");
+        assert!(says(2.0 * stroke, 0.0, true), "y, observing only");
+    }
+
+    #[test]
+    fn the_disturbance_warning_is_for_d_hat_at_99_percent_of_u_max_or_more() {
+        let u_max = Values::start(&MODEL_INFO)[U_MAX];
+        let says = |d: f64| {
+            // A whole window at that d_hat: the fraction is 1.
+            advised(ADVISOR_WINDOW, |v| v[D_HAT] = d)
+                .iter()
+                .any(|m| m.contains("`d_hat`"))
+        };
+        assert!(says(ADVISOR_DISTURBANCE_SHARE * u_max));
+        assert!(says(-u_max));
+        assert!(!says(0.98 * u_max));
+    }
+
     #[test]
     fn each_kind_of_refusal_leads_with_the_fmu_variable_and_says_what_to_set() {
         use keso_control::ConfigError as E;
