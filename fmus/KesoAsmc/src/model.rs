@@ -1034,6 +1034,22 @@ mod tests {
     }
 
     #[test]
+    fn the_observer_warning_is_for_an_output_error_strictly_beyond_its_limit() {
+        let limit = Values::start(&MODEL_INFO)[ADVISOROBSERVERERROR];
+        let says = |error: f64| {
+            advised(ADVISOR_WINDOW, |v| {
+                v[Y] = error;
+                v[X1_HAT] = 0.0;
+            })
+            .iter()
+            .any(|m| m.contains("observer's output error"))
+        };
+        assert!(!says(limit), "at the limit");
+        assert!(says(1.01 * limit));
+        assert!(says(-1.01 * limit));
+    }
+
+    #[test]
     fn each_kind_of_refusal_leads_with_the_fmu_variable_and_says_what_to_set() {
         use keso_control::ConfigError as E;
         let cases = [
