@@ -1050,6 +1050,31 @@ mod tests {
     }
 
     #[test]
+    fn a_step_of_more_than_1e7_periods_is_discarded_and_short_steps_late_in_a_long_run_are_not() {
+        use fmi_export::status::Severity;
+        let ts = ControllerConfig::default().sample_period;
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let e = i.do_step(0.0, 1e8 * ts).unwrap_err();
+        assert_eq!(e.severity, Severity::Discard, "{}", e.message);
+        i.do_step(0.0, 1e6 * ts).unwrap();
+        // Steps of Ts/4 starting at t = 1e5 s: one sample per Ts, none refused.
+        let t0 = 1e5;
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, t0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        i.set_float64(&[vr::X_REF], &[0.01]).unwrap();
+        let mut us = Vec::new();
+        for k in 0..8 {
+            i.do_step(t0 + k as f64 * ts / 4.0, ts / 4.0).unwrap();
+            us.push(i.values()[U]);
+        }
+        assert_ne!(us[0], us[4], "sampled again after Ts");
+        assert_eq!(us[1], us[0], "no sample inside the first Ts");
+    }
+
+    #[test]
     fn each_kind_of_refusal_leads_with_the_fmu_variable_and_says_what_to_set() {
         use keso_control::ConfigError as E;
         let cases = [
