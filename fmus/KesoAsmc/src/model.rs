@@ -1056,9 +1056,18 @@ mod tests {
         let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
         i.enter_initialization_mode(None, 0.0, None).unwrap();
         i.exit_initialization_mode().unwrap();
-        let e = i.do_step(0.0, 1e8 * ts).unwrap_err();
+        let e = i.do_step(0.0, 2e7 * ts).unwrap_err();
         assert_eq!(e.severity, Severity::Discard, "{}", e.message);
+        assert!(e.message.contains("sample periods"), "{}", e.message);
         i.do_step(0.0, 1e6 * ts).unwrap();
+        // With Ts = 0 (follow the step) the limit is MAX_FOLLOWED_STEP.
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.set_float64(&[vr::TS], &[0.0]).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let e = i.do_step(0.0, 2.0 * MAX_FOLLOWED_STEP).unwrap_err();
+        assert_eq!(e.severity, Severity::Discard, "{}", e.message);
+        assert!(e.message.contains("sample periods"), "{}", e.message);
         // Steps of Ts/4 starting at t = 1e5 s: one sample per Ts, none refused.
         let t0 = 1e5;
         let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
