@@ -1015,7 +1015,10 @@ mod tests {
         assert!(!says(stroke, stroke, false), "at the stroke");
         assert!(says(2.0 * stroke, 0.0, false), "y alone");
         assert!(says(0.0, 2.0 * stroke, false), "x_ref alone, driving");
-        assert!(!says(0.0, 2.0 * stroke, true), "x_ref is not used observing only");
+        assert!(
+            !says(0.0, 2.0 * stroke, true),
+            "x_ref is not used observing only"
+        );
         assert!(says(2.0 * stroke, 0.0, true), "y, observing only");
     }
 
@@ -1068,6 +1071,14 @@ mod tests {
         let e = i.do_step(0.0, 2.0 * MAX_FOLLOWED_STEP).unwrap_err();
         assert_eq!(e.severity, Severity::Discard, "{}", e.message);
         assert!(e.message.contains("sample periods"), "{}", e.message);
+        // The limits themselves are allowed.
+        i.do_step(0.0, MAX_FOLLOWED_STEP).unwrap();
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        // Ts = 2^-10 s: h / Ts = 1e7 exactly.
+        i.set_float64(&[vr::TS], &[1.0 / 1024.0]).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        i.do_step(0.0, MAX_SAMPLES_PER_STEP / 1024.0).unwrap();
         // Steps of Ts/4 starting at t = 1e5 s: one sample per Ts, none refused.
         let t0 = 1e5;
         let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
