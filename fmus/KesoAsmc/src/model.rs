@@ -1095,6 +1095,38 @@ mod tests {
     }
 
     #[test]
+    fn a_serialized_state_taken_between_short_steps_continues_bitwise_like_the_original() {
+        let ts = ControllerConfig::default().sample_period;
+        let mut a = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        a.enter_initialization_mode(None, 0.0, None).unwrap();
+        a.exit_initialization_mode().unwrap();
+        a.set_float64(&[vr::X_REF], &[0.01]).unwrap();
+        // A sample closing a 10 Ts interval, then steps of Ts/4: saved between two samples,
+        // with the controller discretized for 10 Ts and the clock at Ts.
+        let mut t = 0.0;
+        for h in [ts, 10.0 * ts, ts / 4.0, ts / 4.0] {
+            a.do_step(t, h).unwrap();
+            t += h;
+        }
+        let bytes = Instance::<KesoAsmcModel>::serialize(&a.snapshot().unwrap());
+        let mut b = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        b.restore(&Instance::<KesoAsmcModel>::deserialize(&bytes).unwrap());
+        let mut samples = 0;
+        for k in 0..12 {
+            let y = 1e-4 * k as f64;
+            for i in [&mut a, &mut b] {
+                i.set_float64(&[vr::Y], &[y]).unwrap();
+                i.do_step(t, ts / 4.0).unwrap();
+            }
+            let (ua, ub) = (a.values()[U], b.values()[U]);
+            assert_eq!(ua.to_bits(), ub.to_bits(), "k = {k}");
+            samples += usize::from(k > 0 && ua != 0.0);
+            t += ts / 4.0;
+        }
+        assert!(samples > 0);
+    }
+
+    #[test]
     fn each_kind_of_refusal_leads_with_the_fmu_variable_and_says_what_to_set() {
         use keso_control::ConfigError as E;
         let cases = [
