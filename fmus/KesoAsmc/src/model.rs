@@ -1127,6 +1127,28 @@ mod tests {
     }
 
     #[test]
+    fn after_a_step_of_3_ts_steps_of_ts_over_4_sample_on_the_ts_grid_from_its_end() {
+        let ts = ControllerConfig::default().sample_period;
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        i.set_float64(&[vr::X_REF], &[0.01]).unwrap();
+        i.do_step(0.0, 3.0 * ts).unwrap();
+        let mut t = 3.0 * ts;
+        let mut sampled = Vec::new();
+        for k in 0..9 {
+            let before = i.values()[U];
+            // y moves at every step, so each sample changes u.
+            i.set_float64(&[vr::Y], &[1e-4 * (k + 1) as f64]).unwrap();
+            i.do_step(t, ts / 4.0).unwrap();
+            t += ts / 4.0;
+            sampled.push(i.values()[U] != before);
+        }
+        let expected: Vec<bool> = (0..9).map(|k| k % 4 == 0).collect();
+        assert_eq!(sampled, expected);
+    }
+
+    #[test]
     fn each_kind_of_refusal_leads_with_the_fmu_variable_and_says_what_to_set() {
         use keso_control::ConfigError as E;
         let cases = [
