@@ -208,7 +208,7 @@ def render_missed(d: dict) -> str:
             full = "missed" if name in p["missed"] else "timeout"
             after = now(p, name) if "retest" in p else "not re-tested"
             killer = p.get("retest", {}).get("killed_by", {}).get(name)
-            why = reasons.get(name) or (f"killed by `{killer}`" if killer else "**no reason given**")
+            why = reasons.get(name) or (f"new test; the first to fail on it: `{killer}`" if killer else "**no reason given**")
             lines.append(f"| {part} | `{name}` | {full} | {after} | {why} |")
     if len(lines) == 2:
         lines.append("| | none | | | |")

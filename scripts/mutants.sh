@@ -6,7 +6,7 @@
 # docs/src/developer/mutants.json and the table of docs/src/developer/mutation.md
 # (scripts/mutants.py; `scripts/mutants.py --check` verifies the table, run by fmu-tests/).
 #
-# Slow, so not part of scripts/test.sh nor of CI: about an hour on one core of this 2-core
+# Slow, so not part of scripts/test.sh nor of CI: most of an hour on one core of this 2-core
 # machine (the docs page gives the measured time of the last run). Pinned to one core
 # (MUTANTS_CPU, default 1), one build at a time.
 #
