@@ -190,7 +190,7 @@ def render_summary(d: dict) -> str:
         if "retest" in p:
             killed = len(p["missed"]) + len(p["timeout"]) - len(rest)
             line += (f"; after the new tests, {killed} of the {len(p['missed']) + len(p['timeout'])} missed or "
-                     f"timed-out mutants are caught (re-test of {p['retest']['start']}): "
+                     f"timed-out mutants are caught (re-test of {p['retest']['start']}, {minutes(p['retest'].get('seconds'))}): "
                      f"{pct(total['caught'] + killed, viable)} of the viable mutants caught, {len(rest)} left "
                      "(below, each with its reason)")
         notes.append(line)
@@ -209,7 +209,8 @@ def render_missed(d: dict) -> str:
             after = now(p, name) if "retest" in p else "not re-tested"
             killer = p.get("retest", {}).get("killed_by", {}).get(name)
             why = reasons.get(name) or (f"new test; the first to fail on it: `{killer}`" if killer else "**no reason given**")
-            lines.append(f"| {part} | `{name}` | {full} | {after} | {why} |")
+            cell = name.replace("|", "\\|")  # `||` would split the table's cells
+            lines.append(f"| {part} | `{cell}` | {full} | {after} | {why.replace('|', chr(92) + '|')} |")
     if len(lines) == 2:
         lines.append("| | none | | | |")
     return "\n".join(lines) + "\n"
