@@ -872,6 +872,336 @@ mod tests {
         assert!(e.message.contains("k_max"), "{}", e.message);
     }
 
+    #[test]
+    fn zero_selects_sgn_no_prefilter_and_no_rate_limit_and_a_positive_value_uses_it() {
+        let mut values = Values::start(&MODEL_INFO);
+        values[BOUNDARYLAYER] = 0.0;
+        values[F_C] = 0.0;
+        values[DU_MAX] = 0.0;
+        let c = config_from(&values).unwrap();
+        assert_eq!(c.switching, SwitchingFunction::Sign);
+        assert_eq!(c.observer.prefilter_cutoff_hz, None);
+        assert_eq!(c.limits.max_rate, f64::INFINITY);
+        assert!(Controller::new(&c).is_ok());
+        values[BOUNDARYLAYER] = 0.3;
+        values[F_C] = 40.0;
+        values[DU_MAX] = 500.0;
+        let c = config_from(&values).unwrap();
+        assert_eq!(c.switching, SwitchingFunction::BoundaryLayer { width: 0.3 });
+        assert_eq!(c.observer.prefilter_cutoff_hz, Some(40.0));
+        assert_eq!(c.limits.max_rate, 500.0);
+    }
+
+    #[test]
+    fn with_ts_0_bandwidths_and_a_cut_off_too_high_for_1_ms_still_build_before_the_first_step() {
+        // Above 2 / 1 ms (the differentiators) and 1 / (2 ms) (the low-pass): the provisional
+        // period is shortened for each, so the configuration's checks pass.
+        for (var, value) in [(W_REF, 5000.0), (W_S, 5000.0), (F_C, 600.0)] {
+            let mut values = Values::start(&MODEL_INFO);
+            values[TS] = 0.0;
+            values[var] = value;
+            let c = config_from(&values).unwrap();
+            assert!(c.sample_period < 1e-3, "{value}: {}", c.sample_period);
+            assert!(Controller::new(&c).is_ok(), "{value}");
+        }
+    }
+
+    #[test]
+    fn steps_shorter_than_ts_sample_once_per_ts_like_the_plain_controller() {
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let ts = ControllerConfig::default().sample_period;
+        let h = ts / 4.0;
+        let mut plain = Controller::new(&ControllerConfig::default()).unwrap();
+        i.set_float64(&[vr::X_REF], &[0.01]).unwrap();
+        let mut expected = 0.0;
+        for k in 0..12 {
+            let y = 1e-4 * k as f64;
+            i.set_float64(&[vr::Y], &[y]).unwrap();
+            i.do_step(k as f64 * h, h).unwrap();
+            if k % 4 == 0 {
+                expected = plain.step(&Measurement {
+                    y,
+                    reference: Reference::position(0.01),
+                    known_state: None,
+                });
+            }
+            assert_eq!(i.values()[U].to_bits(), expected.to_bits(), "k = {k}");
+        }
+    }
+
+    #[test]
+    fn back_at_ts_after_a_longer_step_the_controller_is_discretized_for_ts_exactly() {
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let ts = ControllerConfig::default().sample_period;
+        // t accumulates in doubles: the intervals after the 10 Ts step are Ts to rounding only.
+        let mut t = 0.0_f64;
+        for (k, h) in [ts, 10.0 * ts, ts, ts, ts].into_iter().enumerate() {
+            i.set_float64(&[vr::Y], &[1e-4 * k as f64]).unwrap();
+            i.do_step(t, h).unwrap();
+            t += h;
+        }
+        let c = i.model().controller.as_deref().unwrap();
+        assert_eq!(c.period(), ts);
+    }
+
+    #[test]
+    fn an_advisor_fraction_weights_each_interval_up_to_a_whole_window_and_starts_above_the_limit() {
+        // Half a window holding: the fraction is 1/2, exactly at a limit of 1/2: no episode yet.
+        let mut e = Episode::new(0.0);
+        assert!(!e.fraction(true, 0.5 * ADVISOR_WINDOW, 0.5));
+        assert_eq!(e.measure, 0.5);
+        // A bit more: above the limit, the episode starts, once.
+        assert!(e.fraction(true, 0.1 * ADVISOR_WINDOW, 0.5));
+        assert!(!e.fraction(true, 0.1 * ADVISOR_WINDOW, 0.5));
+        // An interval longer than the window counts as one whole window.
+        let mut e = Episode::new(0.0);
+        assert!(e.fraction(true, 1.5 * ADVISOR_WINDOW, 0.5));
+        assert_eq!(e.measure, 1.0);
+        // Reported until the fraction falls below the hysteresis share of the limit.
+        let limit = 0.5;
+        let mut falls = 0;
+        while e.reported {
+            e.fraction(false, 0.05 * ADVISOR_WINDOW, limit);
+            falls += 1;
+            if e.reported {
+                assert!(e.measure >= ADVISOR_HYSTERESIS * limit);
+            }
+        }
+        assert!(e.measure < ADVISOR_HYSTERESIS * limit && falls > 1);
+    }
+
+    #[test]
+    fn an_advisor_duration_starts_once_the_condition_has_held_for_the_limit_and_ends_with_it() {
+        let limit = 0.5;
+        let mut e = Episode::new(f64::NAN);
+        assert!(!e.duration(false, 0.5, limit));
+        assert!(!e.duration(true, 1.0, limit), "just began");
+        assert!(!e.duration(true, 1.25, limit), "held for half the limit");
+        assert!(e.duration(true, 1.5, limit), "held for the limit");
+        assert!(!e.duration(true, 2.0, limit), "reported once");
+        assert!(!e.duration(false, 2.1, limit));
+        assert!(e.measure.is_nan() && !e.reported);
+        assert!(!e.duration(true, 3.0, limit), "a new episode begins");
+        assert!(e.duration(true, 3.5, limit));
+    }
+
+    /// The advisor's warnings after one sample closing `dt`, on the start values changed by `set`.
+    fn advised(dt: f64, set: impl Fn(&mut Values)) -> Vec<String> {
+        let mut values = Values::start(&MODEL_INFO);
+        set(&mut values);
+        let c = Controller::new(&config_from(&values).unwrap()).unwrap();
+        let mut said = Vec::new();
+        Advisor::new().observe(&values, &c, 0.0, dt, |m| said.push(m));
+        said
+    }
+
+    #[test]
+    fn the_stroke_warning_is_for_y_or_x_ref_strictly_beyond_it_x_ref_only_when_driving() {
+        let stroke = Values::start(&MODEL_INFO)[ADVISORSTROKE];
+        let says = |y: f64, x_ref: f64, observe_only: bool| {
+            advised(1e-3, |v| {
+                v[Y] = y;
+                v[X1_HAT] = y;
+                v[X_REF] = x_ref;
+                v[OBSERVEONLY] = observe_only;
+            })
+            .iter()
+            .any(|m| m.contains("beyond the plausible stroke"))
+        };
+        assert!(!says(stroke, stroke, false), "at the stroke");
+        assert!(says(2.0 * stroke, 0.0, false), "y alone");
+        assert!(says(0.0, 2.0 * stroke, false), "x_ref alone, driving");
+        assert!(
+            !says(0.0, 2.0 * stroke, true),
+            "x_ref is not used observing only"
+        );
+        assert!(says(2.0 * stroke, 0.0, true), "y, observing only");
+    }
+
+    #[test]
+    fn the_disturbance_warning_is_for_d_hat_at_99_percent_of_u_max_or_more() {
+        let u_max = Values::start(&MODEL_INFO)[U_MAX];
+        let says = |d: f64| {
+            // A whole window at that d_hat: the fraction is 1.
+            advised(ADVISOR_WINDOW, |v| v[D_HAT] = d)
+                .iter()
+                .any(|m| m.contains("`d_hat`"))
+        };
+        assert!(says(ADVISOR_DISTURBANCE_SHARE * u_max));
+        assert!(says(-u_max));
+        assert!(!says(0.98 * u_max));
+    }
+
+    #[test]
+    fn the_observer_warning_is_for_an_output_error_strictly_beyond_its_limit() {
+        let limit = Values::start(&MODEL_INFO)[ADVISOROBSERVERERROR];
+        let says = |error: f64| {
+            advised(ADVISOR_WINDOW, |v| {
+                v[Y] = error;
+                v[X1_HAT] = 0.0;
+            })
+            .iter()
+            .any(|m| m.contains("observer's output error"))
+        };
+        assert!(!says(limit), "at the limit");
+        assert!(says(1.01 * limit));
+        assert!(says(-1.01 * limit));
+    }
+
+    #[test]
+    fn a_step_of_more_than_1e7_periods_is_discarded_and_short_steps_late_in_a_long_run_are_not() {
+        use fmi_export::status::Severity;
+        let ts = ControllerConfig::default().sample_period;
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let e = i.do_step(0.0, 2e7 * ts).unwrap_err();
+        assert_eq!(e.severity, Severity::Discard, "{}", e.message);
+        assert!(e.message.contains("sample periods"), "{}", e.message);
+        i.do_step(0.0, 1e6 * ts).unwrap();
+        // With Ts = 0 (follow the step) the limit is MAX_FOLLOWED_STEP.
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.set_float64(&[vr::TS], &[0.0]).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let e = i.do_step(0.0, 2.0 * MAX_FOLLOWED_STEP).unwrap_err();
+        assert_eq!(e.severity, Severity::Discard, "{}", e.message);
+        assert!(e.message.contains("sample periods"), "{}", e.message);
+        // The limits themselves are allowed.
+        i.do_step(0.0, MAX_FOLLOWED_STEP).unwrap();
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        // Ts = 2^-10 s: h / Ts = 1e7 exactly.
+        i.set_float64(&[vr::TS], &[1.0 / 1024.0]).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        i.do_step(0.0, MAX_SAMPLES_PER_STEP / 1024.0).unwrap();
+        // Steps of Ts/4 starting at t = 1e5 s: one sample per Ts, none refused.
+        let t0 = 1e5;
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, t0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        i.set_float64(&[vr::X_REF], &[0.01]).unwrap();
+        let mut us = Vec::new();
+        for k in 0..8 {
+            i.do_step(t0 + k as f64 * ts / 4.0, ts / 4.0).unwrap();
+            us.push(i.values()[U]);
+        }
+        assert_ne!(us[0], us[4], "sampled again after Ts");
+        assert_eq!(us[1], us[0], "no sample inside the first Ts");
+    }
+
+    #[test]
+    fn a_serialized_state_taken_between_short_steps_continues_bitwise_like_the_original() {
+        let ts = ControllerConfig::default().sample_period;
+        let mut a = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        a.enter_initialization_mode(None, 0.0, None).unwrap();
+        a.exit_initialization_mode().unwrap();
+        a.set_float64(&[vr::X_REF], &[0.01]).unwrap();
+        // A sample closing a 10 Ts interval, then steps of Ts/4: saved between two samples,
+        // with the controller discretized for 10 Ts and the clock at Ts.
+        let mut t = 0.0;
+        for h in [ts, 10.0 * ts, ts / 4.0, ts / 4.0] {
+            a.do_step(t, h).unwrap();
+            t += h;
+        }
+        let bytes = Instance::<KesoAsmcModel>::serialize(&a.snapshot().unwrap());
+        let mut b = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        b.restore(&Instance::<KesoAsmcModel>::deserialize(&bytes).unwrap());
+        let mut samples = 0;
+        for k in 0..12 {
+            let y = 1e-4 * k as f64;
+            for i in [&mut a, &mut b] {
+                i.set_float64(&[vr::Y], &[y]).unwrap();
+                i.do_step(t, ts / 4.0).unwrap();
+            }
+            let (ua, ub) = (a.values()[U], b.values()[U]);
+            assert_eq!(ua.to_bits(), ub.to_bits(), "k = {k}");
+            samples += usize::from(k > 0 && ua != 0.0);
+            t += ts / 4.0;
+        }
+        assert!(samples > 0);
+    }
+
+    #[test]
+    fn after_a_step_of_3_ts_steps_of_ts_over_4_sample_on_the_ts_grid_from_its_end() {
+        let ts = ControllerConfig::default().sample_period;
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        i.set_float64(&[vr::X_REF], &[0.01]).unwrap();
+        i.do_step(0.0, 3.0 * ts).unwrap();
+        let mut t = 3.0 * ts;
+        let mut sampled = Vec::new();
+        for k in 0..9 {
+            let before = i.values()[U];
+            // y moves at every step, so each sample changes u.
+            i.set_float64(&[vr::Y], &[1e-4 * (k + 1) as f64]).unwrap();
+            i.do_step(t, ts / 4.0).unwrap();
+            t += ts / 4.0;
+            sampled.push(i.values()[U] != before);
+        }
+        let expected: Vec<bool> = (0..9).map(|k| k % 4 == 0).collect();
+        assert_eq!(sampled, expected);
+    }
+
+    #[test]
+    fn each_kind_of_refusal_leads_with_the_fmu_variable_and_says_what_to_set() {
+        use keso_control::ConfigError as E;
+        let cases = [
+            (
+                E::NotFinite {
+                    name: "surface_lambda",
+                    value: f64::NAN,
+                },
+                "`lambda`",
+                "set `lambda` to a finite value",
+            ),
+            (
+                E::NotPositive {
+                    name: "surface_lambda",
+                    value: -1.0,
+                },
+                "`lambda`",
+                "set `lambda` > 0",
+            ),
+            (
+                E::Negative {
+                    name: "fixed_switching_gain",
+                    value: -1.0,
+                },
+                "`k_s_fixed`",
+                "set `k_s_fixed` >= 0",
+            ),
+            (
+                E::OutOfOrder {
+                    name: "max_gain",
+                    value: 100.0,
+                    other: "base_gain",
+                    other_value: 200.0,
+                },
+                "`k_max`",
+                "must be >= `k_b` = 200",
+            ),
+            (
+                E::OutOfRange {
+                    name: "reference_differentiator_bandwidth",
+                    value: 5000.0,
+                    reason: "too high",
+                },
+                "`w_ref`",
+                "is out of range: too high",
+            ),
+        ];
+        for (e, leads, says) in cases {
+            let m = config_failure(&e).message;
+            assert!(m.starts_with(leads) && m.contains(says), "{e:?}: {m}");
+        }
+    }
+
     /// Runs 300 samples of a sine reference with a lagging y and a true state that differs
     /// from what the observer can infer from y; returns the FMU's u and x1_hat per sample
     /// next to the plain controller's.
