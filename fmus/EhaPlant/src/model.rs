@@ -539,6 +539,12 @@ mod tests {
         assert_eq!(parameters_from(&values).noise.seed, u64::MAX);
         let mut i = Instance::<EhaPlantModel>::new("t", None, false).unwrap();
         let mut g = [0.0; 5];
+        // The calibrated default's dead volume (0.484 A_p) makes the mid-stroke oil column
+        // longer than Table 1's V_c = 0.5 A_p; with the long-rope plant's 0.4 A_p (the volume
+        // the paper's nominal model implies) the calculated parameters are Table 1's.
+        i.get_float64(&[vr::V_C], &mut g[..1]).unwrap();
+        assert!(g[0] > 0.5 * 7.854e-3 * 1.05, "default V_c = {}", g[0]);
+        i.set_float64(&[vr::DEADVOLUME], &[0.4 * 7.854e-3]).unwrap();
         i.get_float64(&[vr::M_P, vr::V_C, vr::A1, vr::A2, vr::B], &mut g)
             .unwrap();
         assert_eq!(g[0], 1300.0);
