@@ -1,21 +1,28 @@
 """Numbers the guides derive from the nominal model (4) and KesoAsmc's defaults
-(docs/src/guide/connect-your-plant.md, tuning.md, diagnostics.md).
+(docs/src/guide/connect-your-plant.md, tuning.md, docs/src/library/keso-control.md).
 
-    python docs/tools/plant_numbers.py [dist/KesoAsmc.fmu] [dist/EhaPlant.fmu]
+    python docs/tools/plant_numbers.py [--docs | --check] [dist/KesoAsmc.fmu] [dist/EhaPlant.fmu]
 
 Reads KesoAsmc.fmu's calculated a1, a2, b and its parameter start values, EhaPlant.fmu's
 maxPumpSpeed, and prints what they imply. Pure arithmetic on the FMUs' values: the output
-does not depend on the CPU.
+does not depend on the CPU. `--docs` writes the numbers quoted in the prose into the pages,
+`--check` fails when the pages differ (docs/tools/docnumbers.py;
+fmu-tests/test_docs_numbers.py runs it).
 """
 import math
 import sys
 
-from fmpy import read_model_description
+from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
-from fmpy import extract
 
-CTL = sys.argv[1] if len(sys.argv) > 1 else "dist/KesoAsmc.fmu"
-PLANT = sys.argv[2] if len(sys.argv) > 2 else "dist/EhaPlant.fmu"
+import docnumbers
+from docnumbers import Phrase
+
+COMMAND = "python docs/tools/plant_numbers.py"
+ARGS = [a for a in sys.argv[1:] if not a.startswith("--")]
+CTL = ARGS[0] if len(ARGS) > 0 else "dist/KesoAsmc.fmu"
+PLANT = ARGS[1] if len(ARGS) > 1 else "dist/EhaPlant.fmu"
+CRUISE = 1.0 / 1.5  # TrapezoidReference: 1 m in 1.5 s of cruise (v_max = 0.667 m/s)
 
 
 def start_values(path):
@@ -37,36 +44,107 @@ def calculated(path, md, names):
     return out
 
 
-def main():
+def minus(s: str) -> str:
+    return s.replace("-", "−")
+
+
+def sci(x: float, digits: int) -> str:
+    """4.272e-4 as the pages write it (no zero-padded exponent)."""
+    mant, exp = f"{x:.{digits}e}".split("e")
+    return f"{mant}e{int(exp)}"
+
+
+def numbers() -> dict:
     md, s = start_values(CTL)
     c = calculated(CTL, md, ["a1", "a2", "b"])
-    p_md, p = start_values(PLANT)
-    a1, a2, b = c["a1"], c["a2"], c["b"]
+    _, p = start_values(PLANT)
     f = lambda name: float(s[name])
-    A_p, D_p, m_p, beta, C_t, V_c, K_a = (f(n) for n in ("A_p", "D_p", "m_p", "beta_e", "C_t", "V_c", "K_a"))
-    print(f"a1 = {a1:.6g} 1/s2 (formula -A_p^2 beta_e/(m_p V_c) = {-A_p**2 * beta / (m_p * V_c):.6g})")
-    print(f"a2 = {a2:.6g} 1/s (formula -C_t beta_e/V_c = {-C_t * beta / V_c:.6g})")
-    print(f"b  = {b:.6g} m/(s3 V) (formula beta_e A_p D_p K_a/(m_p V_c) = {beta * A_p * D_p * K_a / (m_p * V_c):.6g})")
-    w_h = math.sqrt(-a1)
-    print(f"hydraulic natural frequency sqrt(-a1) = {w_h:.2f} rad/s = {w_h / (2 * math.pi):.2f} Hz, "
-          f"damping -a2/(2 sqrt(-a1)) = {-a2 / (2 * w_h):.3f}")
-    v_per_volt = -b / a1
-    print(f"steady piston speed per volt -b/a1 = D_p K_a/A_p = {v_per_volt:.5f} m/s per V "
-          f"(pump speed K_a = {K_a} rad/s per V, flow D_p K_a = {D_p * K_a:.4g} m3/s per V)")
-    print(f"the reference's cruise speed 0.667 m/s (TrapezoidReference v_max) needs "
-          f"{(1.0 / 1.5) / v_per_volt:.2f} V at steady state, before friction and leakage")
-    u_max = f("u_max")
-    print(f"u_max = {u_max} V: pump speed {K_a * u_max:.1f} rad/s, steady speed {v_per_volt * u_max:.3f} m/s")
-    w_pmax = float(p["maxPumpSpeed"])
-    print(f"EhaPlant maxPumpSpeed = {w_pmax:.2f} rad/s is reached at u = {w_pmax / K_a:.2f} V")
+    n = dict(c)
+    n.update({k: f(k) for k in ("A_p", "D_p", "m_p", "beta_e", "C_t", "V_c", "K_a", "u_max", "k_b",
+                                "k_min", "k_s_fixed", "k_max", "lambda", "boundaryLayer", "Ts")})
+    n["maxPumpSpeed"] = float(p["maxPumpSpeed"])
+    n["w_h"] = math.sqrt(-n["a1"])
+    n["f_h"] = n["w_h"] / (2 * math.pi)
+    n["zeta_h"] = -n["a2"] / (2 * n["w_h"])
+    n["v_per_volt"] = -n["b"] / n["a1"]
+    n["flow_per_volt"] = n["D_p"] * n["K_a"]
+    return n
+
+
+def report(n) -> str:
+    a1, a2, b = n["a1"], n["a2"], n["b"]
+    A_p, D_p, m_p, beta, C_t, V_c, K_a = (n[k] for k in ("A_p", "D_p", "m_p", "beta_e", "C_t", "V_c", "K_a"))
+    lines = [
+        f"a1 = {a1:.6g} 1/s2 (formula -A_p^2 beta_e/(m_p V_c) = {-A_p**2 * beta / (m_p * V_c):.6g})",
+        f"a2 = {a2:.6g} 1/s (formula -C_t beta_e/V_c = {-C_t * beta / V_c:.6g})",
+        f"b  = {b:.6g} m/(s3 V) (formula beta_e A_p D_p K_a/(m_p V_c) = {beta * A_p * D_p * K_a / (m_p * V_c):.6g})",
+        f"hydraulic natural frequency sqrt(-a1) = {n['w_h']:.2f} rad/s = {n['f_h']:.2f} Hz, "
+        f"damping -a2/(2 sqrt(-a1)) = {n['zeta_h']:.3f}",
+        f"steady piston speed per volt -b/a1 = D_p K_a/A_p = {n['v_per_volt']:.5f} m/s per V "
+        f"(pump speed K_a = {K_a} rad/s per V, flow D_p K_a = {n['flow_per_volt']:.4g} m3/s per V)",
+        f"the reference's cruise speed {CRUISE:.3f} m/s (TrapezoidReference v_max) needs "
+        f"{CRUISE / n['v_per_volt']:.2f} V at steady state, before friction and leakage",
+        f"u_max = {n['u_max']} V: pump speed {K_a * n['u_max']:.1f} rad/s, steady speed "
+        f"{n['v_per_volt'] * n['u_max']:.3f} m/s",
+        f"EhaPlant maxPumpSpeed = {n['maxPumpSpeed']:.2f} rad/s is reached at u = {n['maxPumpSpeed'] / K_a:.2f} V",
+    ]
     for name in ("k_b", "k_min", "k_s_fixed", "k_max"):
-        print(f"{name} = {f(name):.0f} m/s3 is {f(name) / b:.3f} V of switching action (k/b)")
-    lam, width = f("lambda"), f("boundaryLayer")
-    print(f"lambda = {lam} 1/s: S_c = [{lam**2:.0f}, {2 * lam:.0f}, 1]; the error dynamics on s = 0 "
-          f"are (p + lambda)^2, time constant 1/lambda = {1e3 / lam:.1f} ms")
-    print(f"boundaryLayer = {width} m/s2 on s equals a steady position error width/lambda^2 = "
-          f"{1e3 * width / lam**2:.4f} mm")
+        lines.append(f"{name} = {n[name]:.0f} m/s3 is {n[name] / b:.3f} V of switching action (k/b)")
+    lam, width = n["lambda"], n["boundaryLayer"]
+    lines.append(f"lambda = {lam} 1/s: S_c = [{lam**2:.0f}, {2 * lam:.0f}, 1]; the error dynamics on "
+                 f"s = 0 are (p + lambda)^2, time constant 1/lambda = {1e3 / lam:.1f} ms")
+    lines.append(f"boundaryLayer = {width} m/s2 on s equals a steady position error width/lambda^2 = "
+                 f"{1e3 * width / lam**2:.4f} mm")
+    lines.append(f"x2 Ts/2 at the cruise speed (the bias of a zero-order hold on y) = "
+                 f"{1e3 * CRUISE * n['Ts'] / 2:.2f} mm")
+    return "\n".join(lines)
+
+
+def items(n) -> list:
+    b, K_a = n["b"], n["K_a"]
+    g = lambda x: f"{x:g}"
+    cp, tu, kc = "guide/connect-your-plant.md", "guide/tuning.md", "library/keso-control.md"
+    return [
+        Phrase(cp, "(`maxPumpSpeed` = {} rad/s, reached at u = {} V)",
+               (f"{n['maxPumpSpeed']:.2f}", f"{n['maxPumpSpeed'] / K_a:.2f}")),
+        Phrase(cp, "- 1 V is {} rad/s of pump speed and D_p K_a = {} m³/s of pump flow;",
+               (g(K_a), sci(n["flow_per_volt"], 3))),
+        Phrase(cp, "−b/a1 = D_p K_a / A_p = {} m/s; `u_max` = {} V is {} m/s;",
+               (f"{n['v_per_volt']:.4f}", g(n["u_max"]), f"{n['v_per_volt'] * n['u_max']:.3f}")),
+        Phrase(cp, "the reference's cruise speed, {} m/s, needs {} V before friction and leakage",
+               (f"{CRUISE:.3f}", f"{CRUISE / n['v_per_volt']:.2f}")),
+        Phrase(cp, "For Table 1: a1 = {} 1/s², a2 = {} 1/s, b = {} m/(s³·V)",
+               (minus(f"{n['a1']:.6g}"), minus(f"{n['a2']:.5g}"), f"{b:.6g}")),
+        Phrase(cp, "√(−a1) = {} rad/s ({} Hz) with damping −a2/(2√(−a1)) = {} for Table 1",
+               (f"{n['w_h']:.2f}", f"{n['f_h']:.2f}", f"{n['zeta_h']:.3f}")),
+        Phrase(tu, "oil-column mode is at √(−a1) = {} rad/s ({} Hz) for Table 1 (`plant_numbers.py`), "
+               "so {} ms samples it about {} times per period (1/{} Hz = {} ms).",
+               (f"{n['w_h']:.2f}", f"{n['f_h']:.2f}", g(1e3 * n["Ts"]),
+                f"{1 / (n['f_h'] * n['Ts']):.0f}", f"{n['f_h']:.2f}", f"{1e3 / n['f_h']:.1f}")),
+        Phrase(tu, "The default λ = {} 1/s gives a {} ms time constant",
+               (g(n["lambda"]), g(1e3 / n["lambda"]))),
+        Phrase(tu, "In volts of switching action, k/b: {} m/s³ is {} V for Table 1",
+               (f"{n['k_b']:.0f}", f"{n['k_b'] / b:.3f}")),
+        Phrase(tu, "`k_max` = {} m/s³, which is {} V of switching action for Table 1",
+               (f"{n['k_max']:.0f}", f"{n['k_max'] / b:.1f}")),
+        Phrase(tu, "at steady state that is a position error of width/λ² = {} mm",
+               (f"{1e3 * n['boundaryLayer'] / n['lambda']**2:.4g}",)),
+        Phrase(tu, "{} V is {} m/s at steady state for Table 1",
+               (g(n["u_max"]), f"{n['v_per_volt'] * n['u_max']:.3f}")),
+        Phrase(kc, "the command toggles by ±k_s/b every sample ({} V at k_s = {})",
+               (f"{n['k_s_fixed'] / b:.2f}", f"{n['k_s_fixed']:.0f}")),
+        Phrase(kc, "would bias x1_hat by x2·Ts/2, {} mm at the {} m/s cruise speed",
+               (f"{1e3 * CRUISE * n['Ts'] / 2:.2f}", f"{CRUISE:.2f}")),
+    ]
+
+
+def main(argv=None) -> int:
+    argv = [a for a in (sys.argv[1:] if argv is None else argv) if a.startswith("--")]
+    n = numbers()
+    if not argv:
+        print(report(n))
+    return docnumbers.main(items(n), COMMAND, argv)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
