@@ -123,8 +123,8 @@ pub struct ControllerConfig {
     pub surface_lambda: f64,
     /// Switching function of (15) and (19). Default: a boundary layer of width 0.5 m/s^2.
     /// With sgn at 1 kHz the command toggles by +-k_s / b (0.85 V at k_s = 500) every sample:
-    /// on the nominal plant over two strokes the total variation of u was 6715 V with sgn
-    /// against 116 V with the layer, for the same tracking error. At lambda = 40 the layer is
+    /// on the nominal plant over two strokes the total variation of u was 6714 V with sgn
+    /// against 109 V with the layer, for the same tracking error. At lambda = 40 the layer is
     /// |e| < 0.3 mm of position error (s = lambda^2 e), inside the observer's own error band
     /// (Remark 2), so it costs no accuracy. [`SwitchingFunction::Sign`] reproduces the paper.
     pub switching: SwitchingFunction,

@@ -500,19 +500,21 @@ fn reconfigure_refuses_a_bad_value_and_keeps_the_old_tuning() {
     assert!((controller.observer_gain()[0] - 11.977).abs() < 0.12);
 }
 
+/// MAE [m] and total variation of u [V] of two cycles on the nominal plant with d = 0.3 sin t,
+/// noise-free, with the given switching function (the docs quote the variations: see
+/// `the_docs_quote_the_total_variation_of_u_that_two_strokes_measure`).
+fn two_strokes(switching: SwitchingFunction) -> (f64, f64) {
+    let mut cfg = config(ControllerKind::AdaptiveSmc);
+    cfg.switching = switching;
+    let mut controller = Controller::new(&cfg).unwrap();
+    let log = run_closed_loop(&mut controller, nominal(), 10.0, |t| 0.3 * t.sin(), |_| 0.0);
+    mae_and_variation(&log)
+}
+
 #[test]
 fn boundary_layer_removes_the_chattering_of_sgn_without_losing_accuracy() {
-    // Two cycles on the nominal plant with d = 0.3 sin t, noise-free. Measured: total variation
-    // of u 6715 V with sgn against 116 V with the 0.5 m/s^2 layer; MAE 0.146 mm for both.
-    let run = |switching| {
-        let mut cfg = config(ControllerKind::AdaptiveSmc);
-        cfg.switching = switching;
-        let mut controller = Controller::new(&cfg).unwrap();
-        let log = run_closed_loop(&mut controller, nominal(), 10.0, |t| 0.3 * t.sin(), |_| 0.0);
-        mae_and_variation(&log)
-    };
-    let (sign_mae, sign_variation) = run(SwitchingFunction::Sign);
-    let (layer_mae, layer_variation) = run(ControllerConfig::default().switching);
+    let (sign_mae, sign_variation) = two_strokes(SwitchingFunction::Sign);
+    let (layer_mae, layer_variation) = two_strokes(ControllerConfig::default().switching);
     assert!(
         sign_variation > 20.0 * layer_variation,
         "variation of u: sgn {sign_variation}, layer {layer_variation}"
@@ -521,6 +523,28 @@ fn boundary_layer_removes_the_chattering_of_sgn_without_losing_accuracy() {
         layer_mae < 1.1 * sign_mae,
         "MAE: sgn {sign_mae}, layer {layer_mae}"
     );
+}
+
+#[test]
+fn the_docs_quote_the_total_variation_of_u_that_two_strokes_measure() {
+    // The library page, the tuning guide and the `switching` field's documentation state the
+    // total variation of u with sgn and with the layer: they must be what two_strokes measures,
+    // to the volt.
+    let (_, sign) = two_strokes(SwitchingFunction::Sign);
+    let (_, layer) = two_strokes(ControllerConfig::default().switching);
+    let phrase = format!(
+        "the total variation of u was {sign:.0} V with sgn against {layer:.0} V with the layer"
+    );
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    for page in [
+        "docs/src/library/keso-control.md",
+        "docs/src/guide/tuning.md",
+        "crates/keso-control/src/config.rs",
+    ] {
+        let text = std::fs::read_to_string(root.join(page)).unwrap();
+        let flat = text.replace("///", " ").split_whitespace().collect::<Vec<_>>().join(" ");
+        assert!(flat.contains(&phrase), "{page} should say: {phrase}");
+    }
 }
 
 #[test]
