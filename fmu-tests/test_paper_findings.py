@@ -10,6 +10,7 @@ docstring of each.
 import os
 import pathlib
 import re
+import subprocess
 
 import pytest
 
@@ -212,6 +213,26 @@ def test_max_tracking_error_adaptive_le_fixed_500_le_fixed_200(sw):
 def test_pid_mae_is_at_least_three_times_keso_asmcs(cl):
     """Table 3: 4.66 / 0.83 = 5.6 in the paper; the issue asks for at least 3."""
     assert cl["D.PID"]["MAE"] >= 3 * cl["D.ASMC"]["MAE"], (cl["D.PID"]["MAE"], cl["D.ASMC"]["MAE"])
+
+
+def test_the_plain_rust_paper_closed_loop_gives_the_cosimulations_table_3_within_2_um(cl):
+    """docs/src/experiments.md: `cargo run --release --example paper_closed_loop` (the plain-Rust
+    IV.D.2, crates/eha-plant/examples/paper_closed_loop.rs, no FMUs) "gives the same Table 3
+    within 0.002 mm (MAAE and MAE; IAE within 0.02 mm s)": the tolerances are read from the
+    page, the example's table (printed to the micrometre) is compared with the co-simulation's."""
+    page = (ROOT / "docs" / "src" / "experiments.md").read_text()
+    stated = re.search(r"gives the same Table 3\s+within ([0-9.]+) mm \(MAAE and MAE; IAE\s+within ([0-9.]+) mm s\)", page)
+    assert stated, "docs/src/experiments.md no longer states the paper_closed_loop agreement"
+    tol, tol_iae = float(stated.group(1)), float(stated.group(2))
+    out = subprocess.run(["cargo", "run", "--release", "-q", "-p", "eha-plant", "--example", "paper_closed_loop"],
+                         cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    rows = {line.split("|")[1].strip(): [float(x) for x in line.split("|")[2:5]]
+            for line in out.splitlines() if line.startswith("| KESO") or line.startswith("| PID")}
+    for key, name in (("D.ASMC", "KESO-ASMC"), ("D.SMC", "KESO-SMC"), ("D.PID", "PID")):
+        maae, mae, iae = rows[name]
+        c = cl[key]
+        assert abs(maae - c["MAAE"]) <= tol and abs(mae - c["MAE"]) <= tol \
+            and abs(iae - c["IAE"]) <= tol_iae, (name, (maae, mae, iae), (c["MAAE"], c["MAE"], c["IAE"]))
 
 
 def test_pid_command_is_noisier_than_keso_asmcs(cl):

@@ -80,7 +80,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let m = run(kind)?;
         writeln!(
             table,
-            "| {name} | {:.2} | {:.3} | {:.2} | {p_maae:.2} | {p_mae:.2} | {p_iae:.2} |",
+            "| {name} | {:.3} | {:.3} | {:.3} | {p_maae:.2} | {p_mae:.2} | {p_iae:.2} |",
             m.maae, m.mae, m.iae
         )?;
     }
