@@ -18,6 +18,7 @@ inside u_max = 15 V without sitting on it.
 """
 import importlib.util
 import pathlib
+import re
 
 import numpy as np
 import pytest
@@ -81,3 +82,13 @@ def test_controller_parameters_reach_the_fmu_in_the_master(quickstart):
     base = quickstart.run_master(DIST / "EhaPlant.fmu")
     off = quickstart.run_master(DIST / "EhaPlant.fmu", controller_parameters={"A_p": 0.8 * 0.007854})
     assert not np.array_equal(base["u"], off["u"])
+
+
+def test_the_readme_quotes_the_max_error_the_default_quickstart_prints(quickstart):
+    # README.md's quickstart: "python examples/quickstart.py   # prints max |x - x_ref| (N mm)",
+    # the default form (the shipped SSP in fmpy), which prints the error to the micrometre.
+    readme = (ROOT / "README.md").read_text()
+    quoted = re.search(r"examples/quickstart\.py +# prints max \|x - x_ref\| \(([0-9.]+) mm\)", readme)
+    assert quoted, "README.md: the quickstart line with its max |x - x_ref| is gone"
+    r = quickstart.run_ssp()
+    assert quoted.group(1) == f"{1e3 * np.abs(r['x'] - r['x_ref']).max():.2f}"
