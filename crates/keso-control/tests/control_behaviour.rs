@@ -542,7 +542,11 @@ fn the_docs_quote_the_total_variation_of_u_that_two_strokes_measure() {
         "crates/keso-control/src/config.rs",
     ] {
         let text = std::fs::read_to_string(root.join(page)).unwrap();
-        let flat = text.replace("///", " ").split_whitespace().collect::<Vec<_>>().join(" ");
+        let flat = text
+            .replace("///", " ")
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ");
         assert!(flat.contains(&phrase), "{page} should say: {phrase}");
     }
 }
