@@ -48,7 +48,9 @@ fn closed_loop(
     (out, plant)
 }
 
-fn check(kind: ControllerKind, k_s: f64, known: bool) {
+/// Checks the adaptive integrator against RK4 in one closed loop; returns its right-hand sides
+/// per 1 ms step.
+fn check(kind: ControllerKind, k_s: f64, known: bool) -> f64 {
     let rk4 = PlantParameters {
         integrator: Integrator::Rk4,
         ..PlantParameters::default()
@@ -77,11 +79,24 @@ fn check(kind: ControllerKind, k_s: f64, known: bool) {
     // The rope picks the load up and sets it down once each per cycle: located events.
     assert!(c.events >= 2, "{c:?}");
     assert!((c.evaluations as f64) < 40.0 * 5000.0, "{c:?}");
+    c.evaluations as f64 / 5000.0
 }
 
 #[test]
 fn keso_asmc_closed_loop_stays_within_1_um_and_0_01_mpa_of_rk4() {
-    check(ControllerKind::AdaptiveSmc, 500.0, false);
+    let per_ms = check(ControllerKind::AdaptiveSmc, 500.0, false);
+    // docs/src/fmus/EhaPlant.md quotes this count for the paper's closed loop.
+    let page = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/src/fmus/EhaPlant.md"),
+    )
+    .unwrap();
+    let flat = page.split_whitespace().collect::<Vec<_>>().join(" ");
+    let phrase =
+        format!("About {per_ms:.0} right-hand sides per 1 ms step in the paper's closed loop");
+    assert!(
+        flat.contains(&phrase),
+        "docs/src/fmus/EhaPlant.md should say: {phrase}"
+    );
 }
 
 #[test]
