@@ -1,5 +1,5 @@
 """The numbers the guides quote from docs/tools/*.py (the observer-pole table, the mismatch
-signatures, the nominal model's frequencies, speeds and volts) are what those scripts compute
+signatures, the nominal model's frequencies, speeds and volts, the quickstart's four runs) are what those scripts compute
 now from dist/: each script's `--check` recomputes them and compares the generated blocks and
 phrases of the pages exactly (docs/tools/docnumbers.py). `--docs` rewrites them."""
 import pathlib
@@ -12,7 +12,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "docs" / "tools"))
 import docnumbers  # noqa: E402
 
-NEEDED = ["KesoAsmc.fmu", "EhaPlant.fmu", "TrapezoidReference.fmu"]
+NEEDED = ["KesoAsmc.fmu", "EhaPlant.fmu", "EhaPlant-fmi2.fmu", "TrapezoidReference.fmu", "KesoAsmcLoop.ssp"]
 missing = [n for n in NEEDED if not (ROOT / "dist" / n).exists()]
 pytestmark = pytest.mark.skipif(bool(missing), reason=f"dist/ lacks {missing}: cargo run -p xtask -- fmu")
 
@@ -33,6 +33,10 @@ def test_the_plant_numbers_in_the_guides_are_what_the_fmus_defaults_imply():
 
 def test_the_mismatch_signatures_are_what_the_quickstart_master_measures():
     check("mismatch_signatures.py")
+
+
+def test_the_quickstart_table_of_the_fmpy_guide_is_what_its_four_runs_measure():
+    check("quickstart_numbers.py")
 
 
 def test_a_phrase_check_fails_on_a_changed_number_and_docs_restores_it(tmp_path, monkeypatch):
