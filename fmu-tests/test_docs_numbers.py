@@ -39,6 +39,12 @@ def test_the_quickstart_table_of_the_fmpy_guide_is_what_its_four_runs_measure():
     check("quickstart_numbers.py")
 
 
+def test_the_asmc_grids_of_the_experiments_page_are_what_the_plain_rust_loop_measures():
+    r = subprocess.run([sys.executable, "-m", "eha_experiments", "asmc-grid", "--check"],
+                       cwd=ROOT / "fmu-tests", capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
 def test_a_phrase_check_fails_on_a_changed_number_and_docs_restores_it(tmp_path, monkeypatch):
     page = tmp_path / "page.md"
     page.write_text("The mode is at\n√(−a1) = 104.27 rad/s for Table 1.\n")

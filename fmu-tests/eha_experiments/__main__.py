@@ -36,6 +36,8 @@ def main(argv=None) -> int:
     parser.add_argument("--check", action="store_true",
                         help="readme: fail if the tables in docs/src/experiments.md are stale; "
                         "fingerprint: fail if an output differs from golden/fingerprints.json (the default)")
+    parser.add_argument("--docs", action="store_true",
+                        help="asmc-grid: write the grids into docs/src/experiments.md (--check: fail if stale)")
     parser.add_argument("--write", action="store_true", help="fingerprint: (re)write golden/fingerprints.json")
     parser.add_argument("--evaluations", type=int, default=900, help="calibrate: number of plant evaluations")
     parser.add_argument("--seed", type=int, default=1, help="calibrate: seed of the CMA-ES search")
@@ -74,7 +76,7 @@ def main(argv=None) -> int:
     if args.experiment == "asmc-grid":
         from . import asmcgrid
 
-        return asmcgrid.main(scenario=names[0], overrides=overrides)
+        return asmcgrid.main(scenario=names[0], overrides=overrides, docs=args.docs, check=args.check)
     if args.experiment == "fingerprint":
         if args.write and args.check:
             parser.error("fingerprint: --write or --check, not both")

@@ -4,12 +4,24 @@ grid of the sliding surface's lambda and the bandwidth w_s of the differentiator
 adaptation (19): max |e| over the last two cycles, ASMC's peak k_s and the time it spends at
 k_max (8000). Plain-Rust loop (crates/eha-plant/examples/calibration_eval.rs), not the FMUs.
 
-`python -m eha_experiments asmc-grid [--scenario NAME] [--plant NAME=VALUE ...]`
+`python -m eha_experiments asmc-grid [--scenario NAME] [--plant NAME=VALUE ...] [--docs | --check]`
+
+`--docs` writes the two grids of the default plant, with the sentence that counts the wins, into
+docs/src/experiments.md (blocks `asmc grid layer` and `asmc grid sgn`); `--check` recomputes them
+and fails when the page differs (fmu-tests/test_docs_numbers.py runs it).
 """
 from __future__ import annotations
 
+import sys
+
 from . import calibrate
 from . import scenarios as plant_scenarios
+from .fmus import ROOT
+
+sys.path.insert(0, str(ROOT / "docs" / "tools"))
+import docnumbers  # noqa: E402
+
+COMMAND = "python -m eha_experiments asmc-grid"
 
 LAMBDAS = (20.0, 40.0, 60.0, 100.0)
 BANDWIDTHS = (30.0, 100.0, 300.0, 1000.0)
@@ -51,15 +63,45 @@ def table(cells, lambdas=LAMBDAS, bandwidths=BANDWIDTHS):
     return "\n".join(rows) + "\n\n" + summary
 
 
+def wins_sentence(cells, lead, lambdas=LAMBDAS, bandwidths=BANDWIDTHS) -> str:
+    """`lead`, ASMC wins in n of N cells, where, by how much (in % of SMC's max |e|)."""
+    won = {w: [lam for lam in lambdas if cells[(lam, w)]["asmc"] < cells[(lam, w)]["smc500"]
+               and cells[(lam, w)]["t_cap"] == 0.0] for w in bandwidths}
+    gains = [100 * (1 - cells[(lam, w)]["asmc"] / cells[(lam, w)]["smc500"]) for w, lams in won.items() for lam in lams]
+    n = len(gains)
+    text = f"{lead}, ASMC wins in {n} of {len(lambdas) * len(bandwidths)} cells"
+    if n:
+        where = "; ".join(f"with w_s = {w:g} rad/s at lambda = {', '.join(f'{lam:g}' for lam in lams)}"
+                          for w, lams in won.items() if lams)
+        lo, hi = f"{min(gains):.0f}", f"{max(gains):.0f}"
+        text += f" ({where}), by {lo} %" if lo == hi else f" ({where}), by {lo}-{hi} %"
+    return text + ":"
+
+
+def doc_blocks(plant) -> list:
+    """The page's two grids of `plant`, each after the sentence that counts its wins."""
+    out = []
+    for name, lead, bl in (("asmc grid layer", "With the controller's boundary layer (0.5 m/s²)", 0.5),
+                           ("asmc grid sgn", "With sgn, as printed in the paper (`SwitchingFunction::Sign`)", 0.0)):
+        cells = grid(plant, boundary_layer=bl)
+        out.append(docnumbers.Block("experiments.md", name,
+                                    wins_sentence(cells, lead) + "\n\n" + table(cells).split("\n\n")[0]))
+    return out
+
+
 def tables(plant):
     """Markdown: one grid per switching function."""
     return "\n\n".join(f"Switching function {label}:\n\n{table(grid(plant, boundary_layer=bl))}"
                          for label, bl in SWITCHING)
 
 
-def main(scenario=plant_scenarios.DEFAULT, overrides=None):
+def main(scenario=plant_scenarios.DEFAULT, overrides=None, docs=False, check=False):
     calibrate.build()
     plant = {**plant_scenarios.parameters(scenario), **(overrides or {})}
+    if docs or check:
+        if scenario != plant_scenarios.DEFAULT or overrides:
+            raise SystemExit("asmc-grid --docs/--check: the page shows the default plant")
+        return docnumbers.main(doc_blocks(plant), COMMAND, ["--docs"] if docs else ["--check"])
     text = tables(plant)
     print(f"plant scenario {scenario}\n")
     print(text)
