@@ -39,10 +39,18 @@ def test_the_quickstart_table_of_the_fmpy_guide_is_what_its_four_runs_measure():
     check("quickstart_numbers.py")
 
 
-def test_the_asmc_grids_of_the_experiments_page_are_what_the_plain_rust_loop_measures():
-    r = subprocess.run([sys.executable, "-m", "eha_experiments", "asmc-grid", "--check"],
+def check_experiment(name):
+    r = subprocess.run([sys.executable, "-m", "eha_experiments", name, "--check"],
                        cwd=ROOT / "fmu-tests", capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_the_asmc_grids_of_the_experiments_page_are_what_the_plain_rust_loop_measures():
+    check_experiment("asmc-grid")
+
+
+def test_the_experiments_pages_fit_table_and_plant_numbers_are_what_the_code_computes():
+    check_experiment("page-numbers")
 
 
 def test_a_phrase_check_fails_on_a_changed_number_and_docs_restores_it(tmp_path, monkeypatch):

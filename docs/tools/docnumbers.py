@@ -12,6 +12,7 @@ prose was edited: the template in the script must follow); `--docs` rewrites the
 fmu-tests/test_docs_numbers.py runs every script's `--check`.
 """
 import dataclasses
+import math
 import pathlib
 import re
 import sys
@@ -31,7 +32,8 @@ class Block:
 class Phrase:
     page: str
     template: str  # literal text with {} where a computed value goes
-    values: tuple  # the computed values, already formatted as the page shows them
+    values: tuple  # the computed values: strings formatted as the page shows them, or floats
+    # (compared with the page's number by value, for parameter values written as 5.1e5 or 6600)
 
 
 def path(page: str) -> pathlib.Path:
@@ -53,8 +55,21 @@ def _regex(template: str) -> re.Pattern:
     return re.compile(VALUE.join(parts))
 
 
+def _show(v) -> str:
+    return v if isinstance(v, str) else f"{v:g}"
+
+
+def _same(page: str, v) -> bool:
+    if isinstance(v, str):
+        return page == v
+    try:
+        return math.isclose(float(page.replace("−", "-")), v, rel_tol=1e-9, abs_tol=1e-300)
+    except ValueError:
+        return False
+
+
 def _render_phrase(ph: Phrase) -> str:
-    return ph.template.format(*ph.values)
+    return ph.template.format(*(_show(v) for v in ph.values))
 
 
 def apply(items, command: str, write: bool) -> list:
@@ -84,7 +99,7 @@ def apply(items, command: str, write: bool) -> list:
                                 f"if the prose changed): {_render_phrase(it)!r}")
                 continue
             for m in found:
-                if tuple(m.groups()) != tuple(it.values):
+                if not all(_same(g, v) for g, v in zip(m.groups(), it.values)):
                     problems.append(f"{it.page}: {m.group(0)!r} should read {_render_phrase(it)!r}")
             new = []
             pos = 0
@@ -94,7 +109,7 @@ def apply(items, command: str, write: bool) -> list:
                 out, cur = [], m.start()
                 for g, v in enumerate(it.values, start=1):
                     out.append(text[cur:m.start(g)])
-                    out.append(v)
+                    out.append(m.group(g) if _same(m.group(g), v) else _show(v))
                     cur = m.end(g)
                 out.append(text[cur:m.end()])
                 new.append("".join(out) if piece else piece)

@@ -23,21 +23,23 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m eha_experiments", description=__doc__)
     parser.add_argument("experiment", choices=["observers", "switching", "closed-loop", "startup", "all",
                                                "scenarios", "pid-tune", "readme", "fingerprint",
-                                               "calibrate", "asmc-grid"],
+                                               "calibrate", "asmc-grid", "page-numbers"],
                         help="IV.B observers, IV.C switching gain, IV.D closed loop, IV.D.2 from a start "
                              "offset, all four, all four on every plant scenario (side by side), the PID "
                              "tuned per scenario (Ziegler-Nichols ultimate gain + refinement on IAE), "
                              "the measured tables of docs/src/experiments.md (runs all four), or the "
                              "bit-exact fingerprints of every output (golden/fingerprints.json), the plant "
                              "calibration to the paper's numbers (fmu-tests/calibration/), or ASMC against "
-                             "fixed k_s = 500 over a grid of lambda and w_s (known state, plain-Rust loop)")
+                             "fixed k_s = 500 over a grid of lambda and w_s (known state, plain-Rust loop), or the numbers of "
+                             "docs/src/experiments.md outside its tables (page-numbers)")
     parser.add_argument("--out", default=str(ROOT / "out"), help="report directory (default: out/)")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: up to 2)")
     parser.add_argument("--check", action="store_true",
                         help="readme: fail if the tables in docs/src/experiments.md are stale; "
                         "fingerprint: fail if an output differs from golden/fingerprints.json (the default)")
     parser.add_argument("--docs", action="store_true",
-                        help="asmc-grid: write the grids into docs/src/experiments.md (--check: fail if stale)")
+                        help="asmc-grid, page-numbers: write the grids / the numbers into docs/src/experiments.md "
+                        "(--check: fail if stale)")
     parser.add_argument("--write", action="store_true", help="fingerprint: (re)write golden/fingerprints.json")
     parser.add_argument("--evaluations", type=int, default=900, help="calibrate: number of plant evaluations")
     parser.add_argument("--seed", type=int, default=1, help="calibrate: seed of the CMA-ES search")
@@ -73,6 +75,10 @@ def main(argv=None) -> int:
         from . import calibrate
 
         return calibrate.main(evaluations=args.evaluations, seed=args.seed)
+    if args.experiment == "page-numbers":
+        from . import pagenumbers
+
+        return pagenumbers.main([f for f, on in (("--docs", args.docs), ("--check", args.check)) if on])
     if args.experiment == "asmc-grid":
         from . import asmcgrid
 
