@@ -60,7 +60,7 @@ def test_a_phrase_check_fails_on_a_changed_number_and_docs_restores_it(tmp_path,
     item = [docnumbers.Phrase("x.md", "The mode is at √(−a1) = {} rad/s for", ("104.28",))]
     assert docnumbers.apply(item, "cmd", write=False) == [
         "x.md: 'The mode is at\\n√(−a1) = 104.27 rad/s for' should read "
-        "'The mode is at √(−a1) = 104.28 rad/s for'"]
+        "'The mode is at\\n√(−a1) = 104.28 rad/s for'"]
     docnumbers.apply(item, "cmd", write=True)
     assert page.read_text() == "The mode is at\n√(−a1) = 104.28 rad/s for Table 1.\n"
     assert docnumbers.apply(item, "cmd", write=False) == []

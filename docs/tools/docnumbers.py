@@ -98,21 +98,19 @@ def apply(items, command: str, write: bool) -> list:
                 problems.append(f"{it.page}: phrase not found (edit the template in the script "
                                 f"if the prose changed): {_render_phrase(it)!r}")
                 continue
-            for m in found:
-                if not all(_same(g, v) for g, v in zip(m.groups(), it.values)):
-                    problems.append(f"{it.page}: {m.group(0)!r} should read {_render_phrase(it)!r}")
             new = []
             pos = 0
             for m in found:
-                new.append(text[pos:m.start()])
-                piece = m.group(0)
                 out, cur = [], m.start()
                 for g, v in enumerate(it.values, start=1):
                     out.append(text[cur:m.start(g)])
                     out.append(m.group(g) if _same(m.group(g), v) else _show(v))
                     cur = m.end(g)
                 out.append(text[cur:m.end()])
-                new.append("".join(out) if piece else piece)
+                piece = "".join(out)
+                if piece != m.group(0):
+                    problems.append(f"{it.page}: {m.group(0)!r} should read {piece!r}")
+                new.append(text[pos:m.start()] + piece)
                 pos = m.end()
             new.append(text[pos:])
             pages[it.page] = "".join(new)
