@@ -137,12 +137,17 @@ def cmd_family(a):
 def cmd_bench(a):
     """Evaluations per minute of the 10 s closed loop: fmpy (a Python master) against the native
     engine, one process, then the native engine on a LocalCluster of --workers workers."""
-    from . import study
+    from . import benchdocs, study
     from .cluster import Runner
     from .evaluate import run_task
     from .maps import cpu_model
     from .tune import tasks_for
 
+    if a.check:
+        return benchdocs.check()
+    if a.render:
+        benchdocs.render_docs()
+        return 0
     o = _overrides(a)
     o["stop_time"] = a.stop_time or 10.0
     cfg = study.load_study(a.study, o)
@@ -178,6 +183,13 @@ def cmd_bench(a):
             "| engine | evaluations | wall time [s] | evaluations per minute |", "|---|---|---|---|"]
     text += [f"| {r[0]} | {r[1]} | {r[2]:.1f} | {r[3]:.0f} |" for r in rows]
     print("\n".join(text))
+    if a.record:
+        if not a.label:
+            raise SystemExit("bench --record needs --label (the loop's row label on the page)")
+        meta = {"measured": f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M}", "cpu": cpu_model(),
+                "cores": os.cpu_count(), "load": os.getloadavg()[0]}
+        benchdocs.record(a.label, " ".join(["python -m tuner bench"] + sys.argv[2:]), meta, rows)
+        benchdocs.render_docs()
 
 
 def cmd_map(a):
@@ -241,6 +253,11 @@ def main(argv=None):
     p = sub.add_parser("bench", help="evaluations per minute: fmpy against the native engine")
     _common(p)
     p.add_argument("--evals", type=int, default=5, help="evaluations per engine (and per worker on dask)")
+    p.add_argument("--record", action="store_true",
+                   help="store the rows in docs/src/guide/tuner-bench.json under --label and render the guide's table")
+    p.add_argument("--label", help="--record: the loop's label in the table")
+    p.add_argument("--render", action="store_true", help="write the guide's table from the JSON (no measuring)")
+    p.add_argument("--check", action="store_true", help="fail if the guide's table is not what the JSON renders to")
     p.set_defaults(fn=cmd_bench)
     p = sub.add_parser("map", help="the tuning map: Q/R x lambda against error and command activity")
     _common(p)

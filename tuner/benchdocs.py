@@ -1,0 +1,87 @@
+"""The benchmark table of docs/src/guide/tuning-tool.md, rendered from the recorded measurements
+docs/src/guide/tuner-bench.json (as docs/src/developer/benchmarks.md from its JSON).
+
+    python -m tuner bench [loop options] --record --label TEXT   # measure, record under TEXT, render
+    python -m tuner bench --render                               # write the block from the JSON
+    python -m tuner bench --check                                # fail if the block differs
+
+Timings depend on the machine and its load, so the page shows what the JSON holds (the CPU,
+the date and the load average with it), and the check is that nothing in the block was edited
+by hand or left stale by a change of the renderer (tuner/tests/test_bench_docs.py).
+"""
+from __future__ import annotations
+
+import json
+import pathlib
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+JSON = ROOT / "docs" / "src" / "guide" / "tuner-bench.json"
+PAGE = ROOT / "docs" / "src" / "guide" / "tuning-tool.md"
+BEGIN = ("<!-- BEGIN tuner bench (generated: python -m tuner bench --record / --render; "
+         "check: python -m tuner bench --check) -->")
+END = "<!-- END tuner bench -->"
+
+
+def load() -> dict:
+    return json.loads(JSON.read_text()) if JSON.exists() else {"loops": []}
+
+
+def record(label: str, command: str, meta: dict, rows: list) -> None:
+    """Store one loop's rows [(engine, evaluations, seconds, per minute)], replacing an entry
+    of the same label."""
+    d = load()
+    entry = {"label": label, "command": command, **meta,
+             "rows": [{"engine": e, "evaluations": n, "seconds": s, "per_minute": m} for e, n, s, m in rows]}
+    d["loops"] = [x for x in d["loops"] if x["label"] != label] + [entry]
+    JSON.write_text(json.dumps(d, indent=1) + "\n")
+
+
+def render(d: dict) -> str:
+    loops = d["loops"]
+    cpus = sorted({x["cpu"] for x in loops})
+    dates = sorted(x["measured"] for x in loops)
+    loads = [x["load"] for x in loops]
+    head = (f"Measured {dates[0]}{' to ' + dates[-1][11:] if dates[-1] != dates[0] else ''} UTC on "
+            f"{', '.join(cpus)} ({loops[0]['cores']} cores, load average {min(loads):.1f}-{max(loads):.1f} "
+            f"at the end of each run), one `python -m tuner bench` per loop (its options in the first "
+            f"column), on the FMUs with the adaptive plant integrator (one run each; a single run's numbers "
+            f"move with the machine's load). The last column is the evaluations per minute against fmpy's:")
+    lines = [head, "", "| 10 s closed loop | engine | evaluations | wall time [s] | evaluations per minute "
+             "| against fmpy |", "|---|---|---|---|---|---|"]
+    ratios, slower = [], []
+    for x in loops:
+        fmpy = next(r["per_minute"] for r in x["rows"] if r["engine"].startswith("fmpy"))
+        for i, r in enumerate(x["rows"]):
+            ratio = r["per_minute"] / fmpy
+            lines.append(f"| {x['label'] if i == 0 else ''} | {r['engine']} | {r['evaluations']} "
+                         f"| {r['seconds']:.1f} | {r['per_minute']:.0f} | ×{ratio:.1f} |")
+            if r["engine"].endswith(", 1 process") and not r["engine"].startswith("fmpy"):
+                ratios.append(ratio)
+                if ratio < 1:
+                    slower.append(f"{r['engine']} on {x['label']}")
+    lines += ["", f"The native engine in one process against fmpy: ×{min(ratios):.1f} to ×{max(ratios):.1f}."]
+    if slower:
+        lines[-1] += f" Slower than fmpy in this run: {'; '.join(slower)} (not investigated)."
+    return "\n".join(lines)
+
+
+def rendered_page(text: str, d: dict) -> str:
+    if BEGIN not in text or END not in text:
+        raise SystemExit(f"{PAGE}: the tuner bench markers are missing")
+    head, rest = text.split(BEGIN, 1)
+    return head + BEGIN + "\n" + render(d) + "\n" + END + rest.split(END, 1)[1]
+
+
+def render_docs() -> None:
+    PAGE.write_text(rendered_page(PAGE.read_text(), load()))
+    print(f"wrote {PAGE.relative_to(ROOT)}")
+
+
+def check() -> int:
+    text = PAGE.read_text()
+    if rendered_page(text, load()) != text:
+        print(f"{PAGE.relative_to(ROOT)}: the tuner bench block is not what {JSON.relative_to(ROOT)} "
+              "renders to: run `python -m tuner bench --render`")
+        return 1
+    print("the tuner bench block is what the recorded measurements render to")
+    return 0

@@ -1,0 +1,22 @@
+"""The benchmark table of docs/src/guide/tuning-tool.md is what tuner/benchdocs.py renders from the
+recorded measurements docs/src/guide/tuner-bench.json: no number edited by hand, none left
+stale by a change of the renderer. Measuring is `python -m tuner bench ... --record --label`."""
+from tuner import benchdocs
+
+
+def test_the_tuner_bench_table_is_generated_from_the_recorded_measurements():
+    assert benchdocs.check() == 0
+
+
+def test_a_number_changed_by_hand_in_the_table_fails_the_check(tmp_path, monkeypatch):
+    text, recorded = benchdocs.PAGE.read_text(), benchdocs.JSON.read_text()
+    row = next(line for line in text.splitlines() if line.startswith("|") and "fmpy, 1 process" in line)
+    page = tmp_path / "tuning-tool.md"
+    page.write_text(text.replace(row, row.replace("| 5 |", "| 6 |", 1)))
+    (tmp_path / "tuner-bench.json").write_text(recorded)
+    monkeypatch.setattr(benchdocs, "ROOT", tmp_path)
+    monkeypatch.setattr(benchdocs, "PAGE", page)
+    monkeypatch.setattr(benchdocs, "JSON", tmp_path / "tuner-bench.json")
+    assert benchdocs.check() == 1
+    benchdocs.render_docs()
+    assert benchdocs.check() == 0 and page.read_text() == text
