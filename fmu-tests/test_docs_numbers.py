@@ -35,6 +35,10 @@ def test_the_mismatch_signatures_are_what_the_quickstart_master_measures():
     check("mismatch_signatures.py")
 
 
+def test_the_defaults_the_docs_quote_are_the_fmus_start_values():
+    check("defaults.py")
+
+
 def test_the_quickstart_table_of_the_fmpy_guide_is_what_its_four_runs_measure():
     check("quickstart_numbers.py")
 
