@@ -61,7 +61,8 @@ def numbers() -> dict:
     f = lambda name: float(s[name])
     n = dict(c)
     n.update({k: f(k) for k in ("A_p", "D_p", "m_p", "beta_e", "C_t", "V_c", "K_a", "u_max", "k_b",
-                                "k_min", "k_s_fixed", "k_max", "lambda", "boundaryLayer", "Ts")})
+                                "k_min", "k_s_fixed", "k_max", "lambda", "boundaryLayer", "Ts",
+                                "advisorFraction")})
     n["maxPumpSpeed"] = float(p["maxPumpSpeed"])
     n["w_h"] = math.sqrt(-n["a1"])
     n["f_h"] = n["w_h"] / (2 * math.pi)
@@ -104,7 +105,12 @@ def items(n) -> list:
     b, K_a = n["b"], n["K_a"]
     g = lambda x: f"{x:g}"
     cp, tu, kc = "guide/connect-your-plant.md", "guide/tuning.md", "library/keso-control.md"
+    f = n["advisorFraction"]
     return [
+        # The advisor's fraction: an exponentially weighted average with a 1 s time constant, so a
+        # condition holding from t = 0 on reaches f at t = -ln(1 - f) s.
+        Phrase("guide/diagnostics.md", "A condition that starts holding permanently crosses {} after about {} s.",
+               (g(f), f"{-math.log(1 - f):.1f}")),
         Phrase(cp, "(`maxPumpSpeed` = {} rad/s, reached at u = {} V)",
                (f"{n['maxPumpSpeed']:.2f}", f"{n['maxPumpSpeed'] / K_a:.2f}")),
         Phrase(cp, "- 1 V is {} rad/s of pump speed and D_p K_a = {} m³/s of pump flow;",
