@@ -10,6 +10,7 @@ docs' sequential coupling. So they are compared with an fmpy master that steps t
 import copy
 import os
 import pathlib
+import re
 import zipfile
 
 import numpy as np
@@ -182,11 +183,18 @@ def test_libcosim_runs_the_fmi2_closed_loop_bitwise_like_a_jacobi_fmpy_master(co
 def test_the_jacobi_master_with_float_time_differs_from_libcosim_by_rounding_only(tmp_path, jacobi2):
     """t_k = k * 1e-3 and h = 1e-3 (a float master) instead of libcosim's nanoseconds: the
     plant's integration sees step sizes differing in the last bit, so the samples differ by
-    rounding, far below 1e-9 of each signal's range (measured: about 1e-12)."""
+    rounding, far below 1e-9 of each signal's range; docs/src/engines.md states the order of
+    magnitude measured (10^-12), which must be that of the largest relative difference."""
     rows = jacobi(tmp_path, 2, t_of=lambda k: k * 1e-3, h_of=lambda k: 1e-3)
     assert not np.array_equal(rows, jacobi2)
     scale = np.max(np.abs(jacobi2), axis=0)
     assert np.all(np.max(np.abs(rows - jacobi2), axis=0) <= 1e-9 * scale)
+    rel = float(np.max(np.max(np.abs(rows - jacobi2), axis=0) / scale))
+    page = (ROOT / "docs" / "src" / "engines.md").read_text()
+    stated = re.search(r"\(≈10⁻([⁰¹²³⁴⁵⁶⁷⁸⁹]+) relative, tested below 10⁻⁹\)", page)
+    assert stated, "engines.md no longer states the measured rounding difference"
+    exponent = -int(stated.group(1).translate(str.maketrans("⁰¹²³⁴⁵⁶⁷⁸⁹", "0123456789")))
+    assert round(np.log10(rel)) == exponent, rel
 
 
 def test_the_jacobi_coupling_is_not_the_readme_sequential_one_but_tracks_as_well(tmp_path, jacobi2):
