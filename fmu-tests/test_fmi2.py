@@ -570,3 +570,17 @@ def test_display_units_are_declared_in_the_unit_and_used_by_the_variables(both, 
         assert float(mm.get("factor")) == 1000.0
     if version == 2 and "1" in units:
         assert units["1"].find("BaseUnit") is not None  # dimensionless, said explicitly
+
+
+def test_the_docs_state_the_noise_seed_starts_the_model_descriptions_declare():
+    # docs/src/fmi2.md: "The FMI 2.0 start of `noiseSeed`, 539230209 = 0x20240001, is therefore
+    # exactly the FMI 3.0 default 5423832925544382465 = 0x4b45534f20240001".
+    start = lambda path: next(v.start for v in read_model_description(str(path)).modelVariables
+                              if v.name == "noiseSeed")
+    s2, s3 = int(start(DIST / "EhaPlant-fmi2.fmu")), int(start(DIST / "EhaPlant.fmu"))
+    assert s2 == s3 & 0xFFFFFFFF and s3 >> 32 == 0x4B45534F
+    page = " ".join((ROOT / "docs" / "src" / "fmi2.md").read_text().split())
+    assert f"The FMI 2.0 start of `noiseSeed`, {s2} = {s2:#x}, is therefore exactly the FMI 3.0 default {s3} = {s3:#x}" in page
+    # and docs/src/fmus/EhaPlant.md, on the FMI 2.0 Integer
+    plant = " ".join((ROOT / "docs" / "src" / "fmus" / "EhaPlant.md").read_text().split())
+    assert f"bits stay those of the default, {s3 >> 32:#x}): start {s2} is the same default seed" in plant
