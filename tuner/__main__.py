@@ -102,9 +102,16 @@ def cmd_family(a):
     """Point 6 of issue 14 as a command: robust tuning over a family of plants, then the family's
     mean MAE with the loop's current parameters against the tuned ones. It only REPORTS whether
     the tuning lowers it by the threshold; it never changes the FMU's defaults."""
-    from . import montecarlo, outputs, study, tune
+    from . import benchdocs, montecarlo, outputs, study, tune
     from .cluster import Runner
+    from .maps import cpu_model
 
+    if a.check:
+        return benchdocs.check_family()
+    if a.render:
+        benchdocs.render_family_docs()
+        return 0
+    t0 = time.perf_counter()
     cfg = study.load_study(a.study, _overrides(a))
     if not a.variations:
         raise SystemExit("family needs --variations FILE.toml (the family of plants)")
@@ -132,6 +139,16 @@ def cmd_family(a):
     with open(os.path.join(a.out, "family.json"), "w") as f:
         json.dump(verdict, f, indent=2)
     print(json.dumps(verdict, indent=2))
+    if a.record:
+        args = [x for x in sys.argv[2:] if x not in ("--record", "--no-progress")]
+        out = args.index("--out") if "--out" in args else None
+        if out is not None:
+            del args[out:out + 2]
+        benchdocs.record_family({
+            "command": " ".join(["python -m tuner family"] + args), "verdict": verdict, "held_out": held.samples,
+            "measured": f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M}", "cpu": cpu_model(),
+            "cores": os.cpu_count(), "load": os.getloadavg()[0], "minutes": (time.perf_counter() - t0) / 60})
+        benchdocs.render_family_docs()
 
 
 def cmd_bench(a):
@@ -236,6 +253,10 @@ def main(argv=None):
         p.add_argument("--out", default="out/tuner")
         if name == "family":
             p.add_argument("-n", type=int, help="held-out family members for the comparison")
+            p.add_argument("--record", action="store_true",
+                           help="store the verdict in docs/src/guide/tuner-family.json and render the guide's table")
+            p.add_argument("--render", action="store_true", help="write the guide's table from the JSON")
+            p.add_argument("--check", action="store_true", help="fail if the guide's table is not what the JSON renders to")
             p.add_argument("--threshold", type=float, default=0.25)
         p.set_defaults(fn=fn)
     p = sub.add_parser("montecarlo", help="N runs of one tuning over the plant variations")

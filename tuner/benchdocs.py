@@ -74,14 +74,77 @@ def rendered_page(text: str, d: dict) -> str:
 
 def render_docs() -> None:
     PAGE.write_text(rendered_page(PAGE.read_text(), load()))
-    print(f"wrote {PAGE.relative_to(ROOT)}")
+    print(f"wrote {PAGE.name}")
 
 
 def check() -> int:
     text = PAGE.read_text()
     if rendered_page(text, load()) != text:
-        print(f"{PAGE.relative_to(ROOT)}: the tuner bench block is not what {JSON.relative_to(ROOT)} "
+        print(f"{PAGE.name}: the tuner bench block is not what {JSON.name} "
               "renders to: run `python -m tuner bench --render`")
         return 1
     print("the tuner bench block is what the recorded measurements render to")
+    return 0
+
+
+# The family study of the same page: `python -m tuner family ... --record` stores the command's
+# verdict (family.json) with the command line, the machine and the wall time, and renders it.
+FAMILY_JSON = ROOT / "docs" / "src" / "guide" / "tuner-family.json"
+FAMILY_BEGIN = ("<!-- BEGIN tuner family (generated: python -m tuner family ... --record / --render; "
+                "check: python -m tuner family --check) -->")
+FAMILY_END = "<!-- END tuner family -->"
+
+
+def record_family(entry: dict) -> None:
+    FAMILY_JSON.write_text(json.dumps(entry, indent=1) + "\n")
+
+
+def _defaults(names) -> dict:
+    import tomllib
+
+    d = tomllib.loads((ROOT / "fmus" / "KesoAsmc" / "KesoAsmc.toml").read_text())
+    start = {v["name"]: v.get("start") for v in d["variables"]}
+    return {n: float(start[n]) for n in names}
+
+
+def render_family(d: dict) -> str:
+    v = d["verdict"]
+    names = list(v["tuned_params"])
+    cur = _defaults(names)
+    show = lambda p: ", ".join(f"{n} {p[n]:.3g}" for n in names)
+    return "\n".join([
+        "```sh", d["command"], "```", "",
+        f"({d['measured']} UTC, {d['minutes']:.0f} min on {d['cpu']}, {d['cores']} cores, load average "
+        f"{d['load']:.1f} at the end)", "",
+        f"| {d['held_out']} held-out plants of the family, noise on | mean MAE [mm] | failure rate |",
+        "|---|---|---|",
+        f"| the loop's current values ({show(cur)}) | {v['current_mean_MAE_mm']:.3f} "
+        f"| {100 * v['current_failure_rate']:.1f} % |",
+        f"| robust tuning ({show(v['tuned_params'])}) | {v['tuned_mean_MAE_mm']:.3f} "
+        f"| {100 * v['tuned_failure_rate']:.1f} % |",
+        "",
+        f"The reduction is {100 * v['reduction']:.1f} %, {'above' if v['meets_threshold'] else 'below'} the "
+        f"`--threshold` of {100 * v['threshold']:.0f} %.",
+    ])
+
+
+def _family_page(text: str, d: dict) -> str:
+    if FAMILY_BEGIN not in text or FAMILY_END not in text:
+        raise SystemExit(f"{PAGE}: the tuner family markers are missing")
+    head, rest = text.split(FAMILY_BEGIN, 1)
+    return head + FAMILY_BEGIN + "\n" + render_family(d) + "\n" + FAMILY_END + rest.split(FAMILY_END, 1)[1]
+
+
+def render_family_docs() -> None:
+    PAGE.write_text(_family_page(PAGE.read_text(), json.loads(FAMILY_JSON.read_text())))
+    print(f"wrote {PAGE.name}")
+
+
+def check_family() -> int:
+    text = PAGE.read_text()
+    if _family_page(text, json.loads(FAMILY_JSON.read_text())) != text:
+        print(f"{PAGE.name}: the tuner family block is not what {FAMILY_JSON.name} "
+              "renders to: run `python -m tuner family --render`")
+        return 1
+    print("the tuner family block is what the recorded study renders to")
     return 0

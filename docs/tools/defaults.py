@@ -65,6 +65,8 @@ PHRASES = [
     ("guide/glossary.md", "and one of bandwidth `w_s` = {} rad/s", ((K, "w_s", 1),)),
     ("guide/simulink.md", "the controller's `Ts`** ({} s by default)", ((K, "Ts", 1),)),
     ("guide/tuning.md", "`Ts` ({} ms by default,", ((K, "Ts", MS),)),
+    ("guide/tuning-tool.md", "defaults (lambda = {}, w_ref = {}, R = {}, boundary layer {}) are not changed",
+     ((K, "lambda", 1), (K, "w_ref", 1), (K, "R", 1), (K, "boundaryLayer", 1))),
     ("guide/tuning.md", "`k_min` = {} is the floor of the adaptive gain", ((K, "k_min", 1),)),
     ("guide/tuning.md", "tracking differentiator of bandwidth `w_s` = {} rad/s.", ((K, "w_s", 1),)),
     ("guide/tuning.md", "- `boundaryLayer` ({} m/s²) replaces sgn", ((K, "boundaryLayer", 1),)),
