@@ -22,6 +22,7 @@ COMMAND = "python docs/tools/plant_numbers.py"
 ARGS = [a for a in sys.argv[1:] if not a.startswith("--")]
 CTL = ARGS[0] if len(ARGS) > 0 else "dist/KesoAsmc.fmu"
 PLANT = ARGS[1] if len(ARGS) > 1 else "dist/EhaPlant.fmu"
+REFERENCE = "dist/TrapezoidReference.fmu"
 CRUISE = 1.0 / 1.5  # TrapezoidReference: 1 m in 1.5 s of cruise (v_max = 0.667 m/s)
 
 
@@ -57,13 +58,24 @@ def sci(x: float, digits: int) -> str:
 def numbers() -> dict:
     md, s = start_values(CTL)
     c = calculated(CTL, md, ["a1", "a2", "b"])
-    _, p = start_values(PLANT)
+    p_md, p = start_values(PLANT)
     f = lambda name: float(s[name])
     n = dict(c)
     n.update({k: f(k) for k in ("A_p", "D_p", "m_p", "beta_e", "C_t", "V_c", "K_a", "u_max", "k_b",
                                 "k_min", "k_s_fixed", "k_max", "lambda", "boundaryLayer", "Ts",
                                 "advisorFraction")})
     n["maxPumpSpeed"] = float(p["maxPumpSpeed"])
+    n["plant"] = calculated(PLANT, p_md, ["a1", "a2", "b"])  # EhaPlant's model (4) at mid-stroke
+    # EhaPlant's series compliance V_A V_B / (V_A + V_B) of the two chambers, in units of A_p [m],
+    # at mid-stroke and at the ends of the reference's motion (bottom, bottom + stroke).
+    _, r = start_values(REFERENCE)
+    area, dead, stroke, mid = (float(p[k]) for k in ("A_p", "deadVolume", "stroke", "midStrokePosition"))
+
+    def v_c(x):
+        va, vb = dead + area * (stroke / 2 + x - mid), dead + area * (stroke / 2 - x + mid)
+        return va * vb / (va + vb) / area
+    ends = (float(r["bottom"]), float(r["bottom"]) + float(r["stroke"]))
+    n["plant_vc_mid"], n["plant_vc_ends"] = v_c(mid), max(v_c(x) for x in ends)
     n["w_h"] = math.sqrt(-n["a1"])
     n["f_h"] = n["w_h"] / (2 * math.pi)
     n["zeta_h"] = -n["a2"] / (2 * n["w_h"])
@@ -121,6 +133,12 @@ def items(n) -> list:
                (f"{CRUISE:.3f}", f"{CRUISE / n['v_per_volt']:.2f}")),
         Phrase(cp, "For Table 1: a1 = {} 1/s², a2 = {} 1/s, b = {} m/(s³·V)",
                (minus(f"{n['a1']:.6g}"), minus(f"{n['a2']:.5g}"), f"{b:.6g}")),
+        Phrase(cp, "the series compliance of the two chambers, which at mid-stroke is {} A_p with its dead "
+               "volume (Table 1: 0.5 A_p;", (f"{n['plant_vc_mid']:.3f}",)),
+        Phrase(cp, "(EhaPlant: {} A_p at the ends of the reference motion)", (f"{n['plant_vc_ends']:.3f}",)),
+        Phrase(cp, "EhaPlant's calculated `a1`, `a2`, `b`, read with fmpy, are those of its own chambers at "
+               "mid-stroke: {} 1/s², {} 1/s, {} m/(s³·V)).",
+               (minus(f"{n['plant']['a1']:.6g}"), minus(f"{n['plant']['a2']:.5g}"), f"{n['plant']['b']:.6g}")),
         Phrase(cp, "√(−a1) = {} rad/s ({} Hz) with damping −a2/(2√(−a1)) = {} for Table 1",
                (f"{n['w_h']:.2f}", f"{n['f_h']:.2f}", f"{n['zeta_h']:.3f}")),
         Phrase(tu, "oil-column mode is at √(−a1) = {} rad/s ({} Hz) for Table 1 (`plant_numbers.py`), "
