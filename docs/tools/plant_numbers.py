@@ -135,6 +135,8 @@ def items(n) -> list:
                (minus(f"{n['a1']:.6g}"), minus(f"{n['a2']:.5g}"), f"{b:.6g}")),
         Phrase(cp, "the series compliance of the two chambers, which at mid-stroke is {} A_p with its dead "
                "volume (Table 1: 0.5 A_p;", (f"{n['plant_vc_mid']:.3f}",)),
+        Phrase("library/eha-plant.md", "an oil column {} softer for the calibrated default)",
+               (f"{100 * (1 - n['plant']['a1'] / n['a1']):.0f} %",)),
         Phrase(cp, "(EhaPlant: {} A_p at the ends of the reference motion)", (f"{n['plant_vc_ends']:.3f}",)),
         Phrase(cp, "EhaPlant's calculated `a1`, `a2`, `b`, read with fmpy, are those of its own chambers at "
                "mid-stroke: {} 1/s², {} 1/s, {} m/(s³·V)).",
