@@ -2,19 +2,13 @@
 forms: the shipped SSP in fmpy's simulate_ssp, a plant FMU in the example's fmpy master
 (FMI 3.0 and FMI 2.0 plant), and a plant swapped into the SSP.
 
-The bound, 6 mm on max |x - x_ref| over the 5 s cycle, comes from a measurement:
-`python examples/quickstart.py` (and the --plant / --swap-plant forms) with fmpy 0.3.32 on
-the dist/ FMUs built on 2026-12-16 (x86_64 Linux) printed
-
-    SSP in fmpy (Jacobi)                      5.028 mm, last second 2.434 mm, max |u| 14.43 V
-    fmpy master, dist/EhaPlant.fmu            4.979 mm, last second 2.397 mm, max |u| 14.40 V
-    fmpy master, dist/EhaPlant-fmi2.fmu       4.979 mm (the same samples)
-    SSP with EhaPlant-fmi2.fmu swapped in     5.029 mm, last second 2.434 mm
-
-(deterministic: the plant's noise is off by default). 6 mm leaves 20 % over the worst; the
-open loop the README used to show (u at 15 V or y held at 0) misses by the whole 1 m stroke.
-The last second (fall and rest) must stay within 3 mm (measured 2.43 mm) and the command
-inside u_max = 15 V without sitting on it.
+The bound, 6 mm on max |x - x_ref| over the 5 s cycle, was set on the long-rope plant (the
+default until issue 13), where the four forms gave 4.98 to 5.03 mm: 20 % over the worst. On the
+calibrated default plant they give about 1.9 mm (the table of docs/src/guide/fmpy.md, generated
+by docs/tools/quickstart_numbers.py and checked by fmu-tests/test_docs_numbers.py), so 6 mm is
+loose; the open loop the README used to show (u at 15 V or y held at 0) misses by the whole 1 m
+stroke. The last second (fall and rest) must stay within 3 mm and the command inside
+u_max = 15 V without sitting on it. README's quoted error is compared exactly (below).
 """
 import importlib.util
 import pathlib
