@@ -1,5 +1,5 @@
 """The paper's numbers the guides cite are the paper's: each quotation below is on its docs page
-and what it quotes is in the paper's text (/work/shared/paper or $KESO_ASMC_PAPER: Lao & Chen
+and what it quotes is in the paper's text (../shared/paper beside the repository or $KESO_ASMC_PAPER: Lao & Chen
 2024 as text), both compared with whitespace collapsed. The measured numbers beside them are
 the generated blocks and phrases of test_docs_numbers.py."""
 import os
@@ -8,7 +8,8 @@ import pathlib
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-PAPER = pathlib.Path(os.environ.get("KESO_ASMC_PAPER", "/work/shared/paper/lao-chen-2024-keso-asmc.txt"))
+PAPER = pathlib.Path(os.environ.get(  # as in test_paper_findings.py
+    "KESO_ASMC_PAPER", ROOT.parent / "shared" / "paper" / "lao-chen-2024-keso-asmc.txt"))
 pytestmark = pytest.mark.skipif(not PAPER.exists(), reason=f"the paper's text is not at {PAPER} (KESO_ASMC_PAPER)")
 
 # (page under docs/src, the docs' quotation, the paper's words for it)
