@@ -28,7 +28,7 @@ def starts() -> dict:
 
 
 # (page, template, ((fmu, variable, scale), ...)): the value on the page is start * scale.
-K, P = "KesoAsmc", "EhaPlant"
+K, P, R = "KesoAsmc", "EhaPlant", "TrapezoidReference"
 MS, MM, US = 1e3, 1e3, 1e6
 PHRASES = [
     ("faq.md", "stays at its limit `u_max` ({} V)", ((K, "u_max", 1),)),
@@ -80,11 +80,21 @@ PHRASES = [
     ("fmus/EhaPlant.md", "`tolerance` (default {}), a PI", ((P, "tolerance", 1),)),
     ("fmus/EhaPlant.md", "(`maxStep` = {} µs by default)", ((P, "maxStep", US),)),
     ("fmus/KesoAsmc.md", "(the parameter `Ts`, {} ms by default;", ((K, "Ts", MS),)),
+    ("fmus/EhaPlant.md", "lifting an {} kg load by rope from a {} kg carriage (Table 1's {} kg moving mass;",
+     ((P, "loadMass", 1), (P, "carriageMass", 1), (K, "m_p", 1))),
+    ("fmus/EhaPlant.md", "the per-sample variance is therefore the paper's {} m²", ((P, "noiseVariance", 1),)),
+    ("library/eha-plant.md", "lifting an {} kg load by rope from a {} kg carriage (Table 1's {} kg moving mass;",
+     ((P, "loadMass", 1), (P, "carriageMass", 1), (K, "m_p", 1))),
+    ("fmus/TrapezoidReference.md", "Defaults: {} m, {} m, {} s, {} s, {} s, {} s, {} s,",
+     tuple((R, n, 1) for n in ("bottom", "stroke", "period", "startDwell", "moveTime", "accelTime", "topDwell"))),
 ]
 
 
 def items(s) -> list:
-    out = []
+    r = {k: float(v) for k, v in s[R].items() if isinstance(v, (int, float))}
+    v_max = r["stroke"] / (r["moveTime"] - r["accelTime"])  # trapezoid: ramp, cruise, ramp in moveTime
+    out = [Phrase("fmus/TrapezoidReference.md", "giving a cruise speed of {} m/s and a ramp acceleration of {} m/s²",
+                  (f"{v_max:.3f}", f"{v_max / r['accelTime']:.3f}"))]
     for page, template, refs in PHRASES:
         values = []
         for fmu, var, scale in refs:

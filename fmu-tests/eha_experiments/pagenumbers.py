@@ -22,7 +22,7 @@ from fmpy.fmi3 import FMU3Slave
 
 from . import calibrate, scenarios
 from .cosim import run_all
-from .experiments import specs_for, switching_metrics
+from .experiments import LARGE_OFFSET, START_OFFSET, specs_for, switching_metrics
 from .fmus import ROOT
 
 sys.path.insert(0, str(ROOT / "docs" / "tools"))
@@ -120,6 +120,13 @@ def items(d) -> list:
     phrases = [
         Phrase(PAGE, "`all` is {} co-simulations ({} s simulated),", (str(d["runs"]), f"{d['simulated']:g}")),
         Phrase(PAGE, "(all {} runs in a fraction of a second;", (str(len(cal)),)),
+        Phrase(PAGE, "from a start {} mm above the reference (`initialPosition = {}`; the observer seeds x1_hat = y), "
+               "and KESO-ASMC once more from {} mm;",
+               (f"{1e3 * START_OFFSET:.0f}", f"{START_OFFSET:g}", f"{1e3 * LARGE_OFFSET:.0f}")),
+        Phrase(PAGE, "(`PlantParameters::long_rope()`: {} kg carriage, {} kg load on a {} N/m rope that goes slack "
+               "near the bottom, a stiff {} N/m pad)",
+               (lr["carriageMass"], lr["loadMass"], lr["ropeStiffness"], lr["floorStiffness"])),
+        Phrase(PAGE, "(one {} kg mass, `loadMass = 0`,", (lr["carriageMass"] + lr["loadMass"],)),
         Phrase(PAGE, "for k_s = 500 the plain-Rust loop gives {} mm, the co-simulation {} mm)",
                (f"{long['C.SMC500']['max_e']:.2f}", f"{d['long_cosim_smc500']:.2f}")),
         Phrase(PAGE, "| `carriageMass` / `loadMass` | {} / {} kg | {} / {} kg | carriage {}-{} kg, total {} kg |",
