@@ -80,6 +80,8 @@ PHRASES = [
     ("fmus/EhaPlant.md", "`tolerance` (default {}), a PI", ((P, "tolerance", 1),)),
     ("fmus/EhaPlant.md", "(`maxStep` = {} µs by default)", ((P, "maxStep", US),)),
     ("fmus/KesoAsmc.md", "(the parameter `Ts`, {} ms by default;", ((K, "Ts", MS),)),
+    ("README.md", "// KESO-ASMC, Table 1, Ts = {} ms", ((K, "Ts", MS),)),
+    ("library/keso-control.md", "// KESO-ASMC, Table 1, Ts = {} ms", ((K, "Ts", MS),)),
     ("fmus/EhaPlant.md", "lifting an {} kg load by rope from a {} kg carriage (Table 1's {} kg moving mass;",
      ((P, "loadMass", 1), (P, "carriageMass", 1), (K, "m_p", 1))),
     ("fmus/EhaPlant.md", "the per-sample variance is therefore the paper's {} m²", ((P, "noiseVariance", 1),)),
