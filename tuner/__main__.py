@@ -102,9 +102,16 @@ def cmd_family(a):
     """Point 6 of issue 14 as a command: robust tuning over a family of plants, then the family's
     mean MAE with the loop's current parameters against the tuned ones. It only REPORTS whether
     the tuning lowers it by the threshold; it never changes the FMU's defaults."""
-    from . import montecarlo, outputs, study, tune
+    from . import benchdocs, montecarlo, outputs, study, tune
     from .cluster import Runner
+    from .maps import cpu_model
 
+    if a.check:
+        return benchdocs.check_family()
+    if a.render:
+        benchdocs.render_family_docs()
+        return 0
+    t0 = time.perf_counter()
     cfg = study.load_study(a.study, _overrides(a))
     if not a.variations:
         raise SystemExit("family needs --variations FILE.toml (the family of plants)")
@@ -133,17 +140,32 @@ def cmd_family(a):
     with open(os.path.join(a.out, "family.json"), "w") as f:
         json.dump(verdict, f, indent=2)
     print(json.dumps(verdict, indent=2))
+    if a.record:
+        args = [x for x in sys.argv[2:] if x not in ("--record", "--no-progress")]
+        out = args.index("--out") if "--out" in args else None
+        if out is not None:
+            del args[out:out + 2]
+        benchdocs.record_family({
+            "command": " ".join(["python -m tuner family"] + args), "verdict": verdict, "held_out": held.samples,
+            "measured": f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M}", "cpu": cpu_model(),
+            "cores": os.cpu_count(), "load": os.getloadavg()[0], "minutes": (time.perf_counter() - t0) / 60})
+        benchdocs.render_family_docs()
 
 
 def cmd_bench(a):
     """Evaluations per minute of the 10 s closed loop: fmpy (a Python master) against the native
     engine, one process, then the native engine on a LocalCluster of --workers workers."""
-    from . import study
+    from . import benchdocs, study
     from .cluster import Runner
     from .evaluate import run_task
     from .maps import cpu_model
     from .tune import tasks_for
 
+    if a.check:
+        return benchdocs.check()
+    if a.render:
+        benchdocs.render_docs()
+        return 0
     o = _overrides(a)
     o["stop_time"] = a.stop_time or 10.0
     cfg = study.load_study(a.study, o)
@@ -179,6 +201,13 @@ def cmd_bench(a):
             "| engine | evaluations | wall time [s] | evaluations per minute |", "|---|---|---|---|"]
     text += [f"| {r[0]} | {r[1]} | {r[2]:.1f} | {r[3]:.0f} |" for r in rows]
     print("\n".join(text))
+    if a.record:
+        if not a.label:
+            raise SystemExit("bench --record needs --label (the loop's row label on the page)")
+        meta = {"measured": f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M}", "cpu": cpu_model(),
+                "cores": os.cpu_count(), "load": os.getloadavg()[0]}
+        benchdocs.record(a.label, " ".join(["python -m tuner bench"] + sys.argv[2:]), meta, rows)
+        benchdocs.render_docs()
 
 
 def cmd_map(a):
@@ -225,6 +254,10 @@ def main(argv=None):
         p.add_argument("--out", default="out/tuner")
         if name == "family":
             p.add_argument("-n", type=int, help="held-out family members for the comparison")
+            p.add_argument("--record", action="store_true",
+                           help="store the verdict in docs/src/guide/tuner-family.json and render the guide's table")
+            p.add_argument("--render", action="store_true", help="write the guide's table from the JSON")
+            p.add_argument("--check", action="store_true", help="fail if the guide's table is not what the JSON renders to")
             p.add_argument("--threshold", type=float, default=0.25)
         p.set_defaults(fn=fn)
     p = sub.add_parser("montecarlo", help="N runs of one tuning over the plant variations")
@@ -242,6 +275,11 @@ def main(argv=None):
     p = sub.add_parser("bench", help="evaluations per minute: fmpy against the native engine")
     _common(p)
     p.add_argument("--evals", type=int, default=5, help="evaluations per engine (and per worker on dask)")
+    p.add_argument("--record", action="store_true",
+                   help="store the rows in docs/src/guide/tuner-bench.json under --label and render the guide's table")
+    p.add_argument("--label", help="--record: the loop's label in the table")
+    p.add_argument("--render", action="store_true", help="write the guide's table from the JSON (no measuring)")
+    p.add_argument("--check", action="store_true", help="fail if the guide's table is not what the JSON renders to")
     p.set_defaults(fn=cmd_bench)
     p = sub.add_parser("map", help="the tuning map: Q/R x lambda against error and command activity")
     _common(p)
