@@ -253,6 +253,51 @@ pub unsafe fn try_set_input_float64<M: Model, S: Sink>(
     inst.inner.try_set_input_float64(vr, x)
 }
 
+/// The fast path of a one-value Float64 get of a running instance (`fmi3GetFloat64`/
+/// `fmi2GetReal` with one value), the other call a master makes at every step: `true`, the
+/// value is written and the answer is OK; `false`, nothing was written and the call goes the
+/// checked way ([`with_instance`]). Taken only where the checked path reads the stored value
+/// as it is (Step Mode, not halted, nothing set that a read would refresh); cannot panic.
+///
+/// # Safety
+/// As [`with_instance`]; non-NULL `vrs` and `values` point to `n_vrs` and `n_values`
+/// elements (`values` writable).
+#[inline(always)]
+pub unsafe fn try_get_float64<M: Model, S: Sink>(
+    ptr: *mut c_void,
+    vrs: *const u32,
+    n_vrs: usize,
+    values: *mut f64,
+    n_values: usize,
+) -> bool {
+    if n_vrs != 1
+        || n_values != 1
+        || ptr.is_null()
+        || vrs.is_null()
+        || values.is_null()
+        || !vrs.is_aligned()
+        || !values.is_aligned()
+    {
+        return false;
+    }
+    // SAFETY: as in `with_instance`: a non-NULL `ptr` is a live `Handle<M, S>` (the tag is
+    // checked before anything else is read).
+    let inst = unsafe { &*ptr.cast::<Handle<M, S>>() };
+    if inst.tag != S::TAG || inst.poisoned {
+        return false;
+    }
+    // SAFETY: non-NULL and aligned, one element by contract.
+    let vr = unsafe { *vrs };
+    match inst.inner.try_get_float64(vr) {
+        Some(x) => {
+            // SAFETY: non-NULL, aligned, one writable element by contract.
+            unsafe { *values = x };
+            true
+        }
+        None => false,
+    }
+}
+
 /// Free the handle behind `ptr` (NULL or a foreign pointer does nothing).
 ///
 /// # Safety

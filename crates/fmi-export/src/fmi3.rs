@@ -419,9 +419,10 @@ pub unsafe fn do_step<M: Model>(
 // ---------------------------------------------------------------------------------------------
 
 macro_rules! getter {
-    ($fn:ident, $call:literal, $t:ty, $method:ident) => {
+    ($(#[$attr:meta])* $fn:ident, $call:literal, $t:ty, $method:ident) => {
         /// # Safety
         /// FMI 3.0 contract of the function of that name.
+        $(#[$attr])*
         pub unsafe fn $fn<M: Model>(
             instance: fmi3Instance,
             vrs: *const fmi3ValueReference,
@@ -465,7 +466,34 @@ macro_rules! setter {
     };
 }
 
-getter!(get_float64, "fmi3GetFloat64", fmi3Float64, get_float64);
+getter!(
+    // Out of line: the fast path in front of it keeps a small frame.
+    #[inline(never)]
+    get_float64_checked,
+    "fmi3GetFloat64",
+    fmi3Float64,
+    get_float64
+);
+
+/// # Safety
+/// FMI 3.0 contract of fmi3GetFloat64.
+#[inline(always)]
+pub unsafe fn get_float64<M: Model>(
+    instance: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    n_vrs: usize,
+    values: *mut fmi3Float64,
+    n_values: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded contract (the fast path of one value while running; the rest, and
+    // every refusal with its message, goes the checked way).
+    unsafe {
+        if ffi::try_get_float64::<M, Logger>(instance, vrs, n_vrs, values, n_values) {
+            return fmi3Status_fmi3OK;
+        }
+        get_float64_checked::<M>(instance, vrs, n_vrs, values, n_values)
+    }
+}
 getter!(get_int64, "fmi3GetInt64", fmi3Int64, get_int64);
 getter!(get_boolean, "fmi3GetBoolean", fmi3Boolean, get_boolean);
 setter!(

@@ -820,6 +820,25 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// The one-value get of a running instance ([`crate::ffi::try_get_float64`]): the value
+    /// [`Self::get_float64`] would give, or `None` where that path has more to do (another
+    /// state, halted, values to refresh, an unknown reference or another type). Cannot panic.
+    #[inline(always)]
+    pub fn try_get_float64(&self, vr: u32) -> Option<f64> {
+        if self.halt.is_some() || self.core.mode != Mode::StepMode || self.core.dirty {
+            return None;
+        }
+        let var = M::info().variable(vr)?;
+        if !type_matches(var.ty, VarType::Float64) {
+            return None;
+        }
+        if var.causality == Causality::Independent {
+            Some(self.core.time)
+        } else {
+            self.core.values.float64.get(var.slot).copied()
+        }
+    }
+
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
         let call = self.voc.set_float64;
         Self::check_counts(vrs.len(), values.len(), call)?;

@@ -762,3 +762,32 @@ fn a_one_value_input_set_while_running_is_stored_and_still_refused_when_halted_o
         y.last_message()
     );
 }
+
+#[test]
+fn a_one_value_get_while_running_reads_what_a_get_of_several_values_reads() {
+    // The one-value get of a running instance has its own fast path (ffi::try_get_float64).
+    let x = Fixture::running();
+    assert_eq!(x.set(fixture::vr::U, 3.0), OK);
+    assert_eq!(x.step(0.0, 0.1), OK);
+    let vrs = [fixture::vr::TIME, fixture::vr::Y, fixture::vr::U];
+    let mut many = [f64::NAN; 3];
+    assert_eq!(
+        unsafe { f::get_float64::<Lag>(x.p, vrs.as_ptr(), 3, many.as_mut_ptr(), 3) },
+        OK
+    );
+    let one: Vec<f64> = vrs.iter().map(|&vr| x.get(vr)).collect();
+    assert_eq!(one, many);
+    assert_eq!(one, [0.1, 0.30000000000000004, 3.0], "time, alpha K u, u");
+    // Unknown references and other types still get the checked path's error.
+    let (vr, mut v) = (999u32, 0.0);
+    assert_eq!(
+        unsafe { f::get_float64::<Lag>(x.p, &vr, 1, &mut v, 1) },
+        ERROR
+    );
+    assert!(x.last_message().contains("999"), "{}", x.last_message());
+    let vr = fixture::vr::PANIC;
+    assert_eq!(
+        unsafe { f::get_float64::<Lag>(x.p, &vr, 1, &mut v, 1) },
+        ERROR
+    );
+}
