@@ -96,6 +96,35 @@ fn a_command_clipped_by_a_rounding_error_only_is_not_reported_as_saturated() {
     }
 }
 
+#[test]
+fn a_command_clipped_by_exactly_the_rounding_tolerance_is_not_saturated_and_one_ulp_more_is() {
+    // "Saturated" means the limit changed u by more than 1e-12 (1 + |u|). At a u for which
+    // the change is that tolerance exactly, in floating point (found by a search: the
+    // difference u - u_max is then a multiple of u's ulp), the flag stays down; one ulp
+    // further it is up. Both signs.
+    let u: f64 = 4.999645225074346;
+    let max: f64 = 4.999645225068346;
+    assert_eq!(u - max, 1e-12 * (1.0 + u));
+    for sign in [1.0, -1.0] {
+        let mut c = proportional(max);
+        let command = c.step(&Measurement {
+            y: 0.0,
+            reference: Reference::position(sign * u),
+            known_state: None,
+        });
+        assert_eq!(command, sign * max);
+        assert!(!c.diagnostics().saturated, "u = {}", sign * u);
+        let beyond = sign * f64::from_bits(u.to_bits() + 1);
+        let mut c = proportional(max);
+        c.step(&Measurement {
+            y: 0.0,
+            reference: Reference::position(beyond),
+            known_state: None,
+        });
+        assert!(c.diagnostics().saturated, "u = {beyond}");
+    }
+}
+
 /// Makes one value of a reference unusable.
 type Spoil = fn(&mut Reference);
 
