@@ -948,6 +948,36 @@ mod tests {
         assert_eq!(c.period(), ts);
     }
 
+    /// After a step of 0.4 Ts (its sample at 0), a step of `h` from 0.4 Ts: when was the next
+    /// sample taken, and for which interval is the controller discretized?
+    fn after_a_short_step(h: f64) -> (f64, f64) {
+        let ts = ControllerConfig::default().sample_period;
+        let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+        i.enter_initialization_mode(None, 0.0, None).unwrap();
+        i.exit_initialization_mode().unwrap();
+        i.do_step(0.0, 0.4 * ts).unwrap();
+        assert_eq!(i.model().timing.last_sample, 0.0);
+        i.do_step(0.4 * ts, h).unwrap();
+        let c = i.model().controller.as_deref().unwrap();
+        (i.model().timing.last_sample, c.period())
+    }
+
+    #[test]
+    fn a_step_short_of_ts_by_less_than_the_tolerance_is_whole_and_by_more_samples_on_the_grid() {
+        let ts = ControllerConfig::default().sample_period;
+        // Ts (1 - tol/2) counts as Ts: one sample at the step's start, 0.4 Ts after the last.
+        let (at, period) = after_a_short_step(ts * (1.0 - 0.5 * SAMPLE_TOLERANCE));
+        assert_eq!(at, 0.4 * ts);
+        assert_eq!(period, 0.4 * ts);
+        // So does Ts itself.
+        assert_eq!(after_a_short_step(ts), (0.4 * ts, 0.4 * ts));
+        // Ts (1 - 2 tol) is a step shorter than Ts: its sample is the grid instant Ts inside it,
+        // one Ts after the last.
+        let (at, period) = after_a_short_step(ts * (1.0 - 2.0 * SAMPLE_TOLERANCE));
+        assert_eq!(at, ts);
+        assert_eq!(period, ts);
+    }
+
     #[test]
     fn an_advisor_fraction_weights_each_interval_up_to_a_whole_window_and_starts_above_the_limit() {
         // Half a window holding: the fraction is 1/2, exactly at a limit of 1/2: no episode yet.
