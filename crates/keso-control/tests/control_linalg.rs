@@ -146,19 +146,19 @@ fn the_kalman_filter_of_an_integrator_chain_has_butterworth_poles() {
 }
 
 #[test]
-fn the_kalman_covariance_is_unchanged_when_time_is_rescaled_by_up_to_1e60() {
+fn the_kalman_covariance_is_unchanged_when_time_is_rescaled_by_1e_minus_45_to_1e60() {
     // t -> t / alpha: A -> alpha A, W -> alpha W, R -> R / alpha multiplies the CARE by alpha,
-    // so P is the same. The Hamiltonian's eigenvalues scale by alpha: from 1e-30 to 1e60 the
+    // so P is the same. The Hamiltonian's eigenvalues scale by alpha: from 1e-45 to 1e60 the
     // sign iteration converges only thanks to its determinant scaling (unscaled, halving
-    // from 1e30 takes 100 iterations, its limit); at 1e60 the determinant overflows and the
-    // first steps run unscaled until it is finite.
+    // from 1e30 takes 100 iterations, its limit); at 1e60 the determinant overflows, at 1e-45
+    // it underflows to 0, and the first steps run unscaled until it is finite and positive.
     let mut a = Matrix4::from_diagonal(&Vector4::new(-1.0, -2.0, -3.0, -4.0));
     a[(0, 1)] = 0.5;
     let c = RowVector4::new(1.0, 1.0, 1.0, 1.0);
     let w = Matrix4::identity();
     let p = continuous_kalman_covariance(&a, &c, &w, 1.0).unwrap();
     assert!(care(&a, &c, &w, 1.0, &p) < 1e-14);
-    for alpha in [1e-30, 1e-10, 1e10, 1e30, 1e60] {
+    for alpha in [1e-45, 1e-30, 1e-10, 1e10, 1e30, 1e60] {
         let scaled = continuous_kalman_covariance(&(a * alpha), &c, &(w * alpha), 1.0 / alpha)
             .unwrap_or_else(|e| panic!("alpha = {alpha}: {e}"));
         assert!(
@@ -170,17 +170,14 @@ fn the_kalman_covariance_is_unchanged_when_time_is_rescaled_by_up_to_1e60() {
 
 #[test]
 fn the_riccati_residual_is_the_equations_norm_over_the_sum_of_its_terms_norms() {
-    // A = I, P = I, W = 2 e4 e4^T, r = 1, C = e1: A P + P A^T + W - P C^T C P / r
-    // = diag(1, 2, 2, 4) (norm 5), over 2 |A P| + |W| + |C^T C| = 4 + 2 + 1.
+    // A = 2 I, P = I, W = 2 e4 e4^T, r = 1, C = e1: A P + P A^T + W - P C^T C P / r
+    // = diag(3, 4, 4, 6) (norm sqrt 77), over 2 |A P| + |W| + |C^T C| = 8 + 2 + 1.
     let i = Matrix4::identity();
-    let got = continuous_riccati_residual(&i, &first(), &last(2.0), 1.0, &i);
-    assert!((got - 5.0 / 7.0).abs() < 1e-15, "{got}");
-    // With r = 2 the last term halves: diag(1.5, 2, 2, 4), over 4 + 2 + 0.5.
-    let got = continuous_riccati_residual(&i, &first(), &last(2.0), 2.0, &i);
-    assert!(
-        (got - (1.5_f64 * 1.5 + 24.0).sqrt() / 6.5).abs() < 1e-15,
-        "{got}"
-    );
+    let got = continuous_riccati_residual(&(i * 2.0), &first(), &last(2.0), 1.0, &i);
+    assert!((got - 77.0_f64.sqrt() / 11.0).abs() < 1e-15, "{got}");
+    // With r = 2 the last term halves: diag(3.5, 4, 4, 6), over 8 + 2 + 0.5.
+    let got = continuous_riccati_residual(&(i * 2.0), &first(), &last(2.0), 2.0, &i);
+    assert!((got - 80.25_f64.sqrt() / 10.5).abs() < 1e-15, "{got}");
     // All terms zero: 0, not 0 / 0.
     let z = Matrix4::zeros();
     assert_eq!(continuous_riccati_residual(&z, &first(), &z, 1.0, &z), 0.0);
@@ -293,6 +290,21 @@ fn the_discrete_kalman_covariance_satisfies_its_riccati_equation() {
     let want = (-b + (b * b + 4.0 * q * r).sqrt()) / 2.0;
     assert!(relative(x[(0, 0)], want) < 1e-12, "{x}");
     assert!(x.norm() - x[(0, 0)].abs() < 1e-12 * want);
+    // C -> k C with R -> k^2 R is the same filter: X unchanged. At Q = 1e150 with k = 1e10
+    // the equation's terms (X C^T C X ~ 1e320) overflow, so the solution cannot be checked:
+    // refused, never returned unchecked (at k = 1 it is Q times the solution for Q = I).
+    let phi = Matrix4::from_diagonal(&Vector4::new(0.9, 0.5, 0.3, 0.2));
+    let c = RowVector4::new(1.0, 1.0, 1.0, 1.0);
+    let i = Matrix4::identity();
+    let x = discrete_kalman_covariance(&phi, &c, &i, 1.0).unwrap();
+    let scaled = discrete_kalman_covariance(&phi, &(c * 1e10), &i, 1e20).unwrap();
+    assert!((scaled - x).norm() < 1e-14 * x.norm());
+    let large = discrete_kalman_covariance(&phi, &c, &(i * 1e150), 1e150).unwrap();
+    assert!((large / 1e150 - x).norm() < 1e-14 * x.norm());
+    assert!(matches!(
+        discrete_kalman_covariance(&phi, &(c * 1e10), &(i * 1e150), 1e170),
+        Err(ConfigError::Riccati(_))
+    ));
 }
 
 #[test]
@@ -303,6 +315,20 @@ fn a_riccati_equation_without_a_stabilizing_solution_is_a_typed_error() {
         continuous_kalman_covariance(&chain(), &first(), &Matrix4::zeros(), 1.0),
         Err(ConfigError::Riccati(_))
     ));
+    // An unstable mode (+1) that the output sees only through a coefficient of 1e-12 and no
+    // noise drives: the solution the iteration finds does not satisfy the equation to the
+    // tolerance, so it is refused rather than returned. Seen through 1e-6 it is accepted and
+    // satisfies it.
+    let a = Matrix4::from_diagonal(&Vector4::new(1.0, -1.0, -2.0, -3.0));
+    let w = Matrix4::from_diagonal(&Vector4::new(0.0, 1.0, 1.0, 1.0));
+    let faint = RowVector4::new(1e-12, 1.0, 1.0, 1.0);
+    assert!(matches!(
+        continuous_kalman_covariance(&a, &faint, &w, 1.0),
+        Err(ConfigError::Riccati(_))
+    ));
+    let seen = RowVector4::new(1e-6, 1.0, 1.0, 1.0);
+    let p = continuous_kalman_covariance(&a, &seen, &w, 1.0).unwrap();
+    assert!(care(&a, &seen, &w, 1.0, &p) < 1e-12);
 }
 
 #[test]
