@@ -4,12 +4,15 @@
     scripts/mutants.py --write     # summarise target/mutation/*/mutants.out into mutants.json, render
     scripts/mutants.py --render    # regenerate the page's blocks from mutants.json only
     scripts/mutants.py --check     # the page's blocks are what mutants.json renders to
+    scripts/mutants.py --retest RUN  # (for mutants.sh) RUN's next re-test and what it re-tests
 
 cargo-mutants writes, per part (`control`: crates/keso-control; `glue`: fmus/KesoAsmc/src/model.rs),
 target/mutation/<part>/mutants.out/outcomes.json: one record per mutant with its outcome
-(CaughtMutant, MissedMutant, Unviable = does not build, Timeout). `scripts/mutants.sh retest`
-re-tests the mutants the last full run missed (after new tests were written) into
-target/mutation/<part>-retest/. The compact summary docs/src/developer/mutants.json keeps the
+(CaughtMutant, MissedMutant, Unviable = does not build, Timeout); a run of one file of a part
+(`scripts/mutants.sh file`) target/mutation/<part>-file-<stem>/, whose counts replace the full
+run's for that file. `scripts/mutants.sh retest` re-tests the mutants a run missed that no
+earlier re-test caught and that have no reason (after new tests were written) into
+<run>-retest/, <run>-retest2/, ... The compact summary docs/src/developer/mutants.json keeps the
 counts per file and outcome, the names of the missed and timed-out mutants, what the re-test
 gave for them, the run times, the mutants the configuration (.cargo/mutants.toml) excludes with
 their counts, the test that now kills each mutant the re-test caught, and, kept by hand from
@@ -108,41 +111,119 @@ def seconds(outcomes: dict) -> int:
     return round((t[1] - t[0]).total_seconds())
 
 
-def summarise(part: str, old: dict) -> dict | None:
-    base = OUT / part / "mutants.out" / "outcomes.json"
-    if not base.exists():
-        return None
-    full = json.loads(base.read_text())
-    if not full.get("end_time"):
-        raise SystemExit(f"{base}: the run has not finished (no end_time)")
+def load(run: pathlib.Path) -> dict:
+    """The outcomes.json of a finished run (a run still going, or stopped, is refused: its
+    counts would be partial)."""
+    path = run / "mutants.out" / "outcomes.json"
+    o = json.loads(path.read_text())
+    if not o.get("end_time"):
+        raise SystemExit(f"{path}: the run has not finished (no end_time)")
+    return o
+
+
+def runs_of(part: str) -> list[pathlib.Path]:
+    """The part's runs: its full run, then its file runs (`scripts/mutants.sh file`), each of
+    which replaces the full run's counts for its file."""
+    dirs = [OUT / part] + sorted(OUT.glob(f"{part}-file-*"))
+    return [d for d in dirs if d.is_dir() and not RETEST.search(d.name) and (d / "mutants.out").is_dir()]
+
+
+RETEST = re.compile(r"-retest\d*$")
+
+
+def retests_of(run: pathlib.Path) -> list[pathlib.Path]:
+    """The re-tests of a run, in order: <run>-retest, <run>-retest2, ..."""
+    out = []
+    while True:
+        d = run.parent / f"{run.name}-retest{len(out) + 1 if out else ''}"
+        if not (d / "mutants.out" / "outcomes.json").exists():
+            return out
+        out.append(d)
+
+
+def still_missed(run: pathlib.Path) -> tuple[list[str], pathlib.Path]:
+    """The mutants of a run that it missed or timed out, that no re-test of it has caught yet and
+    that mutants.json gives no reason for (equivalent), and the directory of its next re-test."""
+    reasons = json.loads(DATA.read_text()).get("reasons", {}) if DATA.exists() else {}
+    # A mutant with a reason is equivalent: it is not re-tested.
+    todo = [n for _, n, o in mutants_of(load(run)) if o in ("missed", "timeout") and not reasons.get(n)]
+    done = retests_of(run)
+    for t in done:
+        again = {n: o for _, n, o in mutants_of(load(t))}
+        todo = [n for n in todo if again.get(n, "missed") != "caught"]
+    return todo, run.parent / f"{run.name}-retest{len(done) + 1 if done else ''}"
+
+
+def exact(name: str) -> str:
+    """A regex (Rust regex syntax, as cargo-mutants' -F takes) matching exactly `name`."""
+    return "^" + "".join("\\" + ch if ch in "\\.+*?()|[]{}^$" else ch for ch in name) + "$"
+
+
+def summarise(part: str) -> dict | None:
+    runs = runs_of(part)
+    if not runs or runs[0].name != part:
+        return None  # no full run of the part here: the summary keeps what it has
     files: dict[str, dict[str, int]] = {}
     names: dict[str, list[str]] = {"missed": [], "timeout": []}
-    for file, name, outcome in mutants_of(full):
-        counts = files.setdefault(file, {c: 0 for c in COLUMNS})
-        counts[outcome] = counts.get(outcome, 0) + 1
-        if outcome in names:
-            names[outcome].append(name)
+    outcomes: dict[str, str] = {}
+    killed_by: dict[str, str | None] = {}
+    scopes = []
+    for run in runs:
+        o = load(run)
+        recs = records(o)
+        mine = {f for f, _, _, _ in recs}
+        if run.name != part:
+            # A file run: its file's mutants are these, not the full run's (if it had them).
+            for f in mine:
+                files.pop(f, None)
+            for k in names:
+                names[k] = [n for n in names[k] if n.split(":", 1)[0] not in mine]
+        for file, name, outcome, _ in recs:
+            counts = files.setdefault(file, {c: 0 for c in COLUMNS})
+            counts[outcome] = counts.get(outcome, 0) + 1
+            if outcome in names:
+                names[outcome].append(name)
+        retests = []
+        for t in retests_of(run):
+            r = load(t)
+            retests.append({"start": r["start_time"][:19] + "Z", "seconds": seconds(r),
+                            "mutants": len(records(r))})
+            for _, name, outcome, log in records(r):
+                if outcomes.get(name) == "caught":
+                    # Caught by an earlier re-test (cargo-mutants 27's -F lets every "delete
+                    # field" mutant through, so later re-tests run some again): that one counts.
+                    continue
+                outcomes[name] = outcome
+                if outcome == "caught" and log:
+                    # The test that now fails on it.
+                    killed_by[name] = first_failure(t / "mutants.out" / log)
+        scopes.append({"run": run.name, "file": None if run.name == part else sorted(mine)[0],
+                       "cargo_mutants": o["cargo_mutants_version"], "start": o["start_time"][:19] + "Z",
+                       "seconds": seconds(o), "retests": retests})
+    # Every file the configuration mutates must be in a run: a summary without one would
+    # present a partial run as the whole part.
+    args, _ = PARTS[part]
+    listed = subprocess.run(["cargo", "mutants", "--list", *args], cwd=ROOT, capture_output=True,
+                            text=True, check=True).stdout.splitlines()
+    unrun = sorted({line.split(":", 1)[0] for line in listed} - set(files))
+    if unrun:
+        raise SystemExit(f"{part}: no run has the mutants of {', '.join(unrun)} (mutated by "
+                         f"{CONFIG.relative_to(ROOT)}); run {COMMAND} file {part} <path>")
+    missed = set(names["missed"] + names["timeout"])
+    full = scopes[0]
     d = {
-        "cargo_mutants": full["cargo_mutants_version"],
-        "start": full["start_time"][:19] + "Z",
-        "seconds": seconds(full),
+        "cargo_mutants": full["cargo_mutants"],
+        "start": full["start"],
+        "seconds": full["seconds"],
+        "runs": scopes,
         "files": files,
         "missed": sorted(names["missed"]),
         "timeout": sorted(names["timeout"]),
         "excluded": excluded(part),
     }
-    retest = OUT / f"{part}-retest" / "mutants.out" / "outcomes.json"
-    if retest.exists():
-        r = json.loads(retest.read_text())
-        again = {name: (outcome, log) for _, name, outcome, log in records(r)}
-        d["retest"] = {
-            "start": r["start_time"][:19] + "Z",
-            "seconds": seconds(r),
-            "outcomes": {n: again[n][0] for n in d["missed"] + d["timeout"] if n in again},
-            # The test that now fails on each mutant the re-test caught.
-            "killed_by": {n: first_failure(retest.parent / again[n][1]) for n in d["missed"] + d["timeout"]
-                          if n in again and again[n][0] == "caught" and again[n][1]},
-        }
+    if any(s["retests"] for s in scopes):
+        d["retest"] = {"outcomes": {n: o for n, o in outcomes.items() if n in missed},
+                       "killed_by": {n: k for n, k in killed_by.items() if n in missed and outcomes[n] == "caught"}}
     return d
 
 
@@ -185,12 +266,18 @@ def render_summary(d: dict) -> str:
         lines.append(f"| **{part}** | **all** | **{sum(total.values())}** | "
                      + " | ".join(f"**{total[k]}**" for k in COLUMNS) + f" | **{pct(total['caught'], viable)}** |")
         rest = [n for n in p["missed"] + p["timeout"] if now(p, n) in ("missed", "timeout")]
+        runs = p.get("runs") or [{"file": None, "start": p["start"], "seconds": p["seconds"], "retests": []}]
         line = (f"- {title}: cargo-mutants {p['cargo_mutants']}, started {p['start']}, "
                 f"{minutes(p['seconds'])} on one core")
+        for r in runs[1:]:
+            line += (f"; `{r['file'].rsplit('/', 1)[-1]}` in a run of its own (started {r['start']}, "
+                     f"{minutes(r['seconds'])}; its row is from that run)")
+        retests = [t for r in runs for t in r["retests"]]
         if "retest" in p:
             killed = len(p["missed"]) + len(p["timeout"]) - len(rest)
+            when = "; ".join(f"{t['start']}, {t['mutants']} mutants, {minutes(t['seconds'])}" for t in retests)
             line += (f"; after the new tests, {killed} of the {len(p['missed']) + len(p['timeout'])} missed or "
-                     f"timed-out mutants are caught (re-test of {p['retest']['start']}, {minutes(p['retest'].get('seconds'))}): "
+                     f"timed-out mutants are caught (re-tests: {when}): "
                      f"{pct(total['caught'] + killed, viable)} of the viable mutants caught, {len(rest)} left "
                      "(below, each with its reason)")
         notes.append(line)
@@ -198,7 +285,7 @@ def render_summary(d: dict) -> str:
 
 
 def render_missed(d: dict) -> str:
-    lines = ["| part | mutant | full run | after the new tests | why |", "|---|---|---|---|---|"]
+    lines = ["| part | mutant | run | after the new tests | why |", "|---|---|---|---|---|"]
     reasons = d.get("reasons", {})
     for part in PARTS:
         p = d["parts"].get(part)
@@ -258,12 +345,21 @@ def main(argv=None) -> int:
     g.add_argument("--check", action="store_true", help="fail if the page's blocks are not what mutants.json renders to")
     g.add_argument("--render", action="store_true", help="regenerate the page's blocks from mutants.json")
     g.add_argument("--write", action="store_true", help="summarise target/mutation/ into mutants.json, then render")
+    g.add_argument("--retest", metavar="RUN", type=pathlib.Path,
+                   help="(for scripts/mutants.sh) print the directory of RUN's next re-test, then a regex "
+                        "for each mutant of RUN still missed or timed out")
     args = ap.parse_args(argv)
+    if args.retest:
+        todo, nxt = still_missed(args.retest)
+        print(nxt)
+        for n in todo:
+            print(exact(n))
+        return 0
     old = json.loads(DATA.read_text()) if DATA.exists() else {"parts": {}, "reasons": {}}
     if args.write:
         d = {"parts": dict(old.get("parts", {})), "reasons": old.get("reasons", {})}
         for part in PARTS:
-            p = summarise(part, old)
+            p = summarise(part)
             if p is not None:
                 d["parts"][part] = p
         DATA.write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")
