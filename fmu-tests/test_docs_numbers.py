@@ -81,3 +81,9 @@ def test_a_block_check_fails_on_a_changed_table_and_docs_restores_it(tmp_path, m
     assert "differs" in docnumbers.apply(item, "cmd", write=True)[0]
     assert page.read_text() == f"a\n{begin}\n| 2 |\n{end}\nb\n"
     assert docnumbers.apply(item, "cmd", write=False) == []
+
+
+def test_the_contract_limits_the_docs_quote_are_the_constants_of_the_code():
+    # Bounded work per step (1e7 samples, 1e6 substeps, ...), the sampling and time tolerances and
+    # the number of step warnings, read from their `const` definitions.
+    check("constants.py")
