@@ -213,6 +213,41 @@ pub unsafe fn with_instance<M: Model, S: Sink>(
     }
 }
 
+/// The handle and the value reference of a call that has the shape the one-value fast paths
+/// take: one value reference and one value, nothing NULL or misaligned (`values_usable`: the
+/// caller's check of its values pointer), a live handle of this front end that is not
+/// poisoned. `None` for anything else: the call then goes the checked way.
+///
+/// # Safety
+/// As [`with_instance`]; a non-NULL `vrs` points to `n_vrs` elements.
+#[inline(always)]
+unsafe fn one_value_call<'a, M: Model, S: Sink>(
+    ptr: *mut c_void,
+    vrs: *const u32,
+    n_vrs: usize,
+    values_usable: bool,
+    n_values: usize,
+) -> Option<(&'a mut Handle<M, S>, u32)> {
+    if n_vrs != 1
+        || n_values != 1
+        || !values_usable
+        || ptr.is_null()
+        || vrs.is_null()
+        || !vrs.is_aligned()
+    {
+        return None;
+    }
+    // SAFETY: as in `with_instance`: a non-NULL `ptr` is a live `Handle<M, S>` (the tag is
+    // checked before anything else is read).
+    let inst = unsafe { &mut *ptr.cast::<Handle<M, S>>() };
+    if inst.tag != S::TAG || inst.poisoned {
+        return None;
+    }
+    // SAFETY: non-NULL, aligned, and by contract one element.
+    let vr = unsafe { *vrs };
+    Some((inst, vr))
+}
+
 /// The fast path of the call a master makes most: one Float64 input of a running instance
 /// set through one value reference (`fmi3SetFloat64`/`fmi2SetReal` with one value). `true`:
 /// the value is stored, the answer is OK. `false`: nothing was done and the call goes the
@@ -232,24 +267,14 @@ pub unsafe fn try_set_input_float64<M: Model, S: Sink>(
     values: *const f64,
     n_values: usize,
 ) -> bool {
-    if n_vrs != 1
-        || n_values != 1
-        || ptr.is_null()
-        || vrs.is_null()
-        || values.is_null()
-        || !vrs.is_aligned()
-        || !values.is_aligned()
-    {
+    let usable = !values.is_null() && values.is_aligned();
+    // SAFETY: forwarded contract.
+    let Some((inst, vr)) = (unsafe { one_value_call::<M, S>(ptr, vrs, n_vrs, usable, n_values) })
+    else {
         return false;
-    }
-    // SAFETY: as in `with_instance`: a non-NULL `ptr` is a live `Handle<M, S>` (the tag is
-    // checked before anything else is read).
-    let inst = unsafe { &mut *ptr.cast::<Handle<M, S>>() };
-    if inst.tag != S::TAG || inst.poisoned {
-        return false;
-    }
-    // SAFETY: non-NULL, aligned, and by contract one element each.
-    let (vr, x) = unsafe { (*vrs, *values) };
+    };
+    // SAFETY: non-NULL, aligned, and by contract one element.
+    let x = unsafe { *values };
     inst.inner.try_set_input_float64(vr, x)
 }
 
@@ -270,24 +295,12 @@ pub unsafe fn try_get_float64<M: Model, S: Sink>(
     values: *mut f64,
     n_values: usize,
 ) -> bool {
-    if n_vrs != 1
-        || n_values != 1
-        || ptr.is_null()
-        || vrs.is_null()
-        || values.is_null()
-        || !vrs.is_aligned()
-        || !values.is_aligned()
-    {
+    let usable = !values.is_null() && values.is_aligned();
+    // SAFETY: forwarded contract.
+    let Some((inst, vr)) = (unsafe { one_value_call::<M, S>(ptr, vrs, n_vrs, usable, n_values) })
+    else {
         return false;
-    }
-    // SAFETY: as in `with_instance`: a non-NULL `ptr` is a live `Handle<M, S>` (the tag is
-    // checked before anything else is read).
-    let inst = unsafe { &*ptr.cast::<Handle<M, S>>() };
-    if inst.tag != S::TAG || inst.poisoned {
-        return false;
-    }
-    // SAFETY: non-NULL and aligned, one element by contract.
-    let vr = unsafe { *vrs };
+    };
     match inst.inner.try_get_float64(vr) {
         Some(x) => {
             // SAFETY: non-NULL, aligned, one writable element by contract.

@@ -199,6 +199,17 @@ pub struct Instance<M: Model> {
     core: Core<M>,
 }
 
+/// The value a Float64 get reads: the instance's time for the independent variable, else the
+/// stored value (`var.slot` within the store).
+#[inline(always)]
+fn float64_value(values: &Values, var: &Variable, time: f64) -> f64 {
+    if var.causality == Causality::Independent {
+        time
+    } else {
+        values.float64[var.slot]
+    }
+}
+
 #[cold]
 #[inline(never)]
 fn illegal(call: &str, mode: &str) -> Failure {
@@ -642,13 +653,7 @@ impl<M: Model> Instance<M> {
 
     pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
         let call = self.voc.get_float64;
-        self.get_with(vrs, out, VarType::Float64, call, |v, var, t| {
-            if var.causality == Causality::Independent {
-                t
-            } else {
-                v.float64[var.slot]
-            }
-        })
+        self.get_with(vrs, out, VarType::Float64, call, float64_value)
     }
 
     pub fn get_int64(&mut self, vrs: &[u32], out: &mut [i64]) -> Outcome {
@@ -832,11 +837,9 @@ impl<M: Model> Instance<M> {
         if !type_matches(var.ty, VarType::Float64) {
             return None;
         }
-        if var.causality == Causality::Independent {
-            Some(self.core.time)
-        } else {
-            self.core.values.float64.get(var.slot).copied()
-        }
+        // The slot checked against the store first: the indexing in `float64_value` cannot panic.
+        (var.slot < self.core.values.float64.len())
+            .then(|| float64_value(&self.core.values, var, self.core.time))
     }
 
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
