@@ -9,14 +9,15 @@ use eha_plant::reference::ReferenceTrajectory;
 use eha_plant::{Integrator, Plant, PlantParameters};
 use keso_control::{Controller, ControllerConfig, ControllerKind, Measurement, Reference};
 
-/// x, p_A, p_B at every 1 ms sample of a closed loop (IV.D: noisy measurement, KESO in the
-/// loop; or IV.C: known state, clean).
+/// One 5 s closed loop (IV.D: noisy measurement, KESO in the loop; or IV.C: known state,
+/// clean): x, p_A, p_B at every 1 ms sample, the commands u[k] held over [t_k, t_k+1), and
+/// the plant at the end.
 fn closed_loop(
     p: PlantParameters,
     kind: ControllerKind,
     k_s: f64,
     known: bool,
-) -> (Vec<[f64; 3]>, Plant) {
+) -> (Vec<[f64; 3]>, Vec<f64>, Plant) {
     let config = ControllerConfig {
         controller: kind,
         fixed_switching_gain: k_s,
@@ -28,7 +29,7 @@ fn closed_loop(
     params.noise.enabled = !known;
     let mut plant = Plant::new(params).unwrap();
     let reference = ReferenceTrajectory::default();
-    let mut out = Vec::new();
+    let (mut out, mut commands) = (Vec::new(), Vec::new());
     for k in 0..5000 {
         let o = plant.outputs();
         out.push([o.position, o.pressure_a, o.pressure_b]);
@@ -44,8 +45,20 @@ fn closed_loop(
             known_state: known.then_some([o.position, o.velocity, o.acceleration]),
         });
         plant.advance(1e-3, u).unwrap();
+        commands.push(u);
     }
-    (out, plant)
+    (out, commands, plant)
+}
+
+/// The largest deviation of `a` from `b` in x, p_A and p_B.
+fn max_deviation(a: &[[f64; 3]], b: &[[f64; 3]]) -> [f64; 3] {
+    let mut max = [0.0f64; 3];
+    for (a, b) in a.iter().zip(b) {
+        for i in 0..3 {
+            max[i] = max[i].max((a[i] - b[i]).abs());
+        }
+    }
+    max
 }
 
 /// Checks the adaptive integrator against RK4 in one closed loop; returns its right-hand sides
@@ -55,14 +68,9 @@ fn check(kind: ControllerKind, k_s: f64, known: bool) -> f64 {
         integrator: Integrator::Rk4,
         ..PlantParameters::default()
     };
-    let (reference, _) = closed_loop(rk4, kind, k_s, known);
-    let (adaptive, plant) = closed_loop(PlantParameters::default(), kind, k_s, known);
-    let mut max = [0.0f64; 3];
-    for (a, b) in adaptive.iter().zip(&reference) {
-        for i in 0..3 {
-            max[i] = max[i].max((a[i] - b[i]).abs());
-        }
-    }
+    let (reference, _, _) = closed_loop(rk4, kind, k_s, known);
+    let (adaptive, _, plant) = closed_loop(PlantParameters::default(), kind, k_s, known);
+    let max = max_deviation(&adaptive, &reference);
     let c = plant.integrator_counters();
     eprintln!(
         "{kind:?} (k_s {k_s}, known state {known}): |dx| {:.2e} m, |dp_A| {:.2e} Pa, |dp_B| {:.2e} Pa; \
@@ -104,41 +112,6 @@ fn known_state_smc_closed_loop_stays_within_1_um_and_0_01_mpa_of_rk4() {
     check(ControllerKind::FixedSmc, 200.0, true);
 }
 
-/// The commands a closed loop gave the RK4 plant (one 5 s cycle): u[k] over [t_k, t_k+1).
-fn commands(kind: ControllerKind, k_s: f64, known: bool) -> Vec<f64> {
-    let config = ControllerConfig {
-        controller: kind,
-        fixed_switching_gain: k_s,
-        reference_derivatives: keso_control::ReferenceDerivatives::Supplied,
-        ..ControllerConfig::default()
-    };
-    let mut controller = Controller::new(&config).unwrap();
-    let mut plant = Plant::new(PlantParameters {
-        integrator: Integrator::Rk4,
-        ..PlantParameters::default()
-    })
-    .unwrap();
-    let reference = ReferenceTrajectory::default();
-    (0..5000)
-        .map(|k| {
-            let o = plant.outputs();
-            let r = reference.sample(k as f64 * 1e-3);
-            let u = controller.step(&Measurement {
-                y: o.measured_position,
-                reference: Reference {
-                    position: r.position,
-                    velocity: r.velocity,
-                    acceleration: r.acceleration,
-                    jerk: r.jerk,
-                },
-                known_state: known.then_some([o.position, o.velocity, o.acceleration]),
-            });
-            plant.advance(1e-3, u).unwrap();
-            u
-        })
-        .collect()
-}
-
 fn replay(p: PlantParameters, u: &[f64]) -> Vec<[f64; 3]> {
     let mut plant = Plant::new(p).unwrap();
     u.iter()
@@ -155,21 +128,14 @@ fn replaying_a_sensitive_loops_commands_the_default_stays_within_1_um_and_0_01_m
     // The known-state SMC k_s = 500 loop is not converged in closed loop (RK4 at 5 and 10 us
     // differ by tenths of a mm, fmu-tests/test_plant_accuracy.py); with its commands replayed
     // open loop only the integration error is left, and it is held to the bound.
-    let u = commands(ControllerKind::FixedSmc, 500.0, true);
-    let rk4 = replay(
-        PlantParameters {
-            integrator: Integrator::Rk4,
-            ..PlantParameters::default()
-        },
-        &u,
-    );
+    let rk4_params = PlantParameters {
+        integrator: Integrator::Rk4,
+        ..PlantParameters::default()
+    };
+    let (_, u, _) = closed_loop(rk4_params, ControllerKind::FixedSmc, 500.0, true);
+    let rk4 = replay(rk4_params, &u);
     let adaptive = replay(PlantParameters::default(), &u);
-    let mut max = [0.0f64; 3];
-    for (a, b) in adaptive.iter().zip(&rk4) {
-        for i in 0..3 {
-            max[i] = max[i].max((a[i] - b[i]).abs());
-        }
-    }
+    let max = max_deviation(&adaptive, &rk4);
     eprintln!(
         "replayed: |dx| {:.2e} m, |dp_A| {:.2e} Pa, |dp_B| {:.2e} Pa",
         max[0], max[1], max[2]
