@@ -26,6 +26,8 @@ import sys
 import tempfile
 import time
 
+from bench import cpu_model  # scripts/bench.py: the CPU model as the benchmark tables name it
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 JSON = ROOT / "docs" / "src" / "developer" / "wall-times.json"
 README = ROOT / "README.md"
@@ -33,13 +35,6 @@ BEGIN = "<!-- BEGIN wall times (generated: python3 scripts/walltimes.py --measur
 END = "<!-- END wall times -->"
 COMMANDS = [("run", "./scripts/run.sh", {}), ("test", "./scripts/test.sh", {"NATIVE_ONLY": "0"})]
 TOOLCHAIN = ["cargo", "rustc", "rustup", "rustdoc", "rustfmt", "cargo-fmt", "cargo-clippy", "clippy-driver"]
-
-
-def cpu_model() -> str:
-    for line in subprocess.run(["lscpu"], capture_output=True, text=True).stdout.splitlines():
-        if line.startswith("Model name:"):
-            return line.split(":", 1)[1].strip()
-    return "unknown CPU"
 
 
 def debian_packages() -> list[str]:
