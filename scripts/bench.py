@@ -38,6 +38,7 @@ import tempfile
 import time
 import xml.etree.ElementTree as ET
 import zipfile
+from generated import with_block
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DIST = pathlib.Path(os.environ.get("KESO_ASMC_DIST", ROOT / "dist"))
@@ -444,12 +445,7 @@ def markers(name: str) -> tuple[str, str]:
 
 def rendered(page: str, d: dict) -> str:
     for name, fn in BLOCKS.items():
-        start, end = markers(name)
-        if start not in page or end not in page:
-            raise SystemExit(f"{PAGE}: the markers of block `{name}` are missing ({start} ... {end})")
-        a = page.index(start) + len(start)
-        b = page.index(end)
-        page = page[:a] + "\n" + fn(d) + page[b:]
+        page = with_block(page, *markers(name), fn(d), f"{PAGE}, block `{name}`")
     return page
 
 

@@ -31,6 +31,7 @@ import re
 import subprocess
 import sys
 import tomllib
+from generated import with_block
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PAGE = ROOT / "docs" / "src" / "developer" / "mutation.md"
@@ -323,12 +324,7 @@ def markers(name: str) -> tuple[str, str]:
 
 def rendered(page: str, d: dict) -> str:
     for name, fn in BLOCKS.items():
-        start, end = markers(name)
-        if start not in page or end not in page:
-            raise SystemExit(f"{PAGE}: the markers of block `{name}` are missing ({start} ... {end})")
-        a = page.index(start) + len(start)
-        b = page.index(end)
-        page = page[:a] + "\n" + fn(d) + page[b:]
+        page = with_block(page, *markers(name), fn(d), f"{PAGE}, block `{name}`")
     return page
 
 

@@ -27,6 +27,7 @@ import tempfile
 import time
 
 from bench import cpu_model  # scripts/bench.py: the CPU model as the benchmark tables name it
+from generated import with_block
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 JSON = ROOT / "docs" / "src" / "developer" / "wall-times.json"
@@ -121,11 +122,7 @@ def render(d: dict) -> str:
 
 
 def rendered_readme(text: str, d: dict) -> str:
-    if BEGIN not in text or END not in text:
-        sys.exit(f"{README}: the wall-time markers are missing")
-    head, rest = text.split(BEGIN, 1)
-    _old, tail = rest.split(END, 1)
-    return head + BEGIN + "\n" + render(d) + "\n" + END + tail
+    return with_block(text, BEGIN, END, render(d) + "\n", README)
 
 
 def main(argv: list[str]) -> int:
