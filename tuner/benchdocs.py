@@ -14,6 +14,8 @@ from __future__ import annotations
 import json
 import pathlib
 
+from .docblock import with_block
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 JSON = ROOT / "docs" / "src" / "guide" / "tuner-bench.json"
 PAGE = ROOT / "docs" / "src" / "guide" / "tuning-tool.md"
@@ -66,10 +68,7 @@ def render(d: dict) -> str:
 
 
 def rendered_page(text: str, d: dict) -> str:
-    if BEGIN not in text or END not in text:
-        raise SystemExit(f"{PAGE}: the tuner bench markers are missing")
-    head, rest = text.split(BEGIN, 1)
-    return head + BEGIN + "\n" + render(d) + "\n" + END + rest.split(END, 1)[1]
+    return with_block(text, BEGIN, END, render(d), PAGE)
 
 
 def render_docs() -> None:
@@ -129,10 +128,7 @@ def render_family(d: dict) -> str:
 
 
 def _family_page(text: str, d: dict) -> str:
-    if FAMILY_BEGIN not in text or FAMILY_END not in text:
-        raise SystemExit(f"{PAGE}: the tuner family markers are missing")
-    head, rest = text.split(FAMILY_BEGIN, 1)
-    return head + FAMILY_BEGIN + "\n" + render_family(d) + "\n" + FAMILY_END + rest.split(FAMILY_END, 1)[1]
+    return with_block(text, FAMILY_BEGIN, FAMILY_END, render_family(d), PAGE)
 
 
 def render_family_docs() -> None:

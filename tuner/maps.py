@@ -19,6 +19,7 @@ import math
 import os
 import subprocess
 
+from .docblock import with_block
 from .evaluate import Task, violations
 from .tune import limits_for
 
@@ -165,11 +166,7 @@ def figure(d: dict, path: str):
 
 
 def rendered_page(page_text: str, d: dict) -> str:
-    if BEGIN not in page_text or END not in page_text:
-        raise SystemExit(f"{DOCS_PAGE}: the tuning map markers are missing")
-    head, rest = page_text.split(BEGIN, 1)
-    _old, tail = rest.split(END, 1)
-    return head + BEGIN + "\n" + render(d) + "\n" + END + tail
+    return with_block(page_text, BEGIN, END, render(d), DOCS_PAGE)
 
 
 def write(d: dict, out_dir: str, docs: bool) -> list:
