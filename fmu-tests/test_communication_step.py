@@ -99,11 +99,10 @@ def test_a_differentiator_bandwidth_unworkable_at_ts_is_refused_naming_it(loop):
 def test_the_guide_tables_are_what_these_runs_give(runs, loop):
     # docs/src/guide/communication-step.md shows the tables of `python -m
     # eha_experiments.commstep --docs`; the runs are deterministic, so they must match exactly.
-    page = commstep.PAGE.read_text()
     steps = commstep.table([runs[(h, ts)] for h, ts in commstep.CASES])
-    assert commstep.block(page, "steps") == steps, "stale: run `python -m eha_experiments.commstep --docs`"
     bandwidths = commstep.bandwidth_table(commstep.bandwidth_runs(loop))
-    assert commstep.block(page, "bandwidths") == bandwidths, "stale: run `python -m eha_experiments.commstep --docs`"
+    problems = commstep.docnumbers.apply(commstep.doc_blocks(steps, bandwidths), commstep.COMMAND, write=False)
+    assert problems == [], "stale: run `python -m eha_experiments.commstep --docs`\n" + "\n".join(problems)
 
 
 def test_the_guide_quotes_the_warning_of_the_5_ts_run_verbatim(runs):

@@ -8,7 +8,7 @@ controller's defaults except Ts. Measured at each communication point: e = x - x
 plant's TRUE position, after each step (t = h, 2h, ..., 5 s); MAE = mean |e|, max |e|; end-stop contact (|x - midStrokePosition| >=
 stroke / 2 anywhere); and the warnings the controller logged (logging on).
 
-    cd fmu-tests && python -m eha_experiments.commstep [--docs]   # prints the tables (--docs: writes them into the page)
+    cd fmu-tests && python -m eha_experiments.commstep [--docs | --check]   # prints the tables; --docs writes them into the page, --check compares
 
 `fmu-tests/test_communication_step.py` asserts the issue's targets on the same runs, and
 `docs/src/guide/communication-step.md` shows the table this command prints.
@@ -16,7 +16,6 @@ stroke / 2 anywhere); and the warnings the controller logged (logging on).
 from __future__ import annotations
 
 import datetime
-import pathlib
 import platform
 import subprocess
 import sys
@@ -28,7 +27,10 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 
-from .fmus import fmu_path
+from .fmus import ROOT, fmu_path
+
+sys.path.insert(0, str(ROOT / "docs" / "tools"))
+import docnumbers  # noqa: E402
 
 STOP = 5.0
 #: (h, Ts) of the table; Ts = 0 follows the communication step.
@@ -175,24 +177,15 @@ def bandwidth_runs(loop) -> dict:
     return {w: run(loop, 1e-3, 1e-3, controller={"w_ref": w}) for w in BANDWIDTHS}
 
 
-PAGE = pathlib.Path(__file__).resolve().parents[2] / "docs" / "src" / "guide" / "communication-step.md"
-MARKERS = {name: (f"<!-- BEGIN commstep {name} (generated: python -m eha_experiments.commstep --docs; "
-                  "checked by fmu-tests/test_communication_step.py) -->", f"<!-- END commstep {name} -->")
-           for name in ("steps", "bandwidths")}
+COMMAND = "python -m eha_experiments.commstep"
+DOC = "guide/communication-step.md"
+PAGE = docnumbers.path(DOC)
 
 
-def block(page: str, name: str) -> str:
-    """The text between the markers of table `name` on the page."""
-    begin, end = MARKERS[name]
-    if begin not in page or end not in page:
-        raise SystemExit(f"{PAGE}: the markers of the {name} table are missing")
-    return page.split(begin, 1)[1].split(end, 1)[0].strip("\n")
-
-
-def with_block(page: str, name: str, text: str) -> str:
-    begin, end = MARKERS[name]
-    head, rest = page.split(begin, 1)
-    return head + begin + "\n" + text + "\n" + end + rest.split(end, 1)[1]
+def doc_blocks(steps: str, bandwidths: str) -> list:
+    """The two tables of docs/src/guide/communication-step.md as generated blocks
+    (docs/tools/docnumbers.py: `--docs` writes them, `--check` compares)."""
+    return [docnumbers.Block(DOC, "commstep steps", steps), docnumbers.Block(DOC, "commstep bandwidths", bandwidths)]
 
 
 def main(argv=None) -> int:
@@ -216,13 +209,11 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="commstep-") as workdir:
         bandwidths = bandwidth_table(bandwidth_runs(_Loop(workdir)))
     print(bandwidths)
-    if "--docs" in argv:
-        page = PAGE.read_text()
-        page = with_block(with_block(page, "steps", steps), "bandwidths", bandwidths)
-        PAGE.write_text(page)
-        print(f"wrote the tables of {PAGE}")
+    rc = 0
+    if "--docs" in argv or "--check" in argv:
+        rc = docnumbers.main(doc_blocks(steps, bandwidths), COMMAND, argv)
     print(f"done in {time.perf_counter() - t0:.1f} s")
-    return 0
+    return rc
 
 
 if __name__ == "__main__":
