@@ -14,7 +14,8 @@
 //!   FMU's `fmus/<Name>/README.md` with its variable table (`tables.rs`) and its
 //!   `documentation/index.html`, rendered from the docs book's page of the FMU (`docs.rs`).
 //! - `cargo run -p xtask -- docs --check-links`: every relative link and anchor of README.md
-//!   and the docs book resolves (`docs.rs`; `scripts/docs.sh` runs it, then mdBook).
+//!   and the docs book resolves (`docs.rs`), and every file and function that the architecture
+//!   page names exists (`names.rs`); `scripts/docs.sh` runs it, then mdBook.
 //! - `cargo run -p xtask -- model-description [Name]`: print one modelDescription.xml.
 //!
 //! A new FMU is a folder `fmus/<Name>/` (Cargo.toml with features `fmi3`/`fmi2`, build.rs,
@@ -28,6 +29,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 mod cross;
 mod docs;
+mod names;
 mod ssp;
 mod tables;
 
@@ -280,7 +282,7 @@ fn main() -> ExitCode {
             }
         }
         Some("docs") if args.get(1).is_some_and(|a| a == "--check-links") => {
-            docs::check_links(&root())
+            docs::check_links(&root()).and_then(|()| names::check_named_code(&root()))
         }
         Some("generate") => {
             let check = args.get(1).is_some_and(|a| a == "--check");
