@@ -6,6 +6,8 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 
+from keso_asmc.testing.archives import Packaged, fmu_archive
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 FMU = pathlib.Path(os.environ.get("KESO_ASMC_FMU", ROOT / "dist" / "KesoAsmc.fmu"))
 
@@ -57,22 +59,6 @@ def new_instance(md, unzipdir):
 # Every FMU of the project by model name (dist/<Name>.fmu, or $<NAME>_FMU), extracted once.
 # Used by test_plant_fmus.py; the KesoAsmc fixtures above stay as they are.
 # ----------------------------------------------------------------------------------------
-
-
-class Packaged:
-    """One packaged FMU: archive path, extraction directory, model description, vr by name."""
-
-    def __init__(self, name, path, unzipdir):
-        self.name = name
-        self.path = str(path)
-        self.unzipdir = unzipdir
-        self.md = read_model_description(self.path)
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-
-
-def fmu_archive(name):
-    env = "".join("_" + c if c.isupper() and i else c for i, c in enumerate(name)).upper() + "_FMU"
-    return pathlib.Path(os.environ.get(env, ROOT / "dist" / f"{name}.fmu"))
 
 
 @pytest.fixture(scope="session")

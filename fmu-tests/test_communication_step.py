@@ -1,6 +1,6 @@
 """Communication step h against the controller's sample time Ts (issue 11), on the closed loop
-of the three FMI 3.0 FMUs in fmpy (eha_experiments/commstep.py; `python -m
-eha_experiments.commstep` prints the table of docs/src/guide/communication-step.md).
+of the three FMI 3.0 FMUs in fmpy (keso_asmc/paper/commstep.py; `python -m
+keso_asmc.paper.commstep` prints the table of docs/src/guide/communication-step.md).
 
 The design: h >= Ts runs one sample per communication step, discretized for the actual
 interval; h < Ts keeps sampling on the Ts grid; Ts = 0 follows h. Every run with h != Ts
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from eha_experiments import commstep
+from keso_asmc.paper import commstep
 
 
 @pytest.fixture(scope="module")
@@ -98,11 +98,11 @@ def test_a_differentiator_bandwidth_unworkable_at_ts_is_refused_naming_it(loop):
 
 def test_the_guide_tables_are_what_these_runs_give(runs, loop):
     # docs/src/guide/communication-step.md shows the tables of `python -m
-    # eha_experiments.commstep --docs`; the runs are deterministic, so they must match exactly.
+    # keso_asmc.paper.commstep --docs`; the runs are deterministic, so they must match exactly.
     steps = commstep.table([runs[(h, ts)] for h, ts in commstep.CASES])
     bandwidths = commstep.bandwidth_table(commstep.bandwidth_runs(loop))
     problems = commstep.docnumbers.apply(commstep.doc_blocks(steps, bandwidths), commstep.COMMAND, write=False)
-    assert problems == [], "stale: run `python -m eha_experiments.commstep --docs`\n" + "\n".join(problems)
+    assert problems == [], "stale: run `python -m keso_asmc.paper.commstep --docs`\n" + "\n".join(problems)
 
 
 def test_the_guide_quotes_the_warning_of_the_5_ts_run_verbatim(runs):

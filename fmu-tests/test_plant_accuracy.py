@@ -1,6 +1,6 @@
 """The plant's default integrator (integrator = DormandPrince45, tolerance 1e-9) against the
 fixed-step RK4 reference (integrator = RK4, maxStep = 10 us) over every run of the main job
-(`python -m eha_experiments all`): x within 1 um, p_A and p_B within 0.01 MPa at every
+(`python -m keso_asmc.paper all`): x within 1 um, p_A and p_B within 0.01 MPa at every
 communication point.
 
 Two questions, two tests. The integrator's own accuracy: the plant FMU alone, replaying the
@@ -21,9 +21,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from eha_experiments.cosim import Archives, run_all
-from eha_experiments.experiments import specs_for
-from eha_experiments.fmus import Instance, Workdir
+from keso_asmc.cosim import Archives, run_all
+from keso_asmc.paper.experiments import specs_for
+from keso_asmc.fmus import Instance, Workdir
 
 BOUND = {"x": 1e-6, "p_A": 1e4, "p_B": 1e4}  # [m], [Pa], [Pa]
 RK4 = {"integrator": "RK4"}

@@ -17,16 +17,11 @@ from lxml import etree
 
 import fmpy
 
+from keso_asmc.testing.plant import TS, PLANT_OUTPUTS, start, drive
+
 NEW_FMUS = ["EhaPlant", "TrapezoidReference"]
-TS = 1e-3
-PLANT_OUTPUTS = ["y", "x", "v", "a", "p_L", "p_A", "p_B", "omega", "F_rope", "F_L", "f_f", "noise"]
 V_MAX = 1.0 / (2.0 - 0.5)  # stroke / (moveTime - accelTime) = 0.667 m/s
 A_MAX = V_MAX / 0.5  # v_max / accelTime = 1.333 m/s^2
-
-
-def start(fmu, t0=0.0):
-    fmu.enterInitializationMode(startTime=t0)
-    fmu.exitInitializationMode()
 
 
 def collecting_logger(lines):
@@ -134,16 +129,6 @@ def test_simulate_fmu_runs_the_plant_with_an_input_table(packaged):
     assert np.all(r["y"] == r["x"])  # noise is off by default
     # The speed loop follows K_a u = 251 rad/s with its 3 ms lag.
     assert r["omega"][200] == pytest.approx(25.13 * 10.0, rel=1e-3)
-
-
-def drive(f, vr, k0, n):
-    out = []
-    for k in range(k0, k0 + n):
-        t = k * TS
-        f.setFloat64([vr["u"], vr["F_ext"]], [8.0 * math.sin(6.0 * t), 300.0 if 120 <= k < 160 else 0.0])
-        f.doStep(t, TS)
-        out.append(tuple(f.getFloat64([vr[n] for n in PLANT_OUTPUTS])))
-    return out
 
 
 def test_plant_serialized_state_restored_here_and_in_another_instance_continues_identically(packaged, new_slave):

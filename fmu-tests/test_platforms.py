@@ -23,27 +23,14 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 
+from keso_asmc.testing.platforms import HARNESS, STEPS, MODELS, LOOP_VARIABLES, PLATFORMS, VERSIONS, COMPILERS, folder, binary_in
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-HARNESS = ROOT / "fmu-tests" / "smoke" / "fmu_loop.c"
-STEPS = 5000  # one 5 s cycle of the reference: rope pick-up and landing included
 
 if os.environ.get("NATIVE_ONLY", "0") not in ("", "0"):
     pytest.skip("NATIVE_ONLY set: the FMUs carry the native binary only", allow_module_level=True)
 
-MODELS = ("TrapezoidReference", "KesoAsmc", "EhaPlant")
-# Variables the harness reads and writes, in its argument order.
-LOOP_VARIABLES = {"TrapezoidReference": ("x_ref",), "KesoAsmc": ("x_ref", "y", "u"), "EhaPlant": ("u", "y", "x")}
 
-# platform -> (folder in FMI 3.0, folder in FMI 2.0 or None, binary suffix)
-PLATFORMS = {
-    "x86_64-linux": ("x86_64-linux", "linux64", ".so"),
-    "x86_64-windows": ("x86_64-windows", "win64", ".dll"),
-    "aarch64-linux": ("aarch64-linux", None, ".so"),
-}
-VERSIONS = {"fmi3": "", "fmi2": "-fmi2"}  # archive name suffix per FMI version
-
-# The C compiler of the harness and how to run it, per platform.
-COMPILERS = {"x86_64-linux": "gcc", "x86_64-windows": "x86_64-w64-mingw32-gcc", "aarch64-linux": "aarch64-linux-gnu-gcc"}
 WINDOWS_SYSTEM_DLLS = {
     "kernel32.dll", "ntdll.dll", "msvcrt.dll", "ucrtbase.dll", "advapi32.dll", "bcrypt.dll",
     "bcryptprimitives.dll", "userenv.dll", "ws2_32.dll",
@@ -55,11 +42,6 @@ def archive(model, version):
     return ROOT / "dist" / f"{model}{VERSIONS[version]}.fmu"
 
 
-def folder(platform, version):
-    f3, f2, _ = PLATFORMS[platform]
-    return f3 if version == "fmi3" else f2
-
-
 def cases():
     """(platform, version) for every binary an FMU of that version should carry."""
     return [(p, v) for v in VERSIONS for p in PLATFORMS if folder(p, v) is not None]
@@ -68,10 +50,6 @@ def cases():
 def require_version(version):
     if version == "fmi2" and not archive("KesoAsmc", "fmi2").exists():
         pytest.skip("no FMI 2.0 FMUs packaged (dist/*-fmi2.fmu)")
-
-
-def binary_in(unzipdir, model, platform, version):
-    return pathlib.Path(unzipdir) / "binaries" / folder(platform, version) / (model + PLATFORMS[platform][2])
 
 
 @pytest.fixture(scope="session")

@@ -16,7 +16,7 @@ program it starts inherits that):
   default integrator and once with the RK4 reference: the time per fmi3DoStep of each FMU and of
   the whole loop;
 - the same closed loop in ecos (FMI 3.0 and FMI 2.0), libcosim (FMI 2.0) and an fmpy master
-  (FMI 3.0, the docs' sequential order as eha_experiments does it): simulated seconds per wall
+  (FMI 3.0, the docs' sequential order as keso_asmc.cosim does it): simulated seconds per wall
   second;
 - the criterion benches of the control core and of the plant (cargo bench), their medians.
 
@@ -38,7 +38,8 @@ import tempfile
 import time
 import xml.etree.ElementTree as ET
 import zipfile
-from generated import with_block
+
+from keso_asmc.docgen.generated import with_block
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DIST = pathlib.Path(os.environ.get("KESO_ASMC_DIST", ROOT / "dist"))
@@ -208,10 +209,9 @@ def libcosim_run() -> float:
 
 
 def fmpy_run() -> float:
-    """The docs' sequential loop as eha_experiments.cosim runs it (IV.D: KESO-ASMC, noise)."""
-    sys.path.insert(0, str(ROOT / "fmu-tests"))
-    from eha_experiments.cosim import Archives, RunSpec, simulate
-    from eha_experiments.fmus import Workdir
+    """The docs' sequential loop as keso_asmc.cosim runs it (IV.D: KESO-ASMC, noise)."""
+    from keso_asmc.cosim import Archives, RunSpec, simulate
+    from keso_asmc.fmus import Workdir
 
     spec = RunSpec("bench", "bench", SIM_SECONDS, {}, False, True)
     with Workdir() as workdir:
@@ -223,8 +223,8 @@ def fmpy_run() -> float:
 
 def in_child(fn_name: str, *args) -> float:
     """Runs one engine in a fresh interpreter (pinned like this one), returns its wall time."""
-    code = (f"import sys; sys.path.insert(0, {str(ROOT / 'scripts')!r}); import bench; "
-            f"print(bench.{fn_name}(*{args!r}))")
+    code = (f"import runpy; bench = runpy.run_path({str(pathlib.Path(__file__).resolve())!r}); "
+            f"print(bench[{fn_name!r}](*{args!r}))")
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
     return float(out.strip().splitlines()[-1])
 
@@ -370,7 +370,7 @@ def render_throughput(d: dict) -> str:
     rows = [f"| bare C master (`benches/abi/timing.c`), FMI 3.0 | – | {1e6 / loop_ns:.0f}× | "
             f"{fmt_time(loop_ns)} | {loop_ns / floor:.0f}× | – |"]
     names = {"ecos_fmi3": "ecos, FMI 3.0", "ecos_fmi2": "ecos, FMI 2.0", "libcosim_fmi2": "libcosim, FMI 2.0",
-             "fmpy_fmi3": "fmpy master (`eha_experiments.cosim`), FMI 3.0"}
+             "fmpy_fmi3": "fmpy master (`keso_asmc.cosim`), FMI 3.0"}
     for key, name in names.items():
         e = d["engines"][key]
         rt = e["simulated"] / e["wall"]

@@ -6,11 +6,13 @@
 #   ./scripts/bench.sh --no-criterion  # without cargo bench (keeps its last medians)
 #   ./scripts/bench.sh --check         # the tables are what benchmarks.json renders to
 #   ./scripts/bench.sh --render        # regenerate the tables from benchmarks.json only
-# Needs: cargo, a C compiler, the fmu-tests venv (fmpy, ecospy, libcosimpy; scripts/setup.sh).
+# Needs: cargo, a C compiler, the venv with the package keso_asmc (fmpy, ecospy, libcosimpy;
+# made by scripts/setup.sh::setup_venv when missing).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-python=${PYTHON:-.venv/bin/python}
-[ -x "$python" ] || python=python3
+. scripts/setup.sh
+setup_venv
+python=${PYTHON:-$venv/bin/python}
 case "${1:-}" in
   --check | --render) exec "$python" scripts/bench.py "$@" ;;
 esac

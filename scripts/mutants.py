@@ -31,7 +31,8 @@ import re
 import subprocess
 import sys
 import tomllib
-from generated import with_block
+
+from keso_asmc.docgen.generated import with_block
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PAGE = ROOT / "docs" / "src" / "developer" / "mutation.md"

@@ -4,13 +4,13 @@
 # a small change of the source (an operator swapped, a function's result replaced, ...) that the
 # tests should notice. Writes target/mutation/<run>/mutants.out/, then the compact summary
 # docs/src/developer/mutants.json and the tables of docs/src/developer/mutation.md
-# (scripts/mutants.py; `scripts/mutants.py --check` verifies the tables, run by fmu-tests/).
+# (scripts/mutants.py; `scripts/mutants.py --check` verifies the tables, run by python/tests/).
 #
 # Slow, so not part of scripts/test.sh nor of CI: most of an hour and a half on one core of this
 # 2-core machine (the docs page gives the measured time of each run). Pinned to one core
 # (MUTANTS_CPU, default 1), one build at a time.
 #
-# Needs: cargo-mutants, cargo-nextest, python3.
+# Needs: cargo-mutants, cargo-nextest; the venv with the package keso_asmc (scripts/setup.sh).
 # Usage: scripts/mutants.sh [control|glue]...   full run of each part (default: both), into
 #          target/mutation/<part>/ (replacing the part's earlier file runs and re-tests)
 #        scripts/mutants.sh file <part> <path>  run only the mutants of one source file of a
@@ -21,6 +21,9 @@
 #          (after new tests were written), into <run>-retest, then <run>-retest2, ...
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/setup.sh
+setup_venv
+python=${PYTHON:-$venv/bin/python}
 
 cpu=${MUTANTS_CPU:-1}
 mode=full
@@ -79,7 +82,7 @@ case "$mode" in
       for base in target/mutation/"$part" target/mutation/"$part"-file-*; do
         case "$base" in *-retest*) continue ;; esac
         [ -d "$base/mutants.out" ] || continue
-        python3 scripts/mutants.py --retest "$base" > "$base.retest-names"
+        "$python" scripts/mutants.py --retest "$base" > "$base.retest-names"
         next=$(head -1 "$base.retest-names")
         mapfile -t names < <(tail -n +2 "$base.retest-names" | grep -v "^$" || true)
         if [ ${#names[@]} -eq 0 ]; then echo "$base: nothing left to re-test"; continue; fi
@@ -92,4 +95,4 @@ case "$mode" in
     ;;
 esac
 
-python3 scripts/mutants.py --write
+"$python" scripts/mutants.py --write

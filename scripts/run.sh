@@ -3,7 +3,7 @@
 # Section IV (IV.B observers, IV.C switching gain, IV.D closed loop; `all`, about half a minute
 # on 2 cores) and write out/report.md with its figures.
 # Usage: ./scripts/run.sh [observers|switching|closed-loop|startup|all|scenarios|pid-tune] [OPTIONS]
-#        (default: all; OPTIONS go to `python -m eha_experiments`, e.g. --scenario no-rope)
+#        (default: all; OPTIONS go to `python -m keso_asmc.paper`, e.g. --scenario no-rope)
 # Installs what it needs when missing (scripts/setup.sh: Debian packages, the venv).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,5 +21,5 @@ NATIVE_ONLY=${NATIVE_ONLY:-1} cargo run --quiet --release -p xtask -- fmu
 setup_venv
 
 mkdir -p out
-(cd fmu-tests && "$venv/bin/python" -m eha_experiments "$experiment" --out "$root/out" "$@")
+"$venv/bin/python" -m keso_asmc.paper "$experiment" --out "$root/out" "$@"
 echo "report: $root/out/report.md"

@@ -4,7 +4,8 @@
 #   setup_system [cross] [test]  Debian packages, installed with apt-get when missing (as
 #                                root; otherwise prints the exact command and stops);
 #   setup_venv                   the Python venv ($VENV, default .venv) with the pinned
-#                                fmu-tests/requirements.txt and tuner/requirements.txt;
+#                                python/requirements.txt and the package keso_asmc (python/,
+#                                installed editable: `pip install -e python`);
 #   setup_cargo_fuzz             cargo-fuzz (the fuzz smoke of scripts/hardening.sh).
 # mdBook is installed by scripts/docs.sh (pinned, into target/tools).
 
@@ -45,10 +46,16 @@ setup_venv() {
   if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
   fi
-  # Pinned versions (the FMU tests and the main job; the tuner); a no-op when an existing
-  # venv already has them.
-  "$venv/bin/pip" install --quiet --disable-pip-version-check -r fmu-tests/requirements.txt \
-    -r tuner/requirements.txt
+  # Pinned versions (the FMU tests, the main job, the tuner); a no-op when an existing venv
+  # already has them.
+  "$venv/bin/pip" install --quiet --disable-pip-version-check -r python/requirements.txt
+  # The package itself, editable (the checkout's python/keso_asmc is what runs); installed
+  # again only when the venv has none or another checkout's.
+  local here
+  here=$("$venv/bin/python" -c 'import keso_asmc, pathlib; print(pathlib.Path(keso_asmc.__file__).resolve().parents[1])' 2>/dev/null || true)
+  if [ "$here" != "$(pwd -P)/python" ]; then
+    "$venv/bin/pip" install --quiet --disable-pip-version-check --no-deps -e python
+  fi
 }
 
 setup_cargo_fuzz() {

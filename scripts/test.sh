@@ -17,9 +17,10 @@ cargo test --workspace --all-targets
 
 setup_venv
 cargo run --quiet --release -p xtask -- fmu
+# The FMU conformance tests (fmu-tests/), then the tests of the package keso_asmc (python/tests:
+# the main job, the tuner with small studies on dask, the --scheduler path, the .ssv, the docs).
 "$venv/bin/python" -m pytest fmu-tests -q
-# The tuner (docs: Guides / the tuner): small studies on dask, the --scheduler path, the .ssv.
-"$venv/bin/python" -m pytest tuner/tests -q
+"$venv/bin/python" -m pytest python/tests -q
 
 # Bad input, memory, threads, soak, fuzz smoke (docs: Developer / Hardening); needs valgrind
 # and cargo-fuzz. HARDENING=0 skips it for quick local runs.

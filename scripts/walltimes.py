@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """The wall time of the README's two commands on a fresh clone, as the README states it.
 
-    python3 scripts/walltimes.py --measure   # clone HEAD twice, time each command, write the JSON and the README block
-    python3 scripts/walltimes.py --check     # the README block is what the JSON renders to (no run)
-    python3 scripts/walltimes.py --render    # rewrite the README block from the JSON
+    .venv/bin/python scripts/walltimes.py --measure   # clone HEAD twice, time each command, write the JSON and the README block
+    .venv/bin/python scripts/walltimes.py --check     # the README block is what the JSON renders to (no run)
+    .venv/bin/python scripts/walltimes.py --render    # rewrite the README block from the JSON
 
 --measure clones the current commit into a temporary directory once per command, each with
 nothing prepared: no target/ (every crate and FMU built from scratch, mdBook fetched), no
@@ -27,12 +27,13 @@ import tempfile
 import time
 
 from bench import cpu_model  # scripts/bench.py: the CPU model as the benchmark tables name it
-from generated import with_block
+
+from keso_asmc.docgen.generated import with_block
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 JSON = ROOT / "docs" / "src" / "developer" / "wall-times.json"
 README = ROOT / "README.md"
-BEGIN = "<!-- BEGIN wall times (generated: python3 scripts/walltimes.py --measure; check: --check) -->"
+BEGIN = "<!-- BEGIN wall times (generated: .venv/bin/python scripts/walltimes.py --measure; check: --check) -->"
 END = "<!-- END wall times -->"
 COMMANDS = [("run", "./scripts/run.sh", {}), ("test", "./scripts/test.sh", {"NATIVE_ONLY": "0"})]
 TOOLCHAIN = ["cargo", "rustc", "rustup", "rustdoc", "rustfmt", "cargo-fmt", "cargo-clippy", "clippy-driver"]
@@ -114,7 +115,7 @@ def render(d: dict) -> str:
     pre = d["preinstalled_debian_packages"]
     return (f"Wall time on a fresh clone with nothing built, no venv, an empty `CARGO_HOME` and no cargo tools, "
             f"measured {d['date']} on {d['cpu']} ({d['cores']} cores) at commit `{d['commit'][:10]}` by "
-            f"`python3 scripts/walltimes.py --measure`: `./scripts/run.sh` **{minutes(run['seconds'])}**, "
+            f"`.venv/bin/python scripts/walltimes.py --measure`: `./scripts/run.sh` **{minutes(run['seconds'])}**, "
             f"`{test['command']}` (as `.ci/run`) **{minutes(test['seconds'])}**. "
             + (f"The Debian packages were already installed on that machine ({len(pre)} of the "
                f"{len(debian_packages())} that the set-up installs when missing), so their download and "
@@ -139,7 +140,7 @@ def main(argv: list[str]) -> int:
     new = rendered_readme(text, d)
     if mode == "--check":
         if new != text:
-            print(f"{README}: the wall-time block is not what {JSON} renders to: run `python3 scripts/walltimes.py --render`",
+            print(f"{README}: the wall-time block is not what {JSON} renders to: run `.venv/bin/python scripts/walltimes.py --render`",
                   file=sys.stderr)
             return 1
         return 0

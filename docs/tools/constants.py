@@ -1,19 +1,19 @@
 """The code's contract limits that the docs quote (bounded work per step, tolerances, the
 number of step warnings), read from the Rust sources where they are defined, and the tuner's
-cost and timeout defaults, read from tuner/study.py.
+cost and timeout defaults, read from keso_asmc.tuner/study.py.
 
     python docs/tools/constants.py [--docs | --check]
 
 Each constant is read from its `const NAME: TYPE = VALUE;` line; `--check` fails when a page
-quotes another value or a phrase is gone (docs/tools/docnumbers.py; fmu-tests/test_docs_numbers.py
+quotes another value or a phrase is gone (python/keso_asmc/docgen/docnumbers.py; python/tests/test_docs_numbers.py
 runs it), `--docs` rewrites the values.
 """
 import pathlib
 import re
 import sys
 
-import docnumbers
-from docnumbers import Phrase
+from keso_asmc.docgen import docnumbers
+from keso_asmc.docgen.docnumbers import Phrase
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 COMMAND = "python docs/tools/constants.py"
@@ -56,10 +56,9 @@ PHRASES = [
 
 
 def tuner_defaults() -> list:
-    """The tuner's cost and timeout defaults (tuner/study.py's dataclasses) as tuning-tool.md
+    """The tuner's cost and timeout defaults (python/keso_asmc/tuner/study.py's dataclasses) as tuning-tool.md
     quotes them."""
-    sys.path.insert(0, str(ROOT))
-    from tuner.study import Cost, Study
+    from keso_asmc.tuner.study import Cost, Study
 
     c = Cost()
     timeout = Study.__dataclass_fields__["timeout"].default

@@ -6,14 +6,14 @@ The start values are read from fmus/<Name>/<Name>.toml (the source of the model 
 and of the generated variable tables). Each phrase below leaves the quoted default open and
 says which variable (and scale, e.g. s -> ms) it is; `--check` fails when a page quotes a
 value the FMU does not start with, or when a phrase is gone from its page; `--docs` rewrites
-the values (docs/tools/docnumbers.py; fmu-tests/test_docs_numbers.py runs the check).
+the values (python/keso_asmc/docgen/docnumbers.py; python/tests/test_docs_numbers.py runs the check).
 """
 import pathlib
 import sys
 import tomllib
 
-import docnumbers
-from docnumbers import Phrase
+from keso_asmc.docgen import docnumbers
+from keso_asmc.docgen.docnumbers import Phrase
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 COMMAND = "python docs/tools/defaults.py"

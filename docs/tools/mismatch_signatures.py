@@ -10,8 +10,8 @@ share of samples with |u| at u_max, max k_s, the share of samples with k_s at k_
 max |d_hat|, the share of samples with |s_hat| within the boundary layer; for the wrong-sign
 run, d_hat/u at a few instants. Deterministic (the plant's noise is off by default): the
 output does not depend on the CPU. `--docs` writes the table and the numbers quoted in the
-prose into the pages, `--check` fails when the pages differ (docs/tools/docnumbers.py;
-fmu-tests/test_docs_numbers.py runs it).
+prose into the pages, `--check` fails when the pages differ (python/keso_asmc/docgen/docnumbers.py;
+python/tests/test_docs_numbers.py runs it).
 """
 import importlib.util
 import pathlib
@@ -19,8 +19,8 @@ import sys
 
 import numpy as np
 
-import docnumbers
-from docnumbers import Block, Phrase
+from keso_asmc.docgen import docnumbers
+from keso_asmc.docgen.docnumbers import Block, Phrase
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 spec = importlib.util.spec_from_file_location("quickstart", ROOT / "examples" / "quickstart.py")

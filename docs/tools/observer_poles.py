@@ -14,8 +14,8 @@ pair stays near the plant's own hydraulic mode), and the equivalent bandwidth
 w_eq = (prod |p_i|)^(1/4) (the w0 of a LESO with all four poles at -w0 would give the same
 product). The output depends on nothing but the FMU and the numbers below: no timing, no
 randomness (CPU-independent). `--docs` writes the table and the numbers quoted in the prose
-into the page, `--check` fails when the page differs (docs/tools/docnumbers.py;
-fmu-tests/test_docs_numbers.py runs it).
+into the page, `--check` fails when the page differs (python/keso_asmc/docgen/docnumbers.py;
+python/tests/test_docs_numbers.py runs it).
 """
 import math
 import shutil
@@ -25,8 +25,8 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 
-import docnumbers
-from docnumbers import Block, Phrase
+from keso_asmc.docgen import docnumbers
+from keso_asmc.docgen.docnumbers import Block, Phrase
 
 COMMAND = "python docs/tools/observer_poles.py"
 ARGS = [a for a in sys.argv[1:] if "=" not in a and not a.startswith("--")]

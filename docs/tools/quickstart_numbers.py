@@ -7,7 +7,7 @@ and with dist/EhaPlant-fmi2.fmu (sequential), and the SSP with EhaPlant-fmi2.fmu
 all with the FMUs' defaults (one 5 s cycle, Ts = 1 ms, plant noise off: deterministic), and
 prints per run max |x - x_ref|, its time, the maximum over the last second and max |u|.
 `--docs` writes the table and the numbers quoted in the prose into fmpy.md and README.md,
-`--check` fails when they differ (docs/tools/docnumbers.py; fmu-tests/test_docs_numbers.py
+`--check` fails when they differ (python/keso_asmc/docgen/docnumbers.py; python/tests/test_docs_numbers.py
 runs it).
 """
 import importlib.util
@@ -18,8 +18,8 @@ import tempfile
 import numpy as np
 from fmpy import read_model_description
 
-import docnumbers
-from docnumbers import Block, Phrase
+from keso_asmc.docgen import docnumbers
+from keso_asmc.docgen.docnumbers import Block, Phrase
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 spec = importlib.util.spec_from_file_location("quickstart", ROOT / "examples" / "quickstart.py")

@@ -1,4 +1,0 @@
-"""Section IV of Lao & Chen (2024), reproduced by co-simulating the project's FMUs with fmpy.
-
-    python -m eha_experiments {observers,switching,closed-loop,all,readme} [--out DIR]
-"""

@@ -1,0 +1,218 @@
+"""Communication step h against the controller's sample time Ts (issue 11).
+
+The closed loop of the three FMI 3.0 FMUs, TrapezoidReference -> KesoAsmc -> EhaPlant, stepped
+by fmpy's FMU3Slave in the README's sequential order (at each communication point t: the
+controller gets x_ref(t) and y(t) and steps, the plant gets the u read after that step and
+steps, then the reference steps), 5 s (one cycle of the 1 m trapezoid), no noise, the
+controller's defaults except Ts. Measured at each communication point: e = x - x_ref with the
+plant's TRUE position, after each step (t = h, 2h, ..., 5 s); MAE = mean |e|, max |e|; end-stop contact (|x - midStrokePosition| >=
+stroke / 2 anywhere); and the warnings the controller logged (logging on).
+
+    python -m keso_asmc.paper.commstep [--docs | --check]   # prints the tables; --docs writes them into the page, --check compares
+
+`fmu-tests/test_communication_step.py` asserts the issue's targets on the same runs, and
+`docs/src/guide/communication-step.md` shows the table this command prints.
+"""
+from __future__ import annotations
+
+import datetime
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi3 import FMU3Slave
+
+from ..docgen import docnumbers
+from ..fmus import fmu_path
+
+STOP = 5.0
+#: (h, Ts) of the table; Ts = 0 follows the communication step.
+CASES = [
+    (1e-3, 1e-3),
+    (2e-3, 1e-3),
+    (5e-3, 1e-3),
+    (10e-3, 1e-3),
+    (1e-3, 0.7e-3),
+    (0.5e-3, 1e-3),
+    (2e-3, 0.0),
+    (10e-3, 0.0),
+]
+#: w_ref [rad/s] at h = Ts = 1 ms: up to w_ref Ts = 2, the largest the FMU accepts.
+BANDWIDTHS = [500.0, 1000.0, 2000.0]
+WARNING = 1  # fmi3Warning
+
+
+@dataclass
+class Result:
+    h: float
+    ts: float
+    mae: float
+    max_e: float
+    end_stop: bool
+    warnings: list = field(default_factory=list)
+    x: np.ndarray = None
+    u: np.ndarray = None
+
+
+class _Loop:
+    """The three FMUs extracted once."""
+
+    def __init__(self, workdir):
+        self.parts = {}
+        for role, model in (("reference", "TrapezoidReference"), ("controller", "KesoAsmc"), ("plant", "EhaPlant")):
+            path = fmu_path(role)
+            md = read_model_description(str(path))
+            d = extract(str(path), unzipdir=tempfile.mkdtemp(prefix=role, dir=workdir))
+            self.parts[role] = (md, d, {v.name: v.valueReference for v in md.modelVariables})
+
+    def instance(self, role, logger=None):
+        md, d, vr = self.parts[role]
+        f = FMU3Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName=role)
+        f.instantiate(loggingOn=logger is not None, logMessage=logger)
+        return f, vr
+
+    def stroke(self):
+        md, _, _ = self.parts["plant"]
+        v = {x.name: x for x in md.modelVariables}
+        return float(v["midStrokePosition"].start), float(v["stroke"].start)
+
+
+def run(loop: _Loop, h: float, ts: float, stop: float = STOP, controller: dict | None = None) -> Result:
+    warnings = []
+
+    def log(env, status, category, message):
+        if status == WARNING:
+            warnings.append(message.decode())
+
+    ref, rv = loop.instance("reference")
+    ctl, cv = loop.instance("controller", log)
+    plant, pv = loop.instance("plant")
+    try:
+        ctl.setFloat64([cv["Ts"]], [ts])
+        for name, value in (controller or {}).items():
+            ctl.setFloat64([cv[name]], [value])
+        for f in (ref, ctl, plant):
+            f.enterInitializationMode(startTime=0.0)
+            f.exitInitializationMode()
+        n = int(round(stop / h))
+        x = np.empty(n + 1)
+        xr = np.empty(n + 1)
+        u = np.empty(n)
+        for k in range(n):
+            t = k * h
+            xr[k] = ref.getFloat64([rv["x_ref"]])[0]
+            y, x[k] = plant.getFloat64([pv["y"], pv["x"]])
+            ctl.setFloat64([cv["x_ref"], cv["y"]], [xr[k], y])
+            ctl.doStep(t, h)
+            u[k] = ctl.getFloat64([cv["u"]])[0]
+            plant.setFloat64([pv["u"]], [u[k]])
+            plant.doStep(t, h)
+            ref.doStep(t, h)
+        xr[n] = ref.getFloat64([rv["x_ref"]])[0]
+        x[n] = plant.getFloat64([pv["x"]])[0]
+    finally:
+        for f in (ref, ctl, plant):
+            try:
+                f.terminate()
+            finally:
+                f.freeInstance()
+    e = (x - xr)[1:]  # after each step, as the engines' observers record it
+    mid, stroke = loop.stroke()
+    return Result(h, ts, float(np.mean(np.abs(e))), float(np.max(np.abs(e))),
+                  bool(np.any(np.abs(x - mid) >= stroke / 2)), warnings, x, u)
+
+
+def run_cases(cases=CASES, progress=None):
+    with tempfile.TemporaryDirectory(prefix="commstep-") as workdir:
+        loop = _Loop(workdir)
+        out = []
+        for h, ts in cases:
+            t0 = time.perf_counter()
+            out.append(run(loop, h, ts))
+            if progress:
+                progress(f"  h = {h * 1e3:g} ms, Ts = {ts * 1e3:g} ms: {time.perf_counter() - t0:.1f} s")
+        return out
+
+
+def cpu() -> str:
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
+        for line in out.splitlines():
+            if line.startswith("Model name"):
+                return line.split(":", 1)[1].strip()
+    except (OSError, subprocess.CalledProcessError):
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def table(results) -> str:
+    base = next((r for r in results if r.h == r.ts == 1e-3), None)
+    lines = ["| h [ms] | Ts [ms] | MAE [mm] | MAE / MAE(h = Ts = 1 ms) | max \\|e\\| [mm] | end-stop contact | warnings |",
+             "|---|---|---|---|---|---|---|"]
+    for r in results:
+        ratio = f"{r.mae / base.mae:.2f}" if base else "–"
+        ts = "0 (follow h)" if r.ts == 0 else f"{r.ts * 1e3:g}"
+        lines.append(f"| {r.h * 1e3:g} | {ts} | {r.mae * 1e3:.3f} | {ratio} | {r.max_e * 1e3:.2f} | "
+                     f"{'yes' if r.end_stop else 'no'} | {len(r.warnings)} |")
+    return "\n".join(lines)
+
+
+def bandwidth_table(runs) -> str:
+    """The w_ref rows at h = Ts = 1 ms, from {w_ref: Result}."""
+    lines = ["| w_ref [rad/s] | w_ref Ts | MAE [mm] | max \\|e\\| [mm] | warnings |", "|---|---|---|---|---|"]
+    for w, r in runs.items():
+        lines.append(f"| {w:g} | {w * 1e-3:g} | {r.mae * 1e3:.3f} | {r.max_e * 1e3:.2f} | {len(r.warnings)} |")
+    return "\n".join(lines)
+
+
+def bandwidth_runs(loop) -> dict:
+    return {w: run(loop, 1e-3, 1e-3, controller={"w_ref": w}) for w in BANDWIDTHS}
+
+
+COMMAND = "python -m keso_asmc.paper.commstep"
+DOC = "guide/communication-step.md"
+PAGE = docnumbers.path(DOC)
+
+
+def doc_blocks(steps: str, bandwidths: str) -> list:
+    """The two tables of docs/src/guide/communication-step.md as generated blocks
+    (python/keso_asmc/docgen/docnumbers.py: `--docs` writes them, `--check` compares)."""
+    return [docnumbers.Block(DOC, "commstep steps", steps), docnumbers.Block(DOC, "commstep bandwidths", bandwidths)]
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    t0 = time.perf_counter()
+    results = run_cases(progress=lambda line: print(line, flush=True))
+    print()
+    print(f"closed loop TrapezoidReference -> KesoAsmc -> EhaPlant (FMI 3.0, fmpy FMU3Slave, sequential), "
+          f"{STOP:g} s, no noise, controller defaults; {cpu()}, "
+          f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC")
+    print()
+    steps = table(results)
+    print(steps)
+    print()
+    for r in results:
+        for w in r.warnings[:1]:
+            print(f"h = {r.h * 1e3:g} ms, Ts = {r.ts * 1e3:g} ms, first warning: {w}")
+    print()
+    print("the reference differentiator's bandwidth at h = Ts = 1 ms (w_ref Ts > 2 is refused):")
+    print()
+    with tempfile.TemporaryDirectory(prefix="commstep-") as workdir:
+        bandwidths = bandwidth_table(bandwidth_runs(_Loop(workdir)))
+    print(bandwidths)
+    rc = 0
+    if "--docs" in argv or "--check" in argv:
+        rc = docnumbers.main(doc_blocks(steps, bandwidths), COMMAND, argv)
+    print(f"done in {time.perf_counter() - t0:.1f} s")
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,329 @@
+"""One co-simulation of the loop in a native engine (ecos via ecospy, libcosim via libcosimpy),
+or in fmpy as the fallback. All three step the FMUs together and then pass the connections
+(Jacobi), as fmu-tests/test_engines.py shows bit for bit; the native engines run the whole
+stop time in one call (ecos: `step_until` with its CSV writer recording; libcosim: `step(n)`
+with a buffered time-series observer), not a Python loop over the steps.
+
+`run()` returns {dotted signal name: numpy array of the samples at t_k = k h, k = 0..n-1}.
+"""
+from __future__ import annotations
+
+import csv
+import importlib.util
+import os
+import pathlib
+import stat
+import tempfile
+
+import numpy as np
+
+from .loop import Loop, LoopError, coerce
+
+ENGINES = ("auto", "ecos", "libcosim", "fmpy")
+
+
+def choose_engine(loop: Loop, engine: str, reference_csv: bool) -> str:
+    """auto: ecos for FMI 3.0, for a mixed loop and for an SSP; libcosim for FMI 2.0 FMUs given
+    as files; fmpy (a Python master) for a CSV reference, which neither native engine feeds:
+    ecospy 0.7.2's scenario actions do not reach the FMU inputs, libcosimpy has no table input."""
+    if engine not in ENGINES:
+        raise LoopError(f"unknown engine {engine!r} (one of {', '.join(ENGINES)})")
+    if engine != "auto":
+        if engine == "libcosim" and (loop.fmi_version != 2):
+            raise LoopError("libcosim runs FMI 2.0 FMUs only; use --engine ecos for FMI 3.0")
+        if engine != "fmpy" and reference_csv:
+            raise LoopError("a CSV reference runs in fmpy only (--engine fmpy or auto)")
+        return engine
+    if reference_csv:
+        return "fmpy"
+    if loop.ssp is not None or loop.fmi_version != 2:
+        return "ecos"
+    return "libcosim"
+
+
+def read_reference_csv(path: str) -> dict:
+    """A reference table: a header `time,<input>,...` (each <input> a dotted controller input,
+    e.g. controller.x_ref, or a bare controller input name), one row per sample."""
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+    except OSError as e:
+        raise LoopError(f"reference CSV {path}: {e.strerror}") from None
+    if len(rows) < 2 or rows[0][0].strip() != "time":
+        raise LoopError(f"reference CSV {path}: needs a header starting with `time` and at least one row")
+    header = [h.strip() for h in rows[0]]
+    try:
+        data = np.array([[float(x) for x in r] for r in rows[1:] if r], dtype=float)
+    except ValueError as e:
+        raise LoopError(f"reference CSV {path}: {e}") from None
+    return {h: data[:, i] for i, h in enumerate(header)}
+
+
+def _reference_values(reference, controller, n, h):
+    """{dotted input: values at t_k} by zero-order hold of the table (the last row before t_k)."""
+    t = np.arange(n) * h
+    idx = np.clip(np.searchsorted(reference["time"], t + 1e-12, side="right") - 1, 0, None)
+    out = {}
+    for name, col in reference.items():
+        if name == "time":
+            continue
+        dotted = name if "." in name else f"{controller}.{name}"
+        out[dotted] = col[idx]
+    return out
+
+
+def _ecos():
+    spec = importlib.util.find_spec("ecospy")
+    if spec is None:
+        raise LoopError("ecospy is not installed (python/requirements.txt)")
+    binaries = pathlib.Path(spec.origin).parent / "binaries"
+    for exe in ("ecos", "proxyfmu"):
+        p = binaries / exe
+        if p.exists() and not os.access(p, os.X_OK):
+            try:
+                p.chmod(p.stat().st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
+            except OSError:
+                pass
+    from ecospy.EcosSimulation import EcosSimulation
+    from ecospy.EcosSimulationStructure import EcosSimulationStructure
+    from ecospy.lib import EcosLib
+
+    EcosLib.set_log_level("err")
+    return EcosSimulation, EcosSimulationStructure
+
+
+class _QuietStdout:
+    """ecos prints its loading messages from C to file descriptor 1: they go to /dev/null, so
+    the tuner's own output (JSON, tables) stays clean."""
+
+    def __enter__(self):
+        import sys
+
+        try:
+            sys.stdout.flush()
+            self.saved = os.dup(1)
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, 1)
+            os.close(null)
+        except OSError:
+            self.saved = None
+        return self
+
+    def __exit__(self, *exc):
+        if self.saved is not None:
+            os.dup2(self.saved, 1)
+            os.close(self.saved)
+
+
+def _start_items(loop: Loop, starts: dict, engine: str):
+    for comp, values in starts.items():
+        for name, value in values.items():
+            m, var = loop.variable(f"{comp}.{name}", "start value")
+            if var.type == "Enumeration" and engine in ("ecos", "libcosim"):
+                raise LoopError(f"{comp}.{name} is an Enumeration, which {engine} cannot set; "
+                                "use --engine fmpy or leave it at the loop's value")
+            yield comp, m, var, coerce(var, value)
+
+
+def run_ecos(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: list, reference=None):
+    if reference is not None:
+        raise LoopError("a CSV reference runs in fmpy (ecospy 0.7.2's scenario actions do not reach the FMU inputs)")
+    EcosSimulation, EcosSimulationStructure = _ecos()
+    n = int(round(stop_time / loop.step_size))
+    ss = None
+    with _QuietStdout():
+        if paths["__ssp__"] is not None:
+            sim = EcosSimulation(ssp_path=paths["__ssp__"], step_size=loop.step_size)
+        else:
+            ss = EcosSimulationStructure()
+            for comp in loop.models:
+                ss.add_model(comp, paths[comp])
+            for a, b in loop.connections:
+                ss.make_real_connection(a.replace(".", "::", 1), b.replace(".", "::", 1))
+            sim = EcosSimulation(structure=ss, step_size=loop.step_size)
+    try:
+        for comp, _m, var, value in _start_items(loop, starts, "ecos"):
+            ident = f"{comp}::{var.name}"
+            {"Real": sim.set_real, "Boolean": sim.set_bool, "Integer": sim.set_integer,
+             "String": sim.set_string}[var.type](ident, value)
+        fd, out = tempfile.mkstemp(suffix=".csv", prefix="ecos-")
+        os.close(fd)
+        try:
+            idents = [s.replace(".", "::", 1) for s in signals]
+            for s in signals:
+                loop.variable(s, "recorded signal")
+            sim.add_csv_writer(out, identifiers=idents)
+            with _QuietStdout():
+                ok = sim.init()
+            if not ok:
+                raise RuntimeError("ecos: initialization failed")
+            sim.step(n)
+            got = sim.get_time()
+            if abs(got - n * loop.step_size) > 0.5 * loop.step_size:
+                raise RuntimeError(f"ecos stopped at t = {got} s of {stop_time} s")
+            sim.terminate()
+            table = _read_ecos_csv(out, n)
+        finally:
+            os.unlink(out)
+    finally:
+        sim.free()
+        if ss is not None:
+            ss.free()
+    return {s: table[s.replace(".", "::", 1)] for s in signals}
+
+
+def _read_ecos_csv(path, n):
+    with open(path) as f:
+        header = [h.strip() for h in f.readline().split(",")]
+        data = np.loadtxt(f, delimiter=",", ndmin=2)
+    names = [h.split("[")[0] for h in header]
+    if data.shape[0] < n:
+        raise RuntimeError(f"ecos recorded {data.shape[0]} samples of {n}")
+    return {name: data[:n, i] for i, name in enumerate(names)}
+
+
+def run_libcosim(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: list, reference=None):
+    if reference is not None:
+        raise LoopError("a CSV reference runs in fmpy only")
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    log_output_level(CosimLogLevel.ERROR)
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    n = int(round(stop_time / loop.step_size))
+    ns = int(round(loop.step_size * 1e9))
+    if paths["__ssp__"] is not None:
+        ex = CosimExecution.from_ssp_file(paths["__ssp__"], step_size=ns)
+    else:
+        ex = CosimExecution.from_step_size(step_size=ns)
+        for comp in loop.models:
+            ex.add_local_slave(CosimLocalSlave(fmu_path=paths[comp], instance_name=comp))
+    idx = {c: ex.slave_index_from_instance_name(c) for c in loop.models}
+    if paths["__ssp__"] is None:
+        for a, b in loop.connections:
+            (ma, va), (mb, vb) = loop.variable(a), loop.variable(b)
+            if ex.connect_real_variables(idx[ma.name], va.vr, idx[mb.name], vb.vr) != 0:
+                raise LoopError(f"libcosim refuses the connection {a} -> {b}")
+    for comp, _m, var, value in _start_items(loop, starts, "libcosim"):
+        setter = {"Real": ex.real_initial_value, "Boolean": ex.boolean_initial_value,
+                  "Integer": ex.integer_initial_value, "String": ex.string_initial_value}[var.type]
+        if not setter(idx[comp], var.vr, value):
+            raise LoopError(f"libcosim refuses the start value {comp}.{var.name} = {value!r}")
+    obs = CosimObserver.create_time_series(buffer_size=n + 8)
+    ex.add_observer(obs)
+    watched = []
+    for s in signals:
+        m, var = loop.variable(s, "recorded signal")
+        if var.type != "Real":
+            raise LoopError(f"libcosim records Real signals only, not {s} ({var.type})")
+        obs.start_time_series(idx[m.name], var.vr, CosimVariableType.REAL)
+        watched.append((s, idx[m.name], var.vr))
+    if not ex.step(n):
+        raise RuntimeError("libcosim: a step failed")
+    out = {}
+    for s, i, vr in watched:
+        _t, steps, values = obs.time_series_real_samples(i, vr, 0, n + 1)
+        if len(values) < n:
+            raise RuntimeError(f"libcosim recorded {len(values)} samples of {n} for {s}")
+        out[s] = np.asarray(values[:n], dtype=float)
+    return out
+
+
+def run_fmpy(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: list, reference=None):
+    """The fallback: a Python master (Jacobi like the engines, float time t_k = k h)."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi3 import FMU3Slave
+
+    n = int(round(stop_time / loop.step_size))
+    h = loop.step_size
+    ssp_values = loop.ssp_parameters if paths["__ssp__"] is not None else {}
+    tmp = tempfile.mkdtemp(prefix="fmpy-")
+    fmus, get, put = {}, {}, {}
+    try:
+        for comp, m in loop.models.items():
+            d = extract(paths[comp], unzipdir=os.path.join(tmp, comp))
+            cls = FMU2Slave if m.fmi_version == 2 else FMU3Slave
+            f = cls(guid=m.guid, unzipDirectory=d, modelIdentifier=m.model_identifier, instanceName=comp)
+            f.instantiate()
+            fmus[comp] = f
+            values = {**ssp_values.get(comp, {}), **starts.get(comp, {})}
+            for name, value in values.items():
+                var = m.require(name, "start value")
+                _set(f, m.fmi_version, var, coerce(var, value))
+            if m.fmi_version == 2:
+                f.setupExperiment(startTime=0.0)
+                f.enterInitializationMode()
+            else:
+                f.enterInitializationMode(startTime=0.0)
+
+        def getter(dotted):
+            m, var = loop.variable(dotted)
+            f = fmus[m.name]
+            return (lambda: f.getReal([var.vr])[0]) if m.fmi_version == 2 else (lambda: f.getFloat64([var.vr])[0])
+
+        def putter(dotted):
+            m, var = loop.variable(dotted)
+            f = fmus[m.name]
+            return (lambda x: f.setReal([var.vr], [x])) if m.fmi_version == 2 else (lambda x: f.setFloat64([var.vr], [x]))
+
+        conns = [(getter(a), putter(b)) for a, b in loop.connections]
+        rec = [getter(s) for s in signals]
+        ref_put = []
+        if reference is not None:
+            controller = "controller" if "controller" in loop.models else list(loop.models)[0]
+            for dotted, col in _reference_values(reference, controller, n, h).items():
+                ref_put.append((putter(dotted), col))
+
+        def exchange():
+            vals = [g() for g, _ in conns]
+            for (_, p), x in zip(conns, vals):
+                p(x)
+
+        for _ in fmus:
+            exchange()
+        for p, col in ref_put:
+            p(float(col[0]))
+        for f in fmus.values():
+            f.exitInitializationMode()
+        out = np.empty((n, len(signals)))
+        for k in range(n):
+            for p, col in ref_put:
+                p(float(col[k]))
+            out[k] = [g() for g in rec]
+            for f in fmus.values():
+                f.doStep(k * h, h)
+            exchange()
+        for f in fmus.values():
+            f.terminate()
+        return {s: out[:, i] for i, s in enumerate(signals)}
+    finally:
+        for f in fmus.values():
+            try:
+                f.freeInstance()
+            except Exception:
+                pass
+        import shutil
+
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _set(f, version, var, value):
+    if version == 2:
+        {"Real": f.setReal, "Integer": f.setInteger, "Enumeration": f.setInteger,
+         "Boolean": f.setBoolean, "String": f.setString}[var.type]([var.vr], [value])
+    else:
+        {"Real": f.setFloat64, "Integer": f.setInt64, "Enumeration": f.setInt64,
+         "Boolean": f.setBoolean, "String": f.setString}[var.type]([var.vr], [value])
+
+
+RUNNERS = {"ecos": run_ecos, "libcosim": run_libcosim, "fmpy": run_fmpy}
+
+
+def run(loop: Loop, engine: str, starts: dict, stop_time: float, signals: list, reference=None):
+    """One co-simulation; `engine` already chosen (choose_engine)."""
+    paths = loop.materialize()
+    return RUNNERS[engine](loop, paths, starts, stop_time, signals, reference)

@@ -1,0 +1,104 @@
+"""One evaluation (runs on a dask worker): a co-simulation and its metrics, a small dict back.
+
+Metrics (e = position - reference, the plant's TRUE position x where it has one, as
+python/keso_asmc/paper does; Table 3's MAAE/MAE/IAE):
+  IAE [mm s], MAE [mm], MAAE = max |e| [mm], max_u [V], activity = mean |du/dt| [V/s],
+  saturated = fraction of samples with |u| >= u_max, pinned = fraction with k_s >= k_max,
+  endstop = the position left the end-stop limits.
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import engines
+
+
+@dataclass
+class Task:
+    key: str  # e.g. "t12/v3"
+    engine: str
+    starts: dict
+    stop_time: float
+    signals: dict  # role -> dotted
+    limits: dict  # u_max, k_max, position_limits
+    reference: dict | None = None
+    traces: bool = False  # also return the recorded signals (decimated)
+    hooks: dict = field(default_factory=dict)  # tests only: {"hang": s, "crash_once": marker path}
+
+
+def metrics(rec: dict, sig: dict, limits: dict, h: float) -> dict:
+    x = rec[sig["position"]]
+    r = rec[sig["reference"]]
+    u = rec[sig["command"]]
+    e = x - r
+    ae = np.abs(e) * 1e3
+    out = {
+        "IAE": float(ae.sum() * h),
+        "MAE": float(ae.mean()),
+        "MAAE": float(ae.max()),
+        "max_u": float(np.max(np.abs(u))),
+        "activity": float(np.abs(np.diff(u)).sum() / (h * max(len(u) - 1, 1))),
+        "saturated": float(np.mean(np.abs(u) >= limits["u_max"] * (1 - 1e-6))) if limits.get("u_max") else 0.0,
+        "pinned": 0.0,
+        "endstop": bool(np.any(x < limits["position_limits"][0]) or np.any(x > limits["position_limits"][1])),
+        "finite": bool(np.all(np.isfinite(e)) and np.all(np.isfinite(u))),
+    }
+    if sig.get("switching_gain") and limits.get("k_max"):
+        ks = rec[sig["switching_gain"]]
+        out["pinned"] = float(np.mean(ks >= limits["k_max"] * (1 - 1e-6)))
+    return out
+
+
+def run_task(loop, task: Task) -> dict:
+    """The dask task: {"key", "metrics", "seconds", "traces"?}. Exceptions propagate (the
+    client records the trial as failed with the message)."""
+    hooks = task.hooks or {}
+    if hooks.get("crash_once") and not os.path.exists(hooks["crash_once"]):
+        open(hooks["crash_once"], "w").close()
+        os._exit(3)  # a worker lost mid-task: the scheduler retries the task elsewhere
+    if hooks.get("hang"):
+        time.sleep(float(hooks["hang"]))  # a hanging FMU: the client's per-run timeout fires
+    if hooks.get("fail"):
+        raise RuntimeError("an FMU failed (test hook)")
+    t0 = time.perf_counter()
+    names = [d for d in dict.fromkeys(task.signals.values()) if d]
+    rec = engines.run(loop, task.engine, task.starts, task.stop_time, names, task.reference)
+    m = metrics(rec, task.signals, task.limits, loop.step_size)
+    out = {"key": task.key, "metrics": m, "seconds": time.perf_counter() - t0}
+    if task.traces:
+        step = max(1, len(rec[names[0]]) // 4000)
+        out["traces"] = {"t": (np.arange(len(rec[names[0]])) * loop.step_size)[::step].tolist(),
+                         **{n: rec[n][::step].tolist() for n in names}}
+    return out
+
+
+def violations(m: dict, cost) -> list:
+    """The constraints the run broke, as short texts."""
+    v = []
+    if not m["finite"]:
+        v.append("non-finite signals")
+    if m["endstop"]:
+        v.append("end-stop contact")
+    if m["saturated"] > cost.max_saturated_fraction:
+        v.append(f"u saturated {100 * m['saturated']:.1f} % of samples")
+    if m["pinned"] > cost.max_pinned_fraction:
+        v.append(f"k_s at k_max {100 * m['pinned']:.1f} % of samples")
+    return v
+
+
+def run_cost(m: dict, cost) -> float:
+    c = m["IAE"] + cost.activity_weight * m["activity"]
+    if not np.isfinite(c):
+        c = 1e12
+    return float(c + cost.penalty * len(violations(m, cost)))
+
+
+def aggregate(costs: list, cost) -> float:
+    a = np.asarray(costs, dtype=float)
+    if cost.robust == "worst" or len(a) == 1:
+        return float(a.max())
+    return float(a.mean() + cost.kappa * a.std())

@@ -1,0 +1,57 @@
+"""Fixtures of the tuner's tests: the FMUs from dist/ ($KESO_ASMC_DIST overrides), a small
+study file, and one LocalCluster of 2 workers shared by the module's tests."""
+import os
+import pathlib
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+DIST = pathlib.Path(os.environ.get("KESO_ASMC_DIST", ROOT / "dist"))
+NEEDED = ["KesoAsmcLoop.ssp", "KesoAsmc.fmu", "EhaPlant.fmu", "TrapezoidReference.fmu",
+          "KesoAsmc-fmi2.fmu", "EhaPlant-fmi2.fmu", "TrapezoidReference-fmi2.fmu"]
+
+
+@pytest.fixture(scope="session")
+def dist():
+    missing = [n for n in NEEDED if not (DIST / n).exists()]
+    if missing:
+        pytest.skip(f"{DIST} lacks {', '.join(missing)}: build them with "
+                    "`cargo run --release -p xtask -- fmu --native-only` (or set KESO_ASMC_DIST)")
+    return DIST
+
+
+SMALL = """
+[loop]
+ssp = "{ssp}"
+stop_time = 1.0
+[tune]
+lambda = {{ low = 10.0, high = 150.0, log = true }}
+R = {{ low = 1e-11, high = 1e-7, log = true }}
+boundaryLayer = {{ low = 0.05, high = 5.0, log = true }}
+[optimizer]
+seed = 7
+trials = 8
+batch = 2
+timeout = 60.0
+{extra}
+"""
+
+
+@pytest.fixture
+def small_study(dist, tmp_path):
+    """Writes a study TOML (8 trials of 1 s, batch 2) with optional extra TOML; returns its path."""
+    def make(extra="", name="study.toml", **loop):
+        text = SMALL.format(ssp=loop.get("ssp", dist / "KesoAsmcLoop.ssp"), extra=extra)
+        p = tmp_path / name
+        p.write_text(text)
+        return str(p)
+    return make
+
+
+@pytest.fixture(scope="module")
+def runner(dist):
+    from keso_asmc.tuner.cluster import Runner
+
+    r = Runner(None, workers=2)
+    yield r
+    r.close()
