@@ -101,7 +101,7 @@ def test_the_guide_tables_are_what_these_runs_give(runs, loop):
     # keso_asmc.paper.commstep --docs`; the runs are deterministic, so they must match exactly.
     steps = commstep.table([runs[(h, ts)] for h, ts in commstep.CASES])
     bandwidths = commstep.bandwidth_table(commstep.bandwidth_runs(loop))
-    problems = commstep.docnumbers.apply(commstep.doc_blocks(steps, bandwidths), commstep.COMMAND, write=False)
+    problems = commstep.docgen.apply(commstep.doc_blocks(steps, bandwidths), write=False)
     assert problems == [], "stale: run `python -m keso_asmc.paper.commstep --docs`\n" + "\n".join(problems)
 
 

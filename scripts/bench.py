@@ -39,7 +39,7 @@ import time
 import xml.etree.ElementTree as ET
 import zipfile
 
-from keso_asmc.docgen.generated import with_block
+from keso_asmc.docgen import Block, render
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DIST = pathlib.Path(os.environ.get("KESO_ASMC_DIST", ROOT / "dist"))
@@ -438,15 +438,13 @@ BLOCKS = {
 }
 
 
-def markers(name: str) -> tuple[str, str]:
-    return (f"<!-- BEGIN bench {name} (generated: {COMMAND}; check: {COMMAND} --check) -->",
-            f"<!-- END bench {name} -->")
+def blocks(d: dict) -> list[Block]:
+    return [Block(PAGE, f"bench {name}", fn(d).removesuffix("\n"), COMMAND, f"{COMMAND} --check")
+            for name, fn in BLOCKS.items()]
 
 
 def rendered(page: str, d: dict) -> str:
-    for name, fn in BLOCKS.items():
-        page = with_block(page, *markers(name), fn(d), f"{PAGE}, block `{name}`")
-    return page
+    return render(page, blocks(d))
 
 
 def main(argv=None) -> int:

@@ -32,7 +32,7 @@ import subprocess
 import sys
 import tomllib
 
-from keso_asmc.docgen.generated import with_block
+from keso_asmc.docgen import Block, render
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PAGE = ROOT / "docs" / "src" / "developer" / "mutation.md"
@@ -318,15 +318,13 @@ def render_excluded(d: dict) -> str:
 BLOCKS = {"summary": render_summary, "missed": render_missed, "excluded": render_excluded}
 
 
-def markers(name: str) -> tuple[str, str]:
-    return (f"<!-- BEGIN mutants {name} (generated: {COMMAND}; check: scripts/mutants.py --check) -->",
-            f"<!-- END mutants {name} -->")
+def blocks(d: dict) -> list[Block]:
+    return [Block(PAGE, f"mutants {name}", fn(d).removesuffix("\n"), COMMAND, "scripts/mutants.py --check")
+            for name, fn in BLOCKS.items()]
 
 
 def rendered(page: str, d: dict) -> str:
-    for name, fn in BLOCKS.items():
-        page = with_block(page, *markers(name), fn(d), f"{PAGE}, block `{name}`")
-    return page
+    return render(page, blocks(d))
 
 
 def unexplained(d: dict) -> list[str]:

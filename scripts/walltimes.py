@@ -28,13 +28,12 @@ import time
 
 from bench import cpu_model  # scripts/bench.py: the CPU model as the benchmark tables name it
 
-from keso_asmc.docgen.generated import with_block
+from keso_asmc.docgen import Block, replace
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 JSON = ROOT / "docs" / "src" / "developer" / "wall-times.json"
 README = ROOT / "README.md"
-BEGIN = "<!-- BEGIN wall times (generated: .venv/bin/python scripts/walltimes.py --measure; check: --check) -->"
-END = "<!-- END wall times -->"
+COMMAND = ".venv/bin/python scripts/walltimes.py"
 COMMANDS = [("run", "./scripts/run.sh", {}), ("test", "./scripts/test.sh", {"NATIVE_ONLY": "0"})]
 TOOLCHAIN = ["cargo", "rustc", "rustup", "rustdoc", "rustfmt", "cargo-fmt", "cargo-clippy", "clippy-driver"]
 
@@ -123,7 +122,7 @@ def render(d: dict) -> str:
 
 
 def rendered_readme(text: str, d: dict) -> str:
-    return with_block(text, BEGIN, END, render(d) + "\n", README)
+    return replace(text, Block(README, "wall times", render(d), f"{COMMAND} --measure", "--check"))
 
 
 def main(argv: list[str]) -> int:

@@ -1,41 +1,38 @@
 """The code's contract limits that the docs quote (bounded work per step, tolerances, the
-number of step warnings), read from the Rust sources where they are defined, and the tuner's
-cost and timeout defaults, read from keso_asmc.tuner/study.py.
+number of step warnings), from the table the Rust code exports (`cargo run --release -p xtask --
+constants --json`, xtask/src/constants.rs, which names each constant by its path), and the
+tuner's cost and timeout defaults, read from keso_asmc.tuner.study.
 
     python docs/tools/constants.py [--docs | --check]
 
-Each constant is read from its `const NAME: TYPE = VALUE;` line; `--check` fails when a page
-quotes another value or a phrase is gone (python/keso_asmc/docgen/docnumbers.py; python/tests/test_docs_numbers.py
-runs it), `--docs` rewrites the values.
+`--check` fails when a page quotes another value or a phrase is gone (python/keso_asmc/docgen/blocks.py;
+python/tests/test_docs_numbers.py runs it), `--docs` rewrites the values.
 """
+import functools
+import json
 import pathlib
-import re
+import subprocess
 import sys
 
-from keso_asmc.docgen import docnumbers
-from keso_asmc.docgen.docnumbers import Phrase
+from keso_asmc import docgen
+from keso_asmc.docgen import Phrase
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 COMMAND = "python docs/tools/constants.py"
 
-# name -> the source file that defines it.
-SOURCES = {
-    "MAX_SAMPLES_PER_STEP": "fmus/KesoAsmc/src/model.rs",
-    "STEP_CHANGES_REPORTED": "fmus/KesoAsmc/src/model.rs",
-    "MAX_SUBSTEPS_PER_STEP": "fmus/EhaPlant/src/model.rs",
-    "MAX_ADAPTIVE_STEP": "fmus/EhaPlant/src/model.rs",
-    "MAX_STEPS": "crates/eha-plant/src/integrator.rs",
-    "SAMPLE_TOLERANCE": "crates/fmi-export/src/clock.rs",
-    "TIME_TOLERANCE": "crates/fmi-export/src/instance.rs",
-}
+
+@functools.cache
+def constants() -> dict:
+    """{name: value} of xtask's `constants --json`."""
+    r = subprocess.run(["cargo", "run", "--quiet", "--release", "-p", "xtask", "--", "constants", "--json"],
+                       cwd=ROOT, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SystemExit(f"`cargo run -p xtask -- constants --json` failed:\n{r.stderr[-2000:]}")
+    return json.loads(r.stdout)
 
 
 def constant(name: str) -> float:
-    text = (ROOT / SOURCES[name]).read_text()
-    m = re.search(rf"const {name}: \w+ = ([0-9_.eE+-]+);", text)
-    if not m:
-        raise SystemExit(f"{SOURCES[name]}: no `const {name}: ... = VALUE;`")
-    return float(m.group(1).replace("_", ""))
+    return float(constants()[name])
 
 
 # (page, template, constants): each {} is the constant's value (compared by value).
@@ -80,7 +77,7 @@ def items() -> list:
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    return docnumbers.main(items(), COMMAND, argv)
+    return docgen.main(items(), COMMAND, argv)
 
 
 if __name__ == "__main__":

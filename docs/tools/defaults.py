@@ -6,14 +6,14 @@ The start values are read from fmus/<Name>/<Name>.toml (the source of the model 
 and of the generated variable tables). Each phrase below leaves the quoted default open and
 says which variable (and scale, e.g. s -> ms) it is; `--check` fails when a page quotes a
 value the FMU does not start with, or when a phrase is gone from its page; `--docs` rewrites
-the values (python/keso_asmc/docgen/docnumbers.py; python/tests/test_docs_numbers.py runs the check).
+the values (python/keso_asmc/docgen/blocks.py; python/tests/test_docs_numbers.py runs the check).
 """
 import pathlib
 import sys
 import tomllib
 
-from keso_asmc.docgen import docnumbers
-from keso_asmc.docgen.docnumbers import Phrase
+from keso_asmc import docgen
+from keso_asmc.docgen import Phrase
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 COMMAND = "python docs/tools/defaults.py"
@@ -111,7 +111,7 @@ def items(s) -> list:
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    return docnumbers.main(items(starts()), COMMAND, argv)
+    return docgen.main(items(starts()), COMMAND, argv)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ share of samples with |u| at u_max, max k_s, the share of samples with k_s at k_
 max |d_hat|, the share of samples with |s_hat| within the boundary layer; for the wrong-sign
 run, d_hat/u at a few instants. Deterministic (the plant's noise is off by default): the
 output does not depend on the CPU. `--docs` writes the table and the numbers quoted in the
-prose into the pages, `--check` fails when the pages differ (python/keso_asmc/docgen/docnumbers.py;
+prose into the pages, `--check` fails when the pages differ (python/keso_asmc/docgen/blocks.py;
 python/tests/test_docs_numbers.py runs it).
 """
 import importlib.util
@@ -19,8 +19,8 @@ import sys
 
 import numpy as np
 
-from keso_asmc.docgen import docnumbers
-from keso_asmc.docgen.docnumbers import Block, Phrase
+from keso_asmc import docgen
+from keso_asmc.docgen import Block, Phrase
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 spec = importlib.util.spec_from_file_location("quickstart", ROOT / "examples" / "quickstart.py")
@@ -84,7 +84,7 @@ def items(rows) -> list:
     worst_model = max(r["err"] for r in rows[3:]) / m["err"]
     ratio = lambda x: minus(f"{x:.2f}")
     return [
-        Block("guide/diagnostics.md", "mismatch signatures", table(rows)),
+        Block.of_script("guide/diagnostics.md", "mismatch signatures", table(rows), COMMAND),
         Phrase("guide/diagnostics.md", "(The percentages are shares of the {} samples, rounded;",
                (f"{m['samples']}",)),
         Phrase("guide/diagnostics.md", "(matched run: max {} V of 15)", (f"{m['u']:.2f}",)),
@@ -121,7 +121,7 @@ def main(argv=None) -> int:
         print()
         print("wrong sign, d_hat/u at t = " + ", ".join(
             f"{t} s: {x:.2f}" for t, x in zip(RATIO_TIMES, rows[1]["ratios"])))
-    return docnumbers.main(items(rows), COMMAND, argv)
+    return docgen.main(items(rows), COMMAND, argv)
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ pair stays near the plant's own hydraulic mode), and the equivalent bandwidth
 w_eq = (prod |p_i|)^(1/4) (the w0 of a LESO with all four poles at -w0 would give the same
 product). The output depends on nothing but the FMU and the numbers below: no timing, no
 randomness (CPU-independent). `--docs` writes the table and the numbers quoted in the prose
-into the page, `--check` fails when the page differs (python/keso_asmc/docgen/docnumbers.py;
+into the page, `--check` fails when the page differs (python/keso_asmc/docgen/blocks.py;
 python/tests/test_docs_numbers.py runs it).
 """
 import math
@@ -25,8 +25,8 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 
-from keso_asmc.docgen import docnumbers
-from keso_asmc.docgen.docnumbers import Block, Phrase
+from keso_asmc import docgen
+from keso_asmc.docgen import Block, Phrase
 
 COMMAND = "python docs/tools/observer_poles.py"
 ARGS = [a for a in sys.argv[1:] if "=" not in a and not a.startswith("--")]
@@ -148,7 +148,7 @@ def items(d) -> list:
     sl = d["slopes"]
     tu = "guide/tuning.md"
     return [
-        Block(tu, "observer poles", table(d)),
+        Block.of_script(tu, "observer poles", table(d), COMMAND),
         Phrase(tu, "is the FMU's default row (Q = 0.172) within {} (L{}; the others within {}), its K2",
                (pc(dev1[worst]), str(worst + 1), pc(others))),
         Phrase(tu, "the Q/R = 1.72e6 row within {} (Section IV.B;", (pc(max(dev2)),)),
@@ -184,7 +184,7 @@ def main(argv=None) -> int:
             print(f"log10({name}) against log10(Q/R) over the sweep: slope {slope:.4f} "
                   f"(x10 in Q/R multiplies {name} by {10 ** slope:.3f})")
         return 0
-    return docnumbers.main(items(d), COMMAND, argv)
+    return docgen.main(items(d), COMMAND, argv)
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@
 Reads KesoAsmc.fmu's calculated a1, a2, b and its parameter start values, EhaPlant.fmu's
 maxPumpSpeed, and prints what they imply. Pure arithmetic on the FMUs' values: the output
 does not depend on the CPU. `--docs` writes the numbers quoted in the prose into the pages,
-`--check` fails when the pages differ (python/keso_asmc/docgen/docnumbers.py;
+`--check` fails when the pages differ (python/keso_asmc/docgen/blocks.py;
 python/tests/test_docs_numbers.py runs it).
 """
 import math
@@ -15,8 +15,8 @@ import sys
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 
-from keso_asmc.docgen import docnumbers
-from keso_asmc.docgen.docnumbers import Phrase
+from keso_asmc import docgen
+from keso_asmc.docgen import Phrase
 
 COMMAND = "python docs/tools/plant_numbers.py"
 ARGS = [a for a in sys.argv[1:] if not a.startswith("--")]
@@ -169,7 +169,7 @@ def main(argv=None) -> int:
     n = numbers()
     if not argv:
         print(report(n))
-    return docnumbers.main(items(n), COMMAND, argv)
+    return docgen.main(items(n), COMMAND, argv)
 
 
 if __name__ == "__main__":

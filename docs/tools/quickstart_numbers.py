@@ -7,7 +7,7 @@ and with dist/EhaPlant-fmi2.fmu (sequential), and the SSP with EhaPlant-fmi2.fmu
 all with the FMUs' defaults (one 5 s cycle, Ts = 1 ms, plant noise off: deterministic), and
 prints per run max |x - x_ref|, its time, the maximum over the last second and max |u|.
 `--docs` writes the table and the numbers quoted in the prose into fmpy.md and README.md,
-`--check` fails when they differ (python/keso_asmc/docgen/docnumbers.py; python/tests/test_docs_numbers.py
+`--check` fails when they differ (python/keso_asmc/docgen/blocks.py; python/tests/test_docs_numbers.py
 runs it).
 """
 import importlib.util
@@ -18,8 +18,8 @@ import tempfile
 import numpy as np
 from fmpy import read_model_description
 
-from keso_asmc.docgen import docnumbers
-from keso_asmc.docgen.docnumbers import Block, Phrase
+from keso_asmc import docgen
+from keso_asmc.docgen import Block, Phrase
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 spec = importlib.util.spec_from_file_location("quickstart", ROOT / "examples" / "quickstart.py")
@@ -67,7 +67,7 @@ def items(d) -> list:
     mm = lambda s: f"{1e3 * s['max']:.3f}"
     fp = "guide/fmpy.md"
     return [
-        Block(fp, "quickstart runs", table(d)),
+        Block.of_script(fp, "quickstart runs", table(d), COMMAND),
         Phrase(fp, "The largest error comes at t = {} s with the SSP and {} s with the sequential master",
                (f"{d['ssp']['at']:.3f}", f"{d['fmi3']['at']:.3f}")),
         Phrase(fp, "where the rope takes the {} kg load off its buffer", (f"{d['load']:.0f}",)),
@@ -89,7 +89,7 @@ def main(argv=None) -> int:
     if not argv:
         print(table(d))
         return 0
-    return docnumbers.main(items(d), COMMAND, argv)
+    return docgen.main(items(d), COMMAND, argv)
 
 
 if __name__ == "__main__":

@@ -14,7 +14,8 @@ import subprocess
 
 import pytest
 
-from keso_asmc.paper import experiments, readme, scenarios, scorecard, tables
+from keso_asmc import docgen
+from keso_asmc.paper import experiments, experimentspage, scenarios, scorecard, tables
 from keso_asmc.fmus import ROOT
 from keso_asmc.cosim import MissingFmu, run_all
 from keso_asmc.paper.experiments import CYCLE, LAST_TWO, pressure_swaps, specs_for, summarize
@@ -320,9 +321,10 @@ def test_the_start_offset_runs_start_off_the_reference(results):
 # ----------------------------------------------------------------------------------------
 
 
-def test_the_readme_section_of_measured_tables_is_up_to_date(summary):
-    """Regenerate with `python -m keso_asmc.paper readme`."""
-    assert readme.current() == readme.section(summary), "docs/src/experiments.md: the measured tables are stale"
+def test_the_measured_tables_of_the_experiments_page_are_up_to_date(summary):
+    """Regenerate with `python -m keso_asmc.docgen experiments --docs`."""
+    assert docgen.apply([experimentspage.block(summary)], write=False) == [], \
+        "docs/src/experiments.md: the measured tables are stale"
 
 
 PAPER_TEXT = pathlib.Path(os.environ.get(

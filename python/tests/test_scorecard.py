@@ -62,10 +62,17 @@ def test_an_unknown_scenario_is_refused_with_the_known_names():
         cli.main(["all", "--scenario", "short-rope"])
 
 
-def test_scenarios_are_refused_with_readme_and_fingerprint():
-    for experiment in ("readme", "fingerprint"):
+def test_scenarios_and_plant_overrides_are_refused_with_fingerprint():
+    for option in (["--scenario", "no-rope"], ["--plant", "loadMass=0"]):
         with pytest.raises(SystemExit):
-            cli.main([experiment, "--scenario", "no-rope"])
+            cli.main(["fingerprint", *option])
+
+
+def test_doc_rendering_is_not_a_subcommand_of_the_main_job():
+    # python -m keso_asmc.docgen experiments / page-numbers renders the experiments page
+    for experiment in ("readme", "page-numbers"):
+        with pytest.raises(SystemExit):
+            cli.main([experiment])
 
 
 def test_the_golden_runs_are_the_three_of_section_iv_without_the_start_offset_runs():

@@ -1,45 +1,39 @@
-"""Command line: python -m keso_asmc.paper <experiment> [--out DIR] [--jobs N] [--check]
+"""Command line: python -m keso_asmc.paper <experiment> [--out DIR] [--jobs N]
                   [--plant NAME=VALUE ...] [--scenario NAME ...]
-              python -m keso_asmc.paper fingerprint [--write | --check]"""
+              python -m keso_asmc.paper fingerprint [--write | --check]
+
+The docs' tables and numbers that these runs measure are rendered by
+`python -m keso_asmc.docgen experiments | page-numbers`."""
 from __future__ import annotations
 
 import argparse
 import sys
 import time
 
-from . import readme
 from ..cosim import MissingFmu, run_all
 from . import scenarios as plant_scenarios
 from .experiments import specs_for, summarize
 from ..fmus import ROOT
 
 
-def rel(path) -> str:
-    """`path` relative to the repository root, for messages."""
-    return str(path.relative_to(ROOT))
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m keso_asmc.paper", description=__doc__)
     parser.add_argument("experiment", choices=["observers", "switching", "closed-loop", "startup", "all",
-                                               "scenarios", "pid-tune", "readme", "fingerprint",
-                                               "calibrate", "asmc-grid", "page-numbers"],
+                                               "scenarios", "pid-tune", "fingerprint",
+                                               "calibrate", "asmc-grid"],
                         help="IV.B observers, IV.C switching gain, IV.D closed loop, IV.D.2 from a start "
                              "offset, all four, all four on every plant scenario (side by side), the PID "
                              "tuned per scenario (Ziegler-Nichols ultimate gain + refinement on IAE), "
-                             "the measured tables of docs/src/experiments.md (runs all four), or the "
-                             "bit-exact fingerprints of every output (golden/fingerprints.json), the plant "
+                             "the bit-exact fingerprints of every output (golden/fingerprints.json), the plant "
                              "calibration to the paper's numbers (python/keso_asmc/paper/calibration/), or ASMC against "
-                             "fixed k_s = 500 over a grid of lambda and w_s (known state, plain-Rust loop), or the numbers of "
-                             "docs/src/experiments.md outside its tables (page-numbers)")
+                             "fixed k_s = 500 over a grid of lambda and w_s (known state, plain-Rust loop)")
     parser.add_argument("--out", default=str(ROOT / "out"), help="report directory (default: out/)")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: up to 2)")
     parser.add_argument("--check", action="store_true",
-                        help="readme: fail if the tables in docs/src/experiments.md are stale; "
-                        "fingerprint: fail if an output differs from golden/fingerprints.json (the default)")
+                        help="fingerprint: fail if an output differs from golden/fingerprints.json (the default); "
+                        "asmc-grid: fail if the grids of docs/src/experiments.md are stale")
     parser.add_argument("--docs", action="store_true",
-                        help="asmc-grid, page-numbers: write the grids / the numbers into docs/src/experiments.md "
-                        "(--check: fail if stale)")
+                        help="asmc-grid: write the grids into docs/src/experiments.md")
     parser.add_argument("--write", action="store_true", help="fingerprint: (re)write golden/fingerprints.json")
     parser.add_argument("--evaluations", type=int, default=900, help="calibrate: number of plant evaluations")
     parser.add_argument("--seed", type=int, default=1, help="calibrate: seed of the CMA-ES search")
@@ -47,7 +41,7 @@ def main(argv=None) -> int:
     parser.add_argument("--plant", action="append", default=[], metavar="NAME=VALUE",
                         help="an EhaPlant parameter for every run, e.g. --plant integrator=RK4 "
                         "--plant maxStep=5e-6 (the runs' own plant parameters win; not with "
-                        "readme or fingerprint)")
+                        "fingerprint)")
     parser.add_argument("--scenario", action="append", default=None, metavar="NAME",
                         choices=list(plant_scenarios.SCENARIOS) + ["all"],
                         help="plant scenario(s) to run, each applied to every run (default: "
@@ -58,8 +52,8 @@ def main(argv=None) -> int:
         names = list(plant_scenarios.SCENARIOS)
     else:
         names = list(dict.fromkeys(args.scenario or [plant_scenarios.DEFAULT]))
-    if names != [plant_scenarios.DEFAULT] and args.experiment in ("readme", "fingerprint"):
-        parser.error("--scenario changes the runs: not with readme or fingerprint")
+    if names != [plant_scenarios.DEFAULT] and args.experiment == "fingerprint":
+        parser.error("--scenario changes the runs: not with fingerprint")
     overrides = {}
     for item in args.plant:
         name, sep, value = item.partition("=")
@@ -69,16 +63,12 @@ def main(argv=None) -> int:
             overrides[name] = float(value)
         except ValueError:
             overrides[name] = value  # an enumeration item or a boolean name
-    if overrides and args.experiment in ("readme", "fingerprint"):
-        parser.error("--plant changes the runs: not with readme or fingerprint")
+    if overrides and args.experiment == "fingerprint":
+        parser.error("--plant changes the runs: not with fingerprint")
     if args.experiment == "calibrate":
         from . import calibrate
 
         return calibrate.main(evaluations=args.evaluations, seed=args.seed)
-    if args.experiment == "page-numbers":
-        from . import pagenumbers
-
-        return pagenumbers.main([f for f, on in (("--docs", args.docs), ("--check", args.check)) if on])
     if args.experiment == "asmc-grid":
         from . import asmcgrid
 
@@ -117,7 +107,7 @@ def main(argv=None) -> int:
             print(f"report: {path.resolve()}")
         print(f"done in {time.perf_counter() - t0:.1f} s")
         return 0
-    which = "all" if args.experiment in ("readme", "scenarios") else args.experiment
+    which = "all" if args.experiment == "scenarios" else args.experiment
     from . import tables
 
     runs, summaries = {}, {}
@@ -132,19 +122,8 @@ def main(argv=None) -> int:
         summaries[name] = summarize(runs[name])
         print()
         print(tables.all_tables(summaries[name]))
-    results, summary = runs[names[0]], summaries[names[0]]
 
-    if args.experiment == "readme":
-        if args.check:
-            if readme.current() != readme.section(summary):
-                print(f"{rel(readme.PAGE)}: the generated tables are stale; run "
-                      "`python -m keso_asmc.paper readme`", file=sys.stderr)
-                return 1
-            print(f"{rel(readme.PAGE)}: generated tables are up to date")
-        else:
-            changed = readme.update(summary)
-            print(f"{rel(readme.PAGE)}: generated tables {'rewritten' if changed else 'already up to date'}")
-    elif not args.no_report:
+    if not args.no_report:
         import pathlib
 
         from . import plots, report

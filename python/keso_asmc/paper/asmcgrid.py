@@ -12,7 +12,7 @@ and fails when the page differs (python/tests/test_docs_numbers.py runs it).
 """
 from __future__ import annotations
 
-from ..docgen import docnumbers
+from .. import docgen
 from . import calibrate
 from . import scenarios as plant_scenarios
 
@@ -79,8 +79,8 @@ def doc_blocks(plant) -> list:
     for name, lead, bl in (("asmc grid layer", "With the controller's boundary layer (0.5 m/s²)", 0.5),
                            ("asmc grid sgn", "With sgn, as printed in the paper (`SwitchingFunction::Sign`)", 0.0)):
         cells = grid(plant, boundary_layer=bl)
-        out.append(docnumbers.Block("experiments.md", name,
-                                    wins_sentence(cells, lead) + "\n\n" + table(cells).split("\n\n")[0]))
+        out.append(docgen.Block.of_script("experiments.md", name,
+                                          wins_sentence(cells, lead) + "\n\n" + table(cells).split("\n\n")[0], COMMAND))
     return out
 
 
@@ -96,7 +96,7 @@ def main(scenario=plant_scenarios.DEFAULT, overrides=None, docs=False, check=Fal
     if docs or check:
         if scenario != plant_scenarios.DEFAULT or overrides:
             raise SystemExit("asmc-grid --docs/--check: the page shows the default plant")
-        return docnumbers.main(doc_blocks(plant), COMMAND, ["--docs"] if docs else ["--check"])
+        return docgen.main(doc_blocks(plant), COMMAND, ["--docs"] if docs else ["--check"])
     text = tables(plant)
     print(f"plant scenario {scenario}\n")
     print(text)

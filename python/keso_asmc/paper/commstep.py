@@ -27,7 +27,7 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 
-from ..docgen import docnumbers
+from .. import docgen
 from ..fmus import fmu_path
 
 STOP = 5.0
@@ -177,13 +177,14 @@ def bandwidth_runs(loop) -> dict:
 
 COMMAND = "python -m keso_asmc.paper.commstep"
 DOC = "guide/communication-step.md"
-PAGE = docnumbers.path(DOC)
+PAGE = docgen.path(DOC)
 
 
 def doc_blocks(steps: str, bandwidths: str) -> list:
     """The two tables of docs/src/guide/communication-step.md as generated blocks
-    (python/keso_asmc/docgen/docnumbers.py: `--docs` writes them, `--check` compares)."""
-    return [docnumbers.Block(DOC, "commstep steps", steps), docnumbers.Block(DOC, "commstep bandwidths", bandwidths)]
+    (python/keso_asmc/docgen/blocks.py: `--docs` writes them, `--check` compares)."""
+    return [docgen.Block.of_script(DOC, "commstep steps", steps, COMMAND),
+            docgen.Block.of_script(DOC, "commstep bandwidths", bandwidths, COMMAND)]
 
 
 def main(argv=None) -> int:
@@ -209,7 +210,7 @@ def main(argv=None) -> int:
     print(bandwidths)
     rc = 0
     if "--docs" in argv or "--check" in argv:
-        rc = docnumbers.main(doc_blocks(steps, bandwidths), COMMAND, argv)
+        rc = docgen.main(doc_blocks(steps, bandwidths), COMMAND, argv)
     print(f"done in {time.perf_counter() - t0:.1f} s")
     return rc
 

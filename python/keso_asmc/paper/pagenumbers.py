@@ -2,14 +2,14 @@
 table, the calibrated plant's parameter table (the values, the search ranges and the physical
 numbers derived from them), issue 13's verdict paragraph and the size of `all`.
 
-    python -m keso_asmc.paper page-numbers [--docs | --check]
+    python -m keso_asmc.docgen page-numbers [--docs | --check]
 
 Sources: the plain-Rust loop of the calibration (calibrate.evaluate, the default and the
 long-rope plant), the EhaPlant.fmu and KesoAsmc.fmu of dist/ (start values, the rope force at
 rest, the calculated a1), calibrate.PARAMETERS and TARGETS, scenarios.LONG_ROPE and the run list
 of `all`, and one co-simulation of the FMUs (the long-rope plant's IV.C run with k_s = 500).
 Deterministic. `--docs` writes the block and the phrases into the page, `--check`
-fails when they differ (python/keso_asmc/docgen/docnumbers.py; python/tests/test_docs_numbers.py runs it).
+fails when they differ (python/keso_asmc/docgen/blocks.py; python/tests/test_docs_numbers.py runs it).
 """
 from __future__ import annotations
 
@@ -20,13 +20,13 @@ from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 
 from ..cosim import run_all
-from ..docgen import docnumbers
-from ..docgen.docnumbers import Block, Phrase
+from .. import docgen
+from ..docgen import Block, Phrase
 from ..fmus import ROOT
 from . import calibrate, scenarios
 from .experiments import LARGE_OFFSET, START_OFFSET, specs_for, switching_metrics
 
-COMMAND = "python -m keso_asmc.paper page-numbers"
+COMMAND = "python -m keso_asmc.docgen page-numbers"
 PAGE = "experiments.md"
 G = 9.81
 CRUISE = 1.0 / 1.5  # [m/s] the reference's cruise speed
@@ -167,7 +167,7 @@ def items(d) -> list:
         Phrase(PAGE, "the long-rope plant reaches k_s {} with {}-{} mm)",
                (f"{long['C.ASMC']['max_ks']:.0f}", f"{min(long_e):.2g}", sig3(max(long_e)))),
     ]
-    return [Block(PAGE, "calibration fit", fit_table(d))] + phrases
+    return [Block.of_script(PAGE, "calibration fit", fit_table(d), COMMAND)] + phrases
 
 
 def main(argv) -> int:
@@ -175,4 +175,4 @@ def main(argv) -> int:
     if not argv:
         print(fit_table(d))
         return 0
-    return docnumbers.main(items(d), COMMAND, argv)
+    return docgen.main(items(d), COMMAND, argv)

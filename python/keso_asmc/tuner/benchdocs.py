@@ -14,13 +14,12 @@ from __future__ import annotations
 import json
 
 from .. import ROOT
-from .docblock import with_block
+from ..docgen import Block, replace
 
 JSON = ROOT / "docs" / "src" / "guide" / "tuner-bench.json"
 PAGE = ROOT / "docs" / "src" / "guide" / "tuning-tool.md"
-BEGIN = ("<!-- BEGIN tuner bench (generated: python -m keso_asmc.tuner bench --record / --render; "
-         "check: python -m keso_asmc.tuner bench --check) -->")
-END = "<!-- END tuner bench -->"
+GENERATED = "python -m keso_asmc.tuner bench --record / --render"
+CHECK = "python -m keso_asmc.tuner bench --check"
 
 
 def load() -> dict:
@@ -67,7 +66,7 @@ def render(d: dict) -> str:
 
 
 def rendered_page(text: str, d: dict) -> str:
-    return with_block(text, BEGIN, END, render(d), PAGE)
+    return replace(text, Block(PAGE, "tuner bench", render(d), GENERATED, CHECK))
 
 
 def render_docs() -> None:
@@ -88,9 +87,8 @@ def check() -> int:
 # The family study of the same page: `python -m keso_asmc.tuner family ... --record` stores the command's
 # verdict (family.json) with the command line, the machine and the wall time, and renders it.
 FAMILY_JSON = ROOT / "docs" / "src" / "guide" / "tuner-family.json"
-FAMILY_BEGIN = ("<!-- BEGIN tuner family (generated: python -m keso_asmc.tuner family ... --record / --render; "
-                "check: python -m keso_asmc.tuner family --check) -->")
-FAMILY_END = "<!-- END tuner family -->"
+FAMILY_GENERATED = "python -m keso_asmc.tuner family ... --record / --render"
+FAMILY_CHECK = "python -m keso_asmc.tuner family --check"
 
 
 def record_family(entry: dict) -> None:
@@ -127,7 +125,7 @@ def render_family(d: dict) -> str:
 
 
 def _family_page(text: str, d: dict) -> str:
-    return with_block(text, FAMILY_BEGIN, FAMILY_END, render_family(d), PAGE)
+    return replace(text, Block(PAGE, "tuner family", render_family(d), FAMILY_GENERATED, FAMILY_CHECK))
 
 
 def render_family_docs() -> None:

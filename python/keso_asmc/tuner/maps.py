@@ -20,7 +20,7 @@ import os
 import subprocess
 
 from .. import ROOT as _ROOT
-from .docblock import with_block
+from ..docgen import Block, replace
 from .evaluate import Task, violations
 from .tune import limits_for
 
@@ -28,8 +28,7 @@ ROOT = str(_ROOT)
 DOCS_PAGE = os.path.join(ROOT, "docs", "src", "guide", "tuning.md")
 DOCS_JSON = os.path.join(ROOT, "docs", "src", "guide", "tuning-map.json")
 DOCS_PNG = os.path.join(ROOT, "docs", "src", "guide", "tuning-map.png")
-BEGIN = "<!-- BEGIN tuning map (generated: python -m keso_asmc.tuner map --docs; check: python -m keso_asmc.tuner map --check) -->"
-END = "<!-- END tuning map -->"
+COMMAND = "python -m keso_asmc.tuner map"
 
 # Q/R by decades around the default 1.72e8 (the paper's K1; K2 is 1.72e6), lambda by octaves
 # around the default 40 1/s.
@@ -167,7 +166,7 @@ def figure(d: dict, path: str):
 
 
 def rendered_page(page_text: str, d: dict) -> str:
-    return with_block(page_text, BEGIN, END, render(d), DOCS_PAGE)
+    return replace(page_text, Block.of_script(DOCS_PAGE, "tuning map", render(d), COMMAND))
 
 
 def write(d: dict, out_dir: str, docs: bool) -> list:
