@@ -26,6 +26,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use std::time::{SystemTime, UNIX_EPOCH};
 
+mod constants;
 mod cross;
 mod docs;
 mod ssp;
@@ -285,6 +286,10 @@ fn main() -> ExitCode {
         Some("generate") => {
             let check = args.get(1).is_some_and(|a| a == "--check");
             generate(check)
+        }
+        Some("constants") if args.get(1).is_some_and(|a| a == "--json") => {
+            print!("{}", constants::json());
+            Ok(())
         }
         _ => Err(
             "usage: cargo run -p xtask -- fmu [--native-only] | generate [--check] | docs --check-links | model-description [Name]".into(),
