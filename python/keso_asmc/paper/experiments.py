@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import metrics
 from ..cosim import RunSpec
 
 CYCLE = 5.0  # [s] period of the reference motion (Section IV.A)
@@ -177,16 +178,13 @@ def noise_content(res, span=LAST_TWO):
 
 
 def tracking_metrics(res, span):
-    """MAAE [mm], MAE [mm], IAE [mm s] of the true error e = x - x_ref over span."""
-    m = window(res, span)
-    err = np.abs(res["e"][m]) * 1e3
-    return {"MAAE": float(err.max()), "MAE": float(err.mean()), "IAE": float(err.sum() * res["Ts"])}
+    """MAAE [mm], MAE [mm], IAE [mm s] of the true error e = x - x_ref over span (keso_asmc.metrics)."""
+    return metrics.tracking(res["e"][window(res, span)], res["Ts"])
 
 
 def control_noise(res, span):
-    """Std of the sample-to-sample change of u [V]: the high-frequency content of the command."""
-    m = window(res, span)
-    return float(np.std(np.diff(res["u"][m])))
+    """Std of the sample-to-sample change of u [V] over span (keso_asmc.metrics)."""
+    return metrics.command_noise(res["u"][window(res, span)])
 
 
 def pressure_swaps(res, band=1e5):

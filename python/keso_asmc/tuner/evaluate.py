@@ -1,7 +1,7 @@
 """One evaluation (runs on a dask worker): a co-simulation and its metrics, a small dict back.
 
-Metrics (e = position - reference, the plant's TRUE position x where it has one, as
-python/keso_asmc/paper does; Table 3's MAAE/MAE/IAE):
+Metrics (e = position - reference, the plant's TRUE position x where it has one; Table 3's
+MAAE/MAE/IAE and the activity from keso_asmc.metrics, as the main job computes them):
   IAE [mm s], MAE [mm], MAAE = max |e| [mm], max_u [V], activity = mean |du/dt| [V/s],
   saturated = fraction of samples with |u| >= u_max, pinned = fraction with k_s >= k_max,
   endstop = the position left the end-stop limits.
@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import metrics as table3
 from . import engines
 
 
@@ -35,13 +36,13 @@ def metrics(rec: dict, sig: dict, limits: dict, h: float) -> dict:
     r = rec[sig["reference"]]
     u = rec[sig["command"]]
     e = x - r
-    ae = np.abs(e) * 1e3
+    tracking = table3.tracking(e, h)
     out = {
-        "IAE": float(ae.sum() * h),
-        "MAE": float(ae.mean()),
-        "MAAE": float(ae.max()),
+        "IAE": tracking["IAE"],
+        "MAE": tracking["MAE"],
+        "MAAE": tracking["MAAE"],
         "max_u": float(np.max(np.abs(u))),
-        "activity": float(np.abs(np.diff(u)).sum() / (h * max(len(u) - 1, 1))),
+        "activity": table3.command_activity(u, h),
         "saturated": float(np.mean(np.abs(u) >= limits["u_max"] * (1 - 1e-6))) if limits.get("u_max") else 0.0,
         "pinned": 0.0,
         "endstop": bool(np.any(x < limits["position_limits"][0]) or np.any(x > limits["position_limits"][1])),
