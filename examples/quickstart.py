@@ -15,19 +15,20 @@ unless the plant has a true position `x`) and max |u|, and writes a PNG of x, x_
 C_t, V_c, K_a) must describe your plant: pass them with --set controller.A_p=... (see
 docs/src/guide/connect-your-plant.md).
 
-Needs fmpy and numpy (matplotlib for the PNG); run from the repository root after
-`cargo run -p xtask -- fmu` has written dist/.
+Needs the package keso_asmc (`pip install -e python`: fmpy, numpy, matplotlib for the PNG; the
+venv .venv that ./scripts/run.sh and ./scripts/test.sh make has it); run from the repository
+root after `cargo run -p xtask -- fmu` has written dist/.
 """
 import argparse
 import pathlib
-import shutil
 import xml.etree.ElementTree as ET
 import zipfile
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
-from fmpy.fmi3 import FMU3Slave
+
+from keso_asmc import metrics
+from keso_asmc.cosim import CONTROLLER_OUTPUTS, sequential
+from keso_asmc.fmus import FmuArchive, Instance, Workdir
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DIST = ROOT / "dist"
@@ -62,94 +63,43 @@ def run_ssp(ssp=DIST / "KesoAsmcLoop.ssp", stop_time=5.0):
 # ---------------------------------------------------------------------------------------
 
 
-class Slave:
-    """One co-simulation FMU, FMI 2.0 or 3.0, with get/set by variable name."""
-
-    def __init__(self, path, name):
-        self.md = read_model_description(str(path))
-        self.dir = extract(str(path))
-        self.v3 = self.md.fmiVersion.startswith("3")
-        cls = FMU3Slave if self.v3 else FMU2Slave
-        self.fmu = cls(guid=self.md.guid, unzipDirectory=self.dir,
-                       modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-        self.var = {v.name: v for v in self.md.modelVariables}
-        self.fmu.instantiate()
-
-    def set(self, name, value):
-        v = self.var[name]
-        vr = [v.valueReference]
-        if v.type in ("Real", "Float64", "Float32"):
-            (self.fmu.setFloat64 if self.v3 else self.fmu.setReal)(vr, [float(value)])
-        elif v.type == "Boolean":
-            self.fmu.setBoolean(vr, [str(value).lower() in ("1", "true")])
-        else:  # Integer, Int64, Enumeration
-            (self.fmu.setInt64 if self.v3 else self.fmu.setInteger)(vr, [int(value)])
-
-    def get(self, name):
-        v = self.var[name]
-        vr = [v.valueReference]
-        if v.type == "Boolean":
-            return self.fmu.getBoolean(vr)[0]
-        return (self.fmu.getFloat64 if self.v3 else self.fmu.getReal)(vr)[0]
-
-    def start(self, t0, parameters):
-        if not self.v3:
-            self.fmu.setupExperiment(startTime=t0)
-        for name, value in parameters.items():
-            self.set(name, value)
-        if self.v3:
-            self.fmu.enterInitializationMode(startTime=t0)
-        else:
-            self.fmu.enterInitializationMode()
-        self.fmu.exitInitializationMode()
-
-    def step(self, t, h):
-        self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-
-    def close(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
-        shutil.rmtree(self.dir, ignore_errors=True)
-
-
 # ANCHOR: master
 def run_master(plant_fmu, u_name="u", y_name="y", plant_parameters=None,
                controller_parameters=None, stop_time=5.0, u_gain=1.0, y_gain=1.0):
     """KesoAsmc.fmu + TrapezoidReference.fmu + your plant, in the sequential order of
-    docs/src/coupling.md: at each t_k the controller samples y(t_k), its u is applied by the
-    plant over [t_k, t_k + Ts). u_gain converts the controller's volts into your plant's
-    command (-1 if positive commands retract it); y_gain converts your plant's position
-    output into metres (1e-3 for mm)."""
-    ref = Slave(DIST / "TrapezoidReference.fmu", "reference")
-    ctl = Slave(DIST / "KesoAsmc.fmu", "controller")
-    plant = Slave(plant_fmu, "plant")
-    x_name = "x" if "x" in plant.var else y_name  # true position if the plant has one
-    ref.start(0.0, {})
-    plant.start(0.0, plant_parameters or {})
-    # The observer starts at the y set before initialization: give it the plant's position.
-    ctl.start(0.0, {"y": y_gain * plant.get(y_name), "x_ref": ref.get("x_ref"),
-                    **(controller_parameters or {})})
-    n = int(round(stop_time / TS))
-    out = {k: np.empty(n + 1) for k in ("t", "x", "x_ref", "u", "k_s", "d_hat", "s_hat")}
-    for k in range(n + 1):
-        t = k * TS
-        x_ref, y = ref.get("x_ref"), y_gain * plant.get(y_name)
-        out["t"][k], out["x"][k], out["x_ref"][k] = t, y_gain * plant.get(x_name), x_ref
-        if k == n:
-            for name in ("u", "k_s", "d_hat", "s_hat"):
-                out[name][k] = out[name][k - 1]
-            break
-        ctl.set("x_ref", x_ref)
-        ctl.set("y", y)
-        ctl.step(t, TS)  # samples y(t_k): u is the command for [t_k, t_k + Ts)
-        u = ctl.get("u")
-        out["u"][k], out["k_s"][k], out["d_hat"][k] = u, ctl.get("k_s"), ctl.get("d_hat")
-        out["s_hat"][k] = ctl.get("s_hat")
-        plant.set(u_name, u_gain * u)
-        plant.step(t, TS)
-        ref.step(t, TS)
-    for s in (ref, ctl, plant):
-        s.close()
+    docs/src/coupling.md (keso_asmc.cosim.sequential, the main job's loop): at each t_k the
+    controller samples y(t_k), its u is applied by the plant over [t_k, t_k + Ts). u_gain
+    converts the controller's volts into your plant's command (-1 if positive commands retract
+    it); y_gain converts your plant's position output into metres (1e-3 for mm). Values are
+    set with the setter of each variable's declared type (keso_asmc.fmus)."""
+    with Workdir() as workdir:
+        ref = Instance(FmuArchive.load(DIST / "TrapezoidReference.fmu", workdir, "reference"), "reference")
+        ctl = Instance(FmuArchive.load(DIST / "KesoAsmc.fmu", workdir, "controller"), "controller")
+        plant = Instance(FmuArchive.load(plant_fmu, workdir, "plant"), "plant")
+        try:
+            x_name = "x" if "x" in plant.vars else y_name  # true position if the plant has one
+            ref.start(0.0)
+            plant.set_parameters(plant_parameters or {})
+            plant.start(0.0)
+            # The observer starts at the y set before initialization: give it the plant's position.
+            ctl.set_parameters({"y": y_gain * plant.value(y_name), "x_ref": ref.value("x_ref"),
+                                **(controller_parameters or {})})
+            ctl.start(0.0)
+            n = int(round(stop_time / TS))
+            outputs = list(dict.fromkeys([y_name, x_name]))
+            rec = sequential(ref, ctl, plant, n, TS, ref_outputs=["x_ref"], plant_outputs=outputs,
+                             controller_inputs=[("x_ref", "reference", "x_ref", 1.0), ("y", "plant", y_name, y_gain)],
+                             u_input=u_name, u_gain=u_gain)
+            # The last point t_n: the reference and the plant after the last step.
+            x_ref = np.append(rec.reference[:, 0], ref.value("x_ref"))
+            x = y_gain * np.append(rec.plant[:, outputs.index(x_name)], plant.value(x_name))
+        finally:
+            for s in (ref, ctl, plant):
+                s.free()
+    out = {"t": np.arange(n + 1) * TS, "x": x, "x_ref": x_ref}
+    for name in ("u", "k_s", "d_hat", "s_hat"):  # the controller's outputs, held at t_n
+        column = rec.controller[:, CONTROLLER_OUTPUTS.index(name)]
+        out[name] = np.append(column, column[-1])
     return out
 # ANCHOR_END: master
 
@@ -205,10 +155,13 @@ def swap_plant(plant_fmu, ssp_out, ssp_in=DIST / "KesoAsmcLoop.ssp", u_name="u",
 
 
 def summarize(r, png=None):
-    err = np.abs(r["x"] - r["x_ref"])
-    print(f"max |x - x_ref| = {1e3 * err.max():.3f} mm at t = {r['t'][np.argmax(err)]:.3f} s "
+    e = r["x"] - r["x_ref"]
+    err = np.abs(e)
+    whole = metrics.tracking(e, TS)  # Table 3's MAAE, MAE, IAE (keso_asmc.metrics)
+    last = metrics.tracking(e[r["t"] >= r["t"][-1] - 1.0], TS)
+    print(f"max |x - x_ref| = {whole['MAAE']:.3f} mm at t = {r['t'][np.argmax(err)]:.3f} s "
           f"of {r['t'][-1]:.3f} s "
-          f"(last second: {1e3 * err[r['t'] >= r['t'][-1] - 1.0].max():.3f} mm); "
+          f"(last second: {last['MAAE']:.3f} mm); "
           f"max |u| = {np.abs(r['u']).max():.2f} V; max k_s = {r['k_s'].max():.0f} m/s3")
     if png:
         import matplotlib

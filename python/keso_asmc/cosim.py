@@ -1,4 +1,7 @@
-"""The co-simulation master: KesoAsmc.fmu + EhaPlant.fmu + TrapezoidReference.fmu, h = Ts.
+"""The co-simulation master: KesoAsmc.fmu + a plant FMU + TrapezoidReference.fmu, h = Ts, in the
+coupling order of docs/src/coupling.md (`sequential`, the one loop of the main job and of the
+quickstart; the tuner's engines, ecos and libcosim, and its fmpy fallback step all FMUs first
+and then pass the connections: keso_asmc.tuner.engines).
 
 At each communication point t_k = k h:
 
@@ -84,6 +87,112 @@ class Archives:
             self.controller.require(OBSERVE_ONLY_INPUTS + ["observeOnly"], f"the observer comparison `{spec.label}`")
 
 
+@dataclass
+class Record:
+    """The samples of `sequential` at t_k, k = 0..n-1 (rows), one column per name."""
+
+    reference: np.ndarray  # ref_outputs
+    plant: np.ndarray  # plant_outputs
+    controller: np.ndarray  # CONTROLLER_OUTPUTS of the driving controller
+    observers: np.ndarray  # (observer, k, CONTROLLER_OUTPUTS)
+    u_applied: np.ndarray  # the u each observer was given at t_k (the driver's previous u)
+
+
+def sequential(ref: Instance, ctl: Instance, plant: Instance, n: int, h: float, *, ref_outputs, plant_outputs,
+               controller_inputs, u_input: str = "u", u_gain: float = 1.0, observers=()) -> Record:
+    """n steps of h from t_0 = 0 in the coupling order (module docstring), the instances started.
+
+    controller_inputs: (controller input, "reference" or "plant", output name, gain) in the order
+    they are set, e.g. ("y", "plant", "y", 1.0): input = gain * output at t_k. The plant gets
+    u_gain * u on `u_input`. observers: observe-only controller instances, each given
+    (the controller's `y` input, the driver's previous u) on (y, u_applied) and stepped after
+    the driver."""
+    read_ref = ref.float_reader(ref_outputs)
+    read_plant = plant.float_reader(plant_outputs)
+    write_ctl, step_ctl, read_ctl = (ctl.float_writer([c[0] for c in controller_inputs]), ctl.stepper(),
+                                     ctl.float_reader(CONTROLLER_OUTPUTS))
+    sources = [(0 if source == "reference" else 1,
+                (ref_outputs if source == "reference" else plant_outputs).index(name), gain)
+               for _input, source, name, gain in controller_inputs]
+    i_y = [c[0] for c in controller_inputs].index("y") if observers else None
+    loop = [(w.float_writer(OBSERVE_ONLY_INPUTS), w.stepper(), w.float_reader(CONTROLLER_OUTPUTS))
+            for w in observers]
+    write_u = plant.float_writer([u_input])
+    step_plant, step_ref = plant.stepper(), ref.stepper()
+
+    rec = Record(np.empty((n, len(ref_outputs))), np.empty((n, len(plant_outputs))),
+                 np.empty((n, len(CONTROLLER_OUTPUTS))), np.empty((len(observers), n, len(CONTROLLER_OUTPUTS))),
+                 np.empty(n))
+    u_prev = 0.0  # the plant's u over [t_{k-1}, t_k); it starts at 0
+    for k in range(n):
+        t = k * h
+        signals = (read_ref(), read_plant())
+        rec.reference[k] = signals[0]
+        rec.plant[k] = signals[1]
+        values = [signals[s][i] if g == 1.0 else g * signals[s][i] for s, i, g in sources]
+        write_ctl(values)
+        step_ctl(t, h)
+        rec.controller[k] = read_ctl()
+        rec.u_applied[k] = u_prev
+        if loop:
+            obs_in = (values[i_y], u_prev)
+            for j, (write, step, read) in enumerate(loop):
+                write(obs_in)
+                step(t, h)
+                rec.observers[j, k] = read()
+        u_prev = rec.controller[k, 0]
+        write_u((u_prev if u_gain == 1.0 else u_gain * u_prev,))
+        step_plant(t, h)
+        step_ref(t, h)
+    return rec
+
+
+def jacobi(instances: dict, connections, n: int, h: float, signals, inputs=None) -> dict:
+    """The other coupling order, that of ecos and libcosim (docs/src/engines.md): every FMU
+    steps from t_k, then every connection passes its value. `instances` {component: Instance}
+    with their start values set, not yet initialized; connections [("comp.output", "comp.input")];
+    inputs {"comp.input": values at t_k} set before each step (a table's zero-order hold).
+    Initialization exchanges the connections once per FMU, as libcosim iterates. Returns
+    {signal: samples at t_k, k = 0..n-1} for the dotted `signals`."""
+    def reader(dotted):
+        comp, _, name = dotted.partition(".")
+        read = instances[comp].float_reader([name])
+        return lambda: read()[0]
+
+    def writer(dotted):
+        comp, _, name = dotted.partition(".")
+        write = instances[comp].float_writer([name])
+        return lambda x: write((x,))
+
+    conns = [(reader(a), writer(b)) for a, b in connections]
+    record = [reader(s) for s in signals]
+    feed = [(writer(dotted), values) for dotted, values in (inputs or {}).items()]
+    steps = [inst.stepper() for inst in instances.values()]
+
+    def exchange():
+        values = [get() for get, _ in conns]
+        for (_, put), x in zip(conns, values):
+            put(x)
+
+    for inst in instances.values():
+        inst.enter_initialization(0.0)
+    for _ in instances:
+        exchange()
+    for put, values in feed:
+        put(float(values[0]))
+    for inst in instances.values():
+        inst.slave.exitInitializationMode()
+    out = np.empty((n, len(signals)))
+    for k in range(n):
+        for put, values in feed:
+            put(float(values[k]))
+        out[k] = [get() for get in record]
+        for step in steps:
+            step(k * h, h)
+        exchange()
+    return {s: out[:, i] for i, s in enumerate(signals)}
+
+
 def simulate(spec: RunSpec, archives: Archives) -> dict:
     """Runs one spec; returns {key: recorded signals as numpy arrays ("t" = t_k)}: one entry,
     or one per observer of spec.observers, sharing the plant and reference signals, the driver's
@@ -111,47 +220,13 @@ def simulate(spec: RunSpec, archives: Archives) -> dict:
         n = int(round(spec.stop_time / h))
 
         plant_names = [x for x in PLANT_OUTPUTS if x in plant.vars]
-        read_ref = ref.float_reader(REFERENCE_OUTPUTS)
-        read_plant = plant.float_reader(plant_names)
-        inputs = ["x_ref", "dx_ref", "ddx_ref", "dddx_ref", "y"]
+        inputs = [(name, "reference", name, 1.0) for name in REFERENCE_OUTPUTS] + [("y", "plant", "y", 1.0)]
         if spec.known_state:
-            inputs += KNOWN_STATE_INPUTS
-        write_driver, step_driver, read_driver = (driver.float_writer(inputs), driver.stepper(),
-                                                  driver.float_reader(CONTROLLER_OUTPUTS))
-        loop = [(w.float_writer(OBSERVE_ONLY_INPUTS), w.stepper(), w.float_reader(CONTROLLER_OUTPUTS))
-                for w in watchers]
-        write_u = plant.float_writer(["u"])
-        step_plant, step_ref = plant.stepper(), ref.stepper()
-        i_y, i_x, i_v, i_a = (plant_names.index(x) for x in ("y", "x", "v", "a"))
-
-        rec_ref = np.empty((n, len(REFERENCE_OUTPUTS)))
-        rec_plant = np.empty((n, len(plant_names)))
-        rec_driver = np.empty((n, len(CONTROLLER_OUTPUTS)))
-        rec_obs = np.empty((len(watchers), n, len(CONTROLLER_OUTPUTS)))
-        u_applied = np.empty(n)  # what each observer was given at t_k
-        u_prev = 0.0  # the plant's u over [t_{k-1}, t_k); it starts at 0
-        for k in range(n):
-            t = k * h
-            r = read_ref()
-            p = read_plant()
-            rec_ref[k] = r
-            rec_plant[k] = p
-            values = [r[0], r[1], r[2], r[3], p[i_y]]
-            if spec.known_state:
-                values += [p[i_x], p[i_v], p[i_a]]
-            write_driver(values)
-            step_driver(t, h)
-            rec_driver[k] = read_driver()
-            u_applied[k] = u_prev
-            obs_in = (p[i_y], u_prev)
-            for j, (write, step, read) in enumerate(loop):
-                write(obs_in)
-                step(t, h)
-                rec_obs[j, k] = read()
-            u_prev = rec_driver[k, 0]
-            write_u((u_prev,))
-            step_plant(t, h)
-            step_ref(t, h)
+            inputs += [(true, "plant", name, 1.0) for true, name in zip(KNOWN_STATE_INPUTS, ("x", "v", "a"))]
+        rec = sequential(ref, driver, plant, n, h, ref_outputs=REFERENCE_OUTPUTS, plant_outputs=plant_names,
+                         controller_inputs=inputs, observers=watchers)
+        rec_ref, rec_plant, rec_driver, rec_obs, u_applied = (rec.reference, rec.plant, rec.controller,
+                                                              rec.observers, rec.u_applied)
 
         for j, (key, _obs) in enumerate(members):
             if not np.array_equal(rec_obs[j, :, 0], u_applied):

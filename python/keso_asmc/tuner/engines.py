@@ -17,6 +17,7 @@ import tempfile
 
 import numpy as np
 
+from ..fmus import FMI2_TYPES, FMI3_TYPES
 from .loop import Loop, LoopError, coerce
 
 ENGINES = ("auto", "ecos", "libcosim", "fmpy")
@@ -233,91 +234,41 @@ def run_libcosim(loop: Loop, paths: dict, starts: dict, stop_time: float, signal
 
 
 def run_fmpy(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: list, reference=None):
-    """The fallback: a Python master (Jacobi like the engines, float time t_k = k h)."""
-    from fmpy import extract
-    from fmpy.fmi2 import FMU2Slave
-    from fmpy.fmi3 import FMU3Slave
+    """The fallback: keso_asmc.cosim.jacobi in fmpy (Jacobi like the engines, float time t_k = k h)."""
+    from ..cosim import jacobi
+    from ..fmus import FmuArchive, Instance, Workdir
 
     n = int(round(stop_time / loop.step_size))
     h = loop.step_size
     ssp_values = loop.ssp_parameters if paths["__ssp__"] is not None else {}
-    tmp = tempfile.mkdtemp(prefix="fmpy-")
-    fmus, get, put = {}, {}, {}
-    try:
-        for comp, m in loop.models.items():
-            d = extract(paths[comp], unzipdir=os.path.join(tmp, comp))
-            cls = FMU2Slave if m.fmi_version == 2 else FMU3Slave
-            f = cls(guid=m.guid, unzipDirectory=d, modelIdentifier=m.model_identifier, instanceName=comp)
-            f.instantiate()
-            fmus[comp] = f
-            values = {**ssp_values.get(comp, {}), **starts.get(comp, {})}
-            for name, value in values.items():
-                var = m.require(name, "start value")
-                _set(f, m.fmi_version, var, coerce(var, value))
-            if m.fmi_version == 2:
-                f.setupExperiment(startTime=0.0)
-                f.enterInitializationMode()
-            else:
-                f.enterInitializationMode(startTime=0.0)
-
-        def getter(dotted):
-            m, var = loop.variable(dotted)
-            f = fmus[m.name]
-            return (lambda: f.getReal([var.vr])[0]) if m.fmi_version == 2 else (lambda: f.getFloat64([var.vr])[0])
-
-        def putter(dotted):
-            m, var = loop.variable(dotted)
-            f = fmus[m.name]
-            return (lambda x: f.setReal([var.vr], [x])) if m.fmi_version == 2 else (lambda x: f.setFloat64([var.vr], [x]))
-
-        conns = [(getter(a), putter(b)) for a, b in loop.connections]
-        rec = [getter(s) for s in signals]
-        ref_put = []
-        if reference is not None:
-            controller = "controller" if "controller" in loop.models else list(loop.models)[0]
-            for dotted, col in _reference_values(reference, controller, n, h).items():
-                ref_put.append((putter(dotted), col))
-
-        def exchange():
-            vals = [g() for g, _ in conns]
-            for (_, p), x in zip(conns, vals):
-                p(x)
-
-        for _ in fmus:
-            exchange()
-        for p, col in ref_put:
-            p(float(col[0]))
-        for f in fmus.values():
-            f.exitInitializationMode()
-        out = np.empty((n, len(signals)))
-        for k in range(n):
-            for p, col in ref_put:
-                p(float(col[k]))
-            out[k] = [g() for g in rec]
-            for f in fmus.values():
-                f.doStep(k * h, h)
-            exchange()
-        for f in fmus.values():
-            f.terminate()
-        return {s: out[:, i] for i, s in enumerate(signals)}
-    finally:
-        for f in fmus.values():
-            try:
-                f.freeInstance()
-            except Exception:
-                pass
-        import shutil
-
-        shutil.rmtree(tmp, ignore_errors=True)
+    instances = {}
+    with Workdir() as tmp:
+        try:
+            for comp, m in loop.models.items():
+                inst = Instance(FmuArchive.load(paths[comp], tmp, comp), comp)
+                instances[comp] = inst
+                values = {**ssp_values.get(comp, {}), **starts.get(comp, {})}
+                for name, value in values.items():
+                    var = m.require(name, "start value")
+                    _set(inst.slave, m.fmi_version, var, coerce(var, value))
+            inputs = None
+            if reference is not None:
+                controller = "controller" if "controller" in loop.models else list(loop.models)[0]
+                inputs = _reference_values(reference, controller, n, h)
+            return jacobi(instances, loop.connections, n, h, signals, inputs)
+        finally:
+            for inst in instances.values():
+                try:
+                    inst.free()
+                except Exception:
+                    pass
 
 
 def _set(f, version, var, value):
-    if version == 2:
-        {"Real": f.setReal, "Integer": f.setInteger, "Enumeration": f.setInteger,
-         "Boolean": f.setBoolean, "String": f.setString}[var.type]([var.vr], [value])
-    else:
-        {"Real": f.setFloat64, "Integer": f.setInt64, "Enumeration": f.setInt64,
-         "Boolean": f.setBoolean, "String": f.setString}[var.type]([var.vr], [value])
+    """The setter of the variable's declared type (keso_asmc.fmus: an FMI 3.0 Int32 with
+    fmi3SetInt32, not fmi3SetInt64)."""
+    types = FMI3_TYPES if version == 3 else FMI2_TYPES
+    getattr(f, f"set{types[var.declared or var.type][1]}")([var.vr], [value])
 
 
 RUNNERS = {"ecos": run_ecos, "libcosim": run_libcosim, "fmpy": run_fmpy}

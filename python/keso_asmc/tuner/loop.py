@@ -33,6 +33,7 @@ class Variable:
     causality: str
     variability: str
     start: object = None
+    declared: str = ""  # the declared type as the model description spells it (FMI 3: Int32, ...)
 
 
 @dataclass
@@ -139,7 +140,7 @@ def read_fmu(name: str, data: bytes, source: str) -> Model:
             start = t.get("start") if t is not None else None
             variables[sv.get("name")] = Variable(sv.get("name"), int(sv.get("valueReference")), ty,
                                                  sv.get("causality", "local"), sv.get("variability", "continuous"),
-                                                 start)
+                                                 start, ty)
         fmi = 2
     elif version.startswith("3"):
         cs = md.find("CoSimulation")
@@ -150,10 +151,11 @@ def read_fmu(name: str, data: bytes, source: str) -> Model:
         for v in (mv if mv is not None else []):
             if not isinstance(v.tag, str):
                 continue
-            ty = _FMI3_TYPES.get(etree.QName(v).localname, etree.QName(v).localname)
+            declared = etree.QName(v).localname
+            ty = _FMI3_TYPES.get(declared, declared)
             variables[v.get("name")] = Variable(v.get("name"), int(v.get("valueReference")), ty,
                                                 v.get("causality", "local"), v.get("variability", "continuous"),
-                                                v.get("start"))
+                                                v.get("start"), declared)
         fmi = 3
     else:
         raise LoopError(f"{source}: unknown fmiVersion {version!r}")
