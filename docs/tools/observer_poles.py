@@ -18,15 +18,13 @@ into the page, `--check` fails when the page differs (python/keso_asmc/docgen/bl
 python/tests/test_docs_numbers.py runs it).
 """
 import math
-import shutil
 import sys
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi3 import FMU3Slave
 
 from keso_asmc import docgen
 from keso_asmc.docgen import Block, Phrase
+from keso_asmc.fmus import FmuArchive, Instance, Workdir
 
 COMMAND = "python docs/tools/observer_poles.py"
 ARGS = [a for a in sys.argv[1:] if "=" not in a and not a.startswith("--")]
@@ -47,19 +45,15 @@ PAPER_K1 = [38.356, 735.60, 325.10, 13115]
 PAPER_K2 = [11.977, 71.726, -3.0109, 1311.5]
 
 
-def gains(md, unzipdir, q, r):
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    f = FMU3Slave(guid=md.guid, unzipDirectory=unzipdir,
-                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="poles")
-    f.instantiate()
-    f.setFloat64([vr[n] for n in SETS] + [vr["Q"], vr["R"]], list(SETS.values()) + [q, r])
-    f.enterInitializationMode(startTime=0.0)
-    f.exitInitializationMode()
-    names = ["a1", "a2", "b", "L1", "L2", "L3", "L4"]
-    values = dict(zip(names, f.getFloat64([vr[n] for n in names])))
-    f.terminate()
-    f.freeInstance()
-    return values
+def gains(archive, q, r):
+    f = Instance(archive, "poles")
+    try:
+        f.set_parameters({**SETS, "Q": q, "R": r})
+        f.start(0.0)
+        names = ["a1", "a2", "b", "L1", "L2", "L3", "L4"]
+        return dict(zip(names, f.get(names)))
+    finally:
+        f.free()
 
 
 def poles(g):
@@ -86,19 +80,16 @@ def fmt_pole(z: complex) -> str:
 
 
 def measure() -> dict:
-    md = read_model_description(FMU)
-    unzipdir = extract(FMU)
-    try:
+    with Workdir() as workdir:
+        archive = FmuArchive.load(FMU, workdir, "KesoAsmc")
         rows = []
         for label, q, r in CASES:
-            g = gains(md, unzipdir, q, r)
+            g = gains(archive, q, r)
             p = poles(g)
             assert np.all(p.real < 0), p
             rows.append({"label": label, "q": q, "r": r, "g": g, "p": p,
                          "w_eq": float(np.prod(np.abs(p)) ** 0.25), "slow": abs(p[0]),
                          "zeta": -p[0].real / abs(p[0])})
-    finally:
-        shutil.rmtree(unzipdir, ignore_errors=True)
     sweep = [r for r in rows if not r["label"]]
     x = np.log10([r["q"] / r["r"] for r in sweep])
     slopes = {name: np.polyfit(x, np.log10([r[name] for r in sweep]), 1)[0] for name in ("w_eq", "slow")}

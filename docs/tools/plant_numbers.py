@@ -12,11 +12,11 @@ python/tests/test_docs_numbers.py runs it).
 import math
 import sys
 
-from fmpy import extract, read_model_description
-from fmpy.fmi3 import FMU3Slave
+from fmpy import read_model_description
 
 from keso_asmc import docgen
 from keso_asmc.docgen import Phrase
+from keso_asmc.fmus import FmuArchive, Instance, Workdir
 
 COMMAND = "python docs/tools/plant_numbers.py"
 ARGS = [a for a in sys.argv[1:] if not a.startswith("--")]
@@ -32,17 +32,14 @@ def start_values(path):
 
 
 def calculated(path, md, names):
-    d = extract(path)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    f = FMU3Slave(guid=md.guid, unzipDirectory=d,
-                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="n")
-    f.instantiate()
-    f.enterInitializationMode(startTime=0.0)
-    f.exitInitializationMode()
-    out = dict(zip(names, f.getFloat64([vr[n] for n in names])))
-    f.terminate()
-    f.freeInstance()
-    return out
+    """The calculated parameters `names` of the FMU at `path` with its defaults."""
+    with Workdir() as workdir:
+        f = Instance(FmuArchive.load(path, workdir), "n")
+        try:
+            f.start(0.0)
+            return dict(zip(names, f.get(names)))
+        finally:
+            f.free()
 
 
 def minus(s: str) -> str:

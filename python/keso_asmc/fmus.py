@@ -158,7 +158,9 @@ class Instance:
     """An instantiated co-simulation FMU (FMI 3.0 or 2.0) with name-based, typed access and fast
     batched float readers, writers and a stepper for the co-simulation loop."""
 
-    def __init__(self, archive: FmuArchive, name: str):
+    def __init__(self, archive: FmuArchive, name: str, log=None):
+        """log: an FMI 3.0 logMessage callback (instanceEnvironment, status, category, message);
+        logging is on with it, off without."""
         self.archive = archive
         md = archive.md
         self.vars = archive.variables
@@ -170,7 +172,12 @@ class Instance:
             modelIdentifier=md.coSimulation.modelIdentifier,
             instanceName=name,
         )
-        self.slave.instantiate(loggingOn=False)
+        if log is None:
+            self.slave.instantiate(loggingOn=False)
+        elif self.version == 3:
+            self.slave.instantiate(loggingOn=True, logMessage=log)
+        else:
+            raise TypeError(f"{archive.path.name}: a log callback is supported for FMI 3.0 FMUs only")
         self._types = FMI3_TYPES if self.version == 3 else FMI2_TYPES
 
     def var(self, name: str):

@@ -24,11 +24,9 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi3 import FMU3Slave
-
 from .. import docgen
-from ..fmus import fmu_path
+from ..cosim import sequential
+from ..fmus import FmuArchive, Instance
 
 STOP = 5.0
 #: (h, Ts) of the table; Ts = 0 follows the communication step.
@@ -63,65 +61,42 @@ class _Loop:
     """The three FMUs extracted once."""
 
     def __init__(self, workdir):
-        self.parts = {}
-        for role, model in (("reference", "TrapezoidReference"), ("controller", "KesoAsmc"), ("plant", "EhaPlant")):
-            path = fmu_path(role)
-            md = read_model_description(str(path))
-            d = extract(str(path), unzipdir=tempfile.mkdtemp(prefix=role, dir=workdir))
-            self.parts[role] = (md, d, {v.name: v.valueReference for v in md.modelVariables})
+        self.parts = {role: FmuArchive.open(role, workdir) for role in ("reference", "controller", "plant")}
 
     def instance(self, role, logger=None):
-        md, d, vr = self.parts[role]
-        f = FMU3Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName=role)
-        f.instantiate(loggingOn=logger is not None, logMessage=logger)
-        return f, vr
+        """A bare instantiated fmpy slave of `role` and its value references by name."""
+        inst = Instance(self.parts[role], role, logger)
+        return inst.slave, {name: v.valueReference for name, v in inst.vars.items()}
 
     def stroke(self):
-        md, _, _ = self.parts["plant"]
-        v = {x.name: x for x in md.modelVariables}
+        v = self.parts["plant"].variables
         return float(v["midStrokePosition"].start), float(v["stroke"].start)
 
 
 def run(loop: _Loop, h: float, ts: float, stop: float = STOP, controller: dict | None = None) -> Result:
+    """One run of the docs' loop (keso_asmc.cosim.sequential) at a communication step h."""
     warnings = []
 
     def log(env, status, category, message):
         if status == WARNING:
             warnings.append(message.decode())
 
-    ref, rv = loop.instance("reference")
-    ctl, cv = loop.instance("controller", log)
-    plant, pv = loop.instance("plant")
+    ref = Instance(loop.parts["reference"], "reference")
+    ctl = Instance(loop.parts["controller"], "controller", log)
+    plant = Instance(loop.parts["plant"], "plant")
     try:
-        ctl.setFloat64([cv["Ts"]], [ts])
-        for name, value in (controller or {}).items():
-            ctl.setFloat64([cv[name]], [value])
+        ctl.set_parameters({"Ts": ts, **(controller or {})})
         for f in (ref, ctl, plant):
-            f.enterInitializationMode(startTime=0.0)
-            f.exitInitializationMode()
+            f.start(0.0)
         n = int(round(stop / h))
-        x = np.empty(n + 1)
-        xr = np.empty(n + 1)
-        u = np.empty(n)
-        for k in range(n):
-            t = k * h
-            xr[k] = ref.getFloat64([rv["x_ref"]])[0]
-            y, x[k] = plant.getFloat64([pv["y"], pv["x"]])
-            ctl.setFloat64([cv["x_ref"], cv["y"]], [xr[k], y])
-            ctl.doStep(t, h)
-            u[k] = ctl.getFloat64([cv["u"]])[0]
-            plant.setFloat64([pv["u"]], [u[k]])
-            plant.doStep(t, h)
-            ref.doStep(t, h)
-        xr[n] = ref.getFloat64([rv["x_ref"]])[0]
-        x[n] = plant.getFloat64([pv["x"]])[0]
+        rec = sequential(ref, ctl, plant, n, h, ref_outputs=["x_ref"], plant_outputs=["y", "x"],
+                         controller_inputs=[("x_ref", "reference", "x_ref", 1.0), ("y", "plant", "y", 1.0)])
+        xr = np.append(rec.reference[:, 0], ref.value("x_ref"))
+        x = np.append(rec.plant[:, 1], plant.value("x"))
+        u = rec.controller[:, 0].copy()
     finally:
         for f in (ref, ctl, plant):
-            try:
-                f.terminate()
-            finally:
-                f.freeInstance()
+            f.free()
     e = (x - xr)[1:]  # after each step, as the engines' observers record it
     mid, stroke = loop.stroke()
     return Result(h, ts, float(np.mean(np.abs(e))), float(np.max(np.abs(e))),

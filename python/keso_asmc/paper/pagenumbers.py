@@ -14,15 +14,11 @@ fails when they differ (python/keso_asmc/docgen/blocks.py; python/tests/test_doc
 from __future__ import annotations
 
 import math
-import shutil
 
-from fmpy import extract, read_model_description
-from fmpy.fmi3 import FMU3Slave
-
-from ..cosim import run_all
 from .. import docgen
+from ..cosim import run_all
 from ..docgen import Block, Phrase
-from ..fmus import ROOT
+from ..fmus import ROOT, FmuArchive, Instance, Workdir
 from . import calibrate, scenarios
 from .experiments import LARGE_OFFSET, START_OFFSET, specs_for, switching_metrics
 
@@ -50,22 +46,15 @@ def pct(x: float, digits: int = 0) -> str:
 
 
 def fmu_values(name: str, outputs=()) -> tuple[dict, dict]:
-    path = str(ROOT / "dist" / f"{name}.fmu")
-    md = read_model_description(path)
-    start = {v.name: v.start for v in md.modelVariables}
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    d = extract(path)
-    try:
-        f = FMU3Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="numbers")
-        f.instantiate()
-        f.enterInitializationMode(startTime=0.0)
-        f.exitInitializationMode()
-        out = dict(zip(outputs, f.getFloat64([vr[n] for n in outputs])))
-        f.terminate()
-        f.freeInstance()
-    finally:
-        shutil.rmtree(d, ignore_errors=True)
+    with Workdir() as workdir:
+        archive = FmuArchive.load(ROOT / "dist" / f"{name}.fmu", workdir, name)
+        start = {v.name: v.start for v in archive.md.modelVariables}
+        f = Instance(archive, "numbers")
+        try:
+            f.start(0.0)
+            out = dict(zip(outputs, f.get(list(outputs))))
+        finally:
+            f.free()
     return start, out
 
 
