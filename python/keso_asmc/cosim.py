@@ -37,6 +37,20 @@ PLANT_OUTPUTS = ["y", "x", "v", "a", "p_L", "p_A", "p_B", "F_rope"]
 CONTROLLER_OUTPUTS = ["u", "x1_hat", "x2_hat", "x3_hat", "d_hat", "s_hat", "k_s", "k_s0"]
 KNOWN_STATE_INPUTS = ["x1_true", "x2_true", "x3_true"]
 OBSERVE_ONLY_INPUTS = ["y", "u_applied"]
+# The coupling of docs/src/coupling.md as connections (from, to), with the reference derivatives
+# and the known-state inputs (unused with the default parameters): the SSP's (xtask/src/ssp.rs),
+# the tuner's default mapping and the tests' Jacobi reference.
+CONNECTIONS = [
+    ("reference.x_ref", "controller.x_ref"),
+    ("reference.dx_ref", "controller.dx_ref"),
+    ("reference.ddx_ref", "controller.ddx_ref"),
+    ("reference.dddx_ref", "controller.dddx_ref"),
+    ("plant.y", "controller.y"),
+    ("plant.x", "controller.x1_true"),
+    ("plant.v", "controller.x2_true"),
+    ("plant.a", "controller.x3_true"),
+    ("controller.u", "plant.u"),
+]
 
 
 @dataclass(frozen=True)

@@ -8,25 +8,14 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
+from ..cosim import CONNECTIONS
 from ..fmus import ROOT, MissingFmu
 
 DIST = pathlib.Path(os.environ.get("KESO_ASMC_DIST", ROOT / "dist"))
 N = 5000  # one 5 s cycle of the reference at Ts = 1 ms
 TS_NS = 1_000_000
-# SSD component name -> model; the coupling of the docs (plus the reference derivatives
-# and the known-state inputs, unused with the default parameters), as (from, to).
+# SSD component name -> model; the coupling of the docs (keso_asmc.cosim.CONNECTIONS).
 COMPONENTS = {"reference": "TrapezoidReference", "controller": "KesoAsmc", "plant": "EhaPlant"}
-CONNECTIONS = [
-    ("reference.x_ref", "controller.x_ref"),
-    ("reference.dx_ref", "controller.dx_ref"),
-    ("reference.ddx_ref", "controller.ddx_ref"),
-    ("reference.dddx_ref", "controller.dddx_ref"),
-    ("plant.y", "controller.y"),
-    ("plant.x", "controller.x1_true"),
-    ("plant.v", "controller.x2_true"),
-    ("plant.a", "controller.x3_true"),
-    ("controller.u", "plant.u"),
-]
 # The recorded signals, after each step.
 SIGNALS = ["reference.x_ref", "plant.y", "controller.u", "controller.x1_hat", "controller.d_hat",
            "controller.k_s", "plant.x", "plant.p_L"]

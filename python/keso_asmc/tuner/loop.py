@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 
 from lxml import etree
 
+from ..cosim import CONNECTIONS
+
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
@@ -213,18 +215,8 @@ def from_fmus(fmus: dict, connections: list, step_size: float) -> Loop:
     return loop
 
 
-# The coupling of the project's three FMUs (docs; fmu-tests/test_engines.py), the default mapping.
-DEFAULT_CONNECTIONS = [
-    ("reference.x_ref", "controller.x_ref"),
-    ("reference.dx_ref", "controller.dx_ref"),
-    ("reference.ddx_ref", "controller.ddx_ref"),
-    ("reference.dddx_ref", "controller.dddx_ref"),
-    ("plant.y", "controller.y"),
-    ("plant.x", "controller.x1_true"),
-    ("plant.v", "controller.x2_true"),
-    ("plant.a", "controller.x3_true"),
-    ("controller.u", "plant.u"),
-]
+# The coupling of the project's three FMUs (keso_asmc.cosim), the default mapping.
+DEFAULT_CONNECTIONS = CONNECTIONS
 
 
 def coerce(var: Variable, value):
