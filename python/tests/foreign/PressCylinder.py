@@ -4,8 +4,12 @@ Written independently of EhaPlant (crates/eha-plant) so that the tools are tried
 they were not built around: other variable names (`rod_position`, not `x`; `pump_command`, not
 `u`), its own units (pressures in bar, the motor speed in rpm), an Int32 and a Boolean parameter,
 and a different structure: two chamber pressures integrated separately (no load-pressure model),
-a charge circuit with check valves, relief valves, Coulomb + viscous friction, a first-order
-speed loop of the servo motor and soft end stops. A pump-controlled double-rod cylinder
+a charge circuit that holds the low-pressure side at the charge pressure (make-up check valves
+feed it, a shuttle-selected flushing valve bleeds it to tank: the paper's Fig. 1, where EhaPlant
+leaves the flushing valve off and lets the low side float), relief valves, Coulomb + viscous
+friction, a first-order speed loop of the servo motor and soft end stops. With the low side
+held, eq. (1) applies with V_c = the high-pressure chamber's volume (the paper's reading), not
+EhaPlant's series compliance V_A V_B / (V_A + V_B). A pump-controlled double-rod cylinder
 carrying a mass against gravity, as in the paper's Fig. 1, but sized differently (bore 90 mm,
 rods 40 mm: 51 cm2 on each side; 900 kg; 80 cm3/rev at 200 rpm/V, so the 0.667 m/s cruise of
 the default reference needs 12.5 V, inside the controller's default u_max = 15 V).
@@ -30,7 +34,7 @@ GRAVITY = 9.81
 class PressCylinder(Fmi3Slave):
     author = "keso_asmc test suite"
     description = ("Vertical press cylinder with a servo-pump (test plant, independent of EhaPlant): "
-                   "two chambers, charge circuit, relief valves, friction, motor lag")
+                   "two chambers, charge circuit with flushing valve, relief valves, friction, motor lag")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -138,9 +142,18 @@ class PressCylinder(Fmi3Slave):
         q_pump = d_pump * w
         q_leak = self.leakage_conductance * (p_a - p_b)
         relief, charge = self.relief_setting * BAR, self.charge_pressure * BAR
-        g_valve = 2e-9  # m3/(s Pa): relief and check valves, fully open slope
-        q_a = q_pump - q_leak + g_valve * (max(charge - p_a, 0.0) - max(p_a - relief, 0.0))
-        q_b = -q_pump + q_leak + g_valve * (max(charge - p_b, 0.0) - max(p_b - relief, 0.0))
+        g_relief = 2e-9  # m3/(s Pa): relief valves to tank, fully open slope
+        # Charge circuit: make-up check valves (flow in below the charge pressure) and the
+        # flushing valve (the shuttle, 2 bar wide, picks the lower-pressure chamber; it bleeds to
+        # tank above the charge pressure) together hold the low side at the charge pressure
+        # with a slope of g_charge both ways: beta g_charge / V = 1.6e3 1/s at mid-stroke, far
+        # above the oil-column mode, so the low chamber is stiff in the control band.
+        g_charge = 5e-9
+        low_a = 0.5 - 0.5 * math.tanh((p_a - p_b) / (2.0 * BAR))  # 1 when A is the low side
+        q_a = q_pump - q_leak + g_charge * max(charge - p_a, 0.0) - g_relief * max(p_a - relief, 0.0)
+        q_b = -q_pump + q_leak + g_charge * max(charge - p_b, 0.0) - g_relief * max(p_b - relief, 0.0)
+        q_a -= g_charge * low_a * max(p_a - charge, 0.0)
+        q_b -= g_charge * (1.0 - low_a) * max(p_b - charge, 0.0)
         beta = self.fluid_bulk_modulus
         dp_a = beta / v_a * (q_a - area * v)
         dp_b = beta / v_b * (q_b + area * v)
