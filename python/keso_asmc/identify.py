@@ -104,7 +104,8 @@ def multisine(n: int, h: float, band, rms: float) -> np.ndarray:
 def run_plant_loop(fmu: str, command: str, position: str, x_ref, excitation, gain: float,
                    step_size: float, start_values: dict | None = None,
                    command_gain: float = 1.0, position_gain: float = 1.0) -> dict:
-    """Runs the plant FMU with u_k = gain (x_ref_k - y_k) + excitation_k held over step k;
+    """Runs the plant FMU with u_k = gain_k (x_ref_k - y_k) + excitation_k held over step k
+    (gain a number or one per step);
     returns {"y": position at t_k, "u": the command applied over [t_k, t_k + h), "y0": the start
     position}. y_k is the plant's `position` output (times position_gain, to metres) before the
     step; the plant sees command_gain u.
@@ -151,11 +152,12 @@ def run_plant_loop(fmu: str, command: str, position: str, x_ref, excitation, gai
         get = inst.getFloat64 if fmi3 else inst.getReal
         put = inst.setFloat64 if fmi3 else inst.setReal
         n = len(x_ref)
+        gains = np.broadcast_to(np.asarray(gain, dtype=float), (n,))
         y, u = np.empty(n), np.empty(n)
         t = 0.0
         for k in range(n):
             y[k] = get([vr_y])[0] * position_gain
-            u[k] = gain * (x_ref[k] - y[k]) + excitation[k]
+            u[k] = gains[k] * (x_ref[k] - y[k]) + excitation[k]
             put([vr_u], [command_gain * u[k]])
             inst.doStep(t, step_size) if fmi3 else inst.doStep(currentCommunicationPoint=t,
                                                                communicationStepSize=step_size)
