@@ -37,7 +37,13 @@ import numpy as np
 
 @dataclasses.dataclass
 class Experiment:
-    """How the plant is excited; every length in m, time in s, command in V."""
+    """How the plant is excited; every length in m, time in s, command in V.
+
+    The span is short because V_c changes with the position: where the low side is held (V_c =
+    the high chamber, proportional to its length of oil) a1 and b change by about 15 % over
+    0.1 m of a 1.2 m cylinder, which already costs the fit accuracy on a lightly damped plant;
+    the series compliance of two floating chambers is flat at mid-stroke. The drift speed keeps
+    the velocity's sign with room for the multisine (velocity_margin)."""
 
     center: float  # the stroke position the excitation is centred on (mid-stroke)
     span: float = 0.1  # the piston travels this far during the excitation, centred on `center`
@@ -500,3 +506,56 @@ def report(fit: Fit, params: dict, true: tuple | None = None, h: float = 1e-3) -
             lines.append(f"  {ms:4d} ms {1e3 * fit.step_plant[k]:9.3f} {1e3 * fit.step_model[k]:9.3f}")
     lines.append("KesoAsmc parameters: " + ", ".join(f"{k} = {v:.6g}" for k, v in params.items()))
     return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    """python -m keso_asmc.identify --fmu PLANT.fmu --command NAME --position NAME --center X
+    [--set NAME=VALUE ...] [--motor-lag S] [--out FILE.ssv] [A_p=... D_p=... m_p=... beta_e=...]"""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="keso_asmc.identify",
+                                 description="Fit the nominal model (4) to a plant FMU and write "
+                                             "the KesoAsmc parameters as an SSP parameter set")
+    ap.add_argument("--fmu", required=True, help="your plant FMU (FMI 3.0 or 2.0)")
+    ap.add_argument("--command", default="u", help="the plant's pump-speed command input [V]")
+    ap.add_argument("--position", default="y", help="the plant's position output [m]")
+    ap.add_argument("--center", type=float, required=True, help="mid-stroke position [m]")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="a start value of the plant (repeatable)")
+    ap.add_argument("--motor-lag", type=float, default=None,
+                    help="the drive's speed-loop lag [s] if known (fitted otherwise)")
+    ap.add_argument("--span", type=float, default=Experiment.span)
+    ap.add_argument("--velocity", type=float, default=Experiment.velocity)
+    ap.add_argument("--amplitude", type=float, default=Experiment.amplitude)
+    ap.add_argument("--out", default="identified.ssv", help="the parameter set written")
+    ap.add_argument("known", nargs="*", metavar="NAME=VALUE",
+                    help="what you know of A_p, D_p, m_p, beta_e (Table 1 otherwise)")
+    args = ap.parse_args(argv)
+
+    def pairs(items, allowed=None):
+        out = {}
+        for item in items:
+            name, sep, value = item.partition("=")
+            if not sep:
+                ap.error(f"{item!r}: expected NAME=VALUE")
+            if allowed and name not in allowed:
+                ap.error(f"{name!r}: the known parameters are {', '.join(allowed)}")
+            low = value.lower()
+            out[name] = low == "true" if low in ("true", "false") else float(value)
+        return out
+
+    known = pairs(args.known, ("A_p", "D_p", "m_p", "beta_e"))
+    experiment = Experiment(center=args.center, span=args.span, velocity=args.velocity,
+                            amplitude=args.amplitude)
+    result = identify(args.fmu, args.command, args.position, experiment,
+                      start_values=pairs(args.set), motor_lag=args.motor_lag)
+    params = physical_parameters(result.a1, result.a2, result.b, known)
+    print(report(result, params, h=experiment.step_size))
+    print(f"motor lag: {1e3 * result.motor_lag:.3f} ms ({'given' if args.motor_lag is not None else 'fitted'})")
+    write_parameter_set(args.out, params, f"identified from {args.fmu} (VAF {result.vaf:.2f} %)")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

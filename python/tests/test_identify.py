@@ -162,3 +162,21 @@ def test_a_fit_that_is_not_an_eha_is_refused():
         idf.physical_parameters(-9000.0, -40.0, -480.0)
     # A fitted a2 >= 0 (no damping at all) gives C_t = 0, the controller's lower limit.
     assert idf.physical_parameters(-9000.0, 1.0, 480.0)["C_t"] == 0.0
+
+
+def test_the_command_writes_the_parameter_set_of_its_fit(tmp_path, capsys):
+    out = tmp_path / "identified.ssv"
+    fmu = DIST / "EhaPlant.fmu"
+    assert idf.main(["--fmu", str(fmu), "--command", "u", "--position", "y", "--center", "0.5",
+                     "--set", "carriageMass=1300", "--set", "loadMass=0", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "variance accounted for" in text and f"wrote {out}" in text
+    from lxml import etree
+
+    ns = {"ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+    values = {p.get("name"): float(p.find("ssv:Real", ns).get("value"))
+              for p in etree.parse(str(out)).iterfind(".//ssv:Parameter", ns)}
+    assert sorted(values) == sorted(idf.TABLE1)
+    # The file's parameters give the fitted model back (the test above: EhaPlant's own within 2 %).
+    own = calculated_parameters(fmu, ("b",), {"carriageMass": 1300.0, "loadMass": 0.0})
+    assert close(idf.nominal(values)[2], own["b"], 0.02)
