@@ -147,7 +147,10 @@ def run_plant_loop(fmu: str, command: str, position: str, x_ref, excitation, gai
             var = variables[name]
             setter = {"Float64": "setFloat64", "Float32": "setFloat32", "Real": "setReal",
                       "Int32": "setInt32", "Int64": "setInt64", "Integer": "setInteger",
-                      "Boolean": "setBoolean"}[var.type]
+                      "Boolean": "setBoolean"}.get(var.type)
+            if setter is None:
+                raise TypeError(f"start value of {name!r}: its type {var.type} is not one this "
+                                f"loop sets (Float32/64, Int32/64, Integer, Boolean)")
             if var.type == "Boolean":
                 value = bool(value)
             elif var.type.startswith("Int"):
@@ -165,8 +168,7 @@ def run_plant_loop(fmu: str, command: str, position: str, x_ref, excitation, gai
             y[k] = get([vr_y])[0] * position_gain
             u[k] = gains[k] * (x_ref[k] - y[k]) + excitation[k]
             put([vr_u], [command_gain * u[k]])
-            inst.doStep(t, step_size) if fmi3 else inst.doStep(currentCommunicationPoint=t,
-                                                               communicationStepSize=step_size)
+            inst.doStep(currentCommunicationPoint=t, communicationStepSize=step_size)
             t = (k + 1) * step_size
         inst.terminate()
     finally:
@@ -278,10 +280,6 @@ class Fit:
     initial: tuple  # the state-variable-filter estimate (a1, a2, b, F)
     amplitude: float  # the multisine rms that was used [V]
     motor_lag: float
-
-    def as_dict(self):
-        return {"a1": self.a1, "a2": self.a2, "b": self.b, "F": self.F, "vaf": self.vaf,
-                "validation_vaf": self.validation_vaf}
 
 
 def state_variable_filter(y, u, h, bandwidth):
@@ -508,14 +506,24 @@ def report(fit: Fit, params: dict, true: tuple | None = None, h: float = 1e-3) -
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
-    """python -m keso_asmc.identify --fmu PLANT.fmu --command NAME --position NAME --center X
-    [--set NAME=VALUE ...] [--motor-lag S] [--out FILE.ssv] [A_p=... D_p=... m_p=... beta_e=...]"""
-    import argparse
+def name_values(items, allowed=None) -> dict:
+    """{NAME: value} from NAME=VALUE arguments (true/false as booleans, the rest as numbers);
+    ValueError for a malformed item or a name outside `allowed`."""
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"{item!r}: expected NAME=VALUE")
+        if allowed and name not in allowed:
+            raise ValueError(f"{name!r} is not one of {', '.join(allowed)}")
+        low = value.lower()
+        out[name] = low == "true" if low in ("true", "false") else float(value)
+    return out
 
-    ap = argparse.ArgumentParser(prog="keso_asmc.identify",
-                                 description="Fit the nominal model (4) to a plant FMU and write "
-                                             "the KesoAsmc parameters as an SSP parameter set")
+
+def add_plant_arguments(ap):
+    """The options that name the plant FMU, its signals and its start values (identify and
+    plantcheck)."""
     ap.add_argument("--fmu", required=True, help="your plant FMU (FMI 3.0 or 2.0)")
     ap.add_argument("--command", default="u", help="the plant's pump-speed command input [V]")
     ap.add_argument("--position", default="y", help="the plant's position output [m]")
@@ -524,6 +532,17 @@ def main(argv=None) -> int:
                     help="a start value of the plant (repeatable)")
     ap.add_argument("--motor-lag", type=float, default=None,
                     help="the drive's speed-loop lag [s] if known (fitted otherwise)")
+
+
+def main(argv=None) -> int:
+    """python -m keso_asmc.identify --fmu PLANT.fmu --command NAME --position NAME --center X
+    [--set NAME=VALUE ...] [--motor-lag S] [--out FILE.ssv] [A_p=... D_p=... m_p=... beta_e=...]"""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="keso_asmc.identify",
+                                 description="Fit the nominal model (4) to a plant FMU and write "
+                                             "the KesoAsmc parameters as an SSP parameter set")
+    add_plant_arguments(ap)
     ap.add_argument("--span", type=float, default=Experiment.span)
     ap.add_argument("--velocity", type=float, default=Experiment.velocity)
     ap.add_argument("--amplitude", type=float, default=Experiment.amplitude)
@@ -532,23 +551,15 @@ def main(argv=None) -> int:
                     help="what you know of A_p, D_p, m_p, beta_e (Table 1 otherwise)")
     args = ap.parse_args(argv)
 
-    def pairs(items, allowed=None):
-        out = {}
-        for item in items:
-            name, sep, value = item.partition("=")
-            if not sep:
-                ap.error(f"{item!r}: expected NAME=VALUE")
-            if allowed and name not in allowed:
-                ap.error(f"{name!r}: the known parameters are {', '.join(allowed)}")
-            low = value.lower()
-            out[name] = low == "true" if low in ("true", "false") else float(value)
-        return out
-
-    known = pairs(args.known, ("A_p", "D_p", "m_p", "beta_e"))
+    try:
+        known = name_values(args.known, ("A_p", "D_p", "m_p", "beta_e"))
+        start_values = name_values(args.set)
+    except ValueError as e:
+        ap.error(str(e))
     experiment = Experiment(center=args.center, span=args.span, velocity=args.velocity,
                             amplitude=args.amplitude)
     result = identify(args.fmu, args.command, args.position, experiment,
-                      start_values=pairs(args.set), motor_lag=args.motor_lag)
+                      start_values=start_values, motor_lag=args.motor_lag)
     params = physical_parameters(result.a1, result.a2, result.b, known)
     print(report(result, params, h=experiment.step_size))
     print(f"motor lag: {1e3 * result.motor_lag:.3f} ms ({'given' if args.motor_lag is not None else 'fitted'})")

@@ -151,34 +151,20 @@ def run(fmu, command, position, center, params, start_values=None, volts=3.0, to
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="keso_asmc.plantcheck", description=__doc__.split("\n")[0])
-    ap.add_argument("--fmu", required=True, help="your plant FMU (FMI 3.0 or 2.0)")
-    ap.add_argument("--command", default="u", help="the plant's pump-speed command input [V]")
-    ap.add_argument("--position", default="x", help="the plant's position output [m]")
-    ap.add_argument("--center", type=float, required=True, help="mid-stroke position [m]")
-    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                    help="a start value of the plant (repeatable)")
+    identify.add_plant_arguments(ap)
     ap.add_argument("--volts", type=float, default=3.0, help="the largest command of check 1 [V]")
-    ap.add_argument("--motor-lag", type=float, default=None,
-                    help="the drive's speed-loop lag [s] if known (fitted otherwise)")
     ap.add_argument("--tolerance", type=float, default=0.1)
     ap.add_argument("parameters", nargs="*", metavar="NAME=VALUE",
                     help="the controller's model parameters (" + ", ".join(PARAMETERS) + ")")
     args = ap.parse_args(argv)
 
-    def pairs(items, allowed=None):
-        out = {}
-        for item in items:
-            name, sep, value = item.partition("=")
-            if not sep:
-                ap.error(f"{item!r}: expected NAME=VALUE")
-            if allowed and name not in allowed:
-                ap.error(f"{name!r} is not one of the controller's model parameters {allowed}")
-            low = value.lower()
-            out[name] = low == "true" if low in ("true", "false") else float(value)
-        return out
-
-    ok = run(args.fmu, args.command, args.position, args.center, pairs(args.parameters, PARAMETERS),
-             pairs(args.set), args.volts, args.tolerance, args.motor_lag)
+    try:
+        params = identify.name_values(args.parameters, PARAMETERS)
+        start_values = identify.name_values(args.set)
+    except ValueError as e:
+        ap.error(f"{e} (the controller's model parameters)")
+    ok = run(args.fmu, args.command, args.position, args.center, params, start_values,
+             args.volts, args.tolerance, args.motor_lag)
     return 0 if ok else 1
 
 

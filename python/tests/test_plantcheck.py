@@ -41,4 +41,4 @@ def test_a_parameter_that_is_not_the_controllers_is_refused(capsys):
 
     with pytest.raises(SystemExit):
         plantcheck.main(["--fmu", "x.fmu", "--center", "0.5", "V_A=1"])
-    assert "not one of the controller's model parameters" in capsys.readouterr().err
+    assert "'V_A' is not one of A_p, D_p" in capsys.readouterr().err
