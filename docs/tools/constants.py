@@ -20,8 +20,8 @@ COMMAND = "python docs/tools/constants.py"
 
 # name -> the source file that defines it.
 SOURCES = {
-    "MAX_SAMPLES_PER_STEP": "fmus/KesoAsmc/src/model.rs",
-    "STEP_CHANGES_REPORTED": "fmus/KesoAsmc/src/model.rs",
+    "MAX_SAMPLES_PER_STEP": "fmus/KesoAsmc/src/sampling.rs",
+    "STEP_CHANGES_REPORTED": "fmus/KesoAsmc/src/sampling.rs",
     "MAX_SUBSTEPS_PER_STEP": "fmus/EhaPlant/src/model.rs",
     "MAX_ADAPTIVE_STEP": "fmus/EhaPlant/src/model.rs",
     "MAX_STEPS": "crates/eha-plant/src/integrator.rs",

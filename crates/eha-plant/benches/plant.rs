@@ -28,7 +28,7 @@ const INTEGRATORS: [(Integrator, &str); 2] = [
 fn follower_u(p: &PlantParameters, r: &ReferenceTrajectory, plant: &Plant) -> f64 {
     let o = plant.outputs();
     let s = r.sample(o.time);
-    p.piston_area * s.velocity / (p.pump_displacement * p.speed_gain)
+    p.piston_area * s.velocity / (p.pump_displacement * p.control_gain)
         + 250.0 * (s.position - o.measured_position)
 }
 

@@ -33,29 +33,20 @@ struct Trace {
     p_l: Vec<f64>,
 }
 
+/// The EhaPlant FMU's model description: the table of its variable names and the plant
+/// fields they set, read here as the FMU's build reads it.
+const PLANT_TABLE: &str = include_str!("../../../fmus/EhaPlant/EhaPlant.toml");
+
+/// Sets the plant parameter the EhaPlant FMU calls `name` (its `field` in the FMU's table).
 fn set_plant(p: &mut PlantParameters, name: &str, v: f64) -> Result<(), String> {
-    match name {
-        "carriageMass" => p.carriage_mass = v,
-        "loadMass" => p.load_mass = v,
-        "carriageGravityFactor" => p.carriage_gravity_factor = v,
-        "ropeStiffness" => p.rope_stiffness = v,
-        "ropeDamping" => p.rope_damping = v,
-        "ropePickupPosition" => p.rope_pickup_position = v,
-        "floorStiffness" => p.floor_stiffness = v,
-        "floorDamping" => p.floor_damping = v,
-        "deadVolume" => p.dead_volume = v,
-        "coulombFriction" => p.coulomb_friction = v,
-        "staticFriction" => p.static_friction = v,
-        "viscousFriction" => p.viscous_friction = v,
-        "stribeckVelocity" => p.stribeck_velocity = v,
-        "speedTimeConstant" => p.speed_time_constant = v,
-        "initialLowPressure" => p.initial_low_pressure = v,
-        "flushingConductance" => p.flushing_conductance = v,
-        "C_t" => p.internal_leakage = v,
-        "beta_e" => p.bulk_modulus = v,
-        "initialPosition" => p.initial_position = v,
-        _ => return Err(format!("unknown plant parameter `{name}`")),
-    }
+    let fields = fmi_model_description::variable_fields(PLANT_TABLE)?;
+    let field = fields
+        .into_iter()
+        .find(|(n, _)| n == name)
+        .and_then(|(_, field)| field)
+        .ok_or_else(|| format!("unknown plant parameter `{name}`"))?;
+    *p.value_mut(&field)
+        .ok_or_else(|| format!("plant parameter `{name}` (`{field}`) is not a real number"))? = v;
     Ok(())
 }
 

@@ -117,5 +117,5 @@ pub use model::{
     evaluate, idx, Auxiliary, Plant, PlantError, PlantOutputs, StateVector, NUM_STATES,
 };
 pub use noise::{MeasurementNoise, NoiseParameters, Xoshiro256PlusPlus};
-pub use params::{Integrator, NominalModel, ParameterError, PlantParameters};
+pub use params::{Integrator, NominalPlant, ParameterError, PlantParameters};
 pub use reference::{ReferenceError, ReferenceParameters, ReferenceSample, ReferenceTrajectory};

@@ -234,7 +234,7 @@ pub(crate) fn evaluate_with<S: Sides>(
     let beta = p.bulk_modulus;
 
     // Pump: speed loop, eq. (2) with a first-order lag and a speed limit.
-    let w_cmd = (p.speed_gain * u).clamp(-p.max_pump_speed, p.max_pump_speed);
+    let w_cmd = (p.control_gain * u).clamp(-p.max_pump_speed, p.max_pump_speed);
     let (w, dw) = if p.speed_time_constant > 0.0 {
         let w = s[idx::OMEGA];
         (w, (w_cmd - w) / p.speed_time_constant)
@@ -258,7 +258,7 @@ pub(crate) fn evaluate_with<S: Sides>(
         }
     };
     let pl = pa - pb;
-    let q_int = p.internal_leakage * pl;
+    let q_int = p.leakage_coefficient * pl;
     let q_ext_a = p.external_leakage * pa;
     let q_ext_b = p.external_leakage * pb;
     let q_chk_a = one_way(CHECK_A, p.check_valve_conductance, p.charge_pressure - pa);
@@ -583,7 +583,8 @@ impl Plant {
         if dt == 0.0 {
             self.u = u;
             if !lag {
-                self.s[idx::OMEGA] = (p.speed_gain * u).clamp(-p.max_pump_speed, p.max_pump_speed);
+                self.s[idx::OMEGA] =
+                    (p.control_gain * u).clamp(-p.max_pump_speed, p.max_pump_speed);
             }
             return Ok(());
         }
@@ -610,7 +611,7 @@ impl Plant {
             }
         }
         if !lag {
-            s[idx::OMEGA] = (p.speed_gain * u).clamp(-p.max_pump_speed, p.max_pump_speed);
+            s[idx::OMEGA] = (p.control_gain * u).clamp(-p.max_pump_speed, p.max_pump_speed);
         }
         if !s.iter().all(|v| v.is_finite()) {
             return Err(PlantError::NonFinite { time: t_new });

@@ -52,7 +52,7 @@ pub struct PlantParameters {
     pub bulk_modulus: f64,
     /// Total internal (cross-piston and pump slip) leakage coefficient C_t
     /// [m^3/(s Pa)], flow C_t (p_A - p_B) from A to B. Table 1: 4e-10.
-    pub internal_leakage: f64,
+    pub leakage_coefficient: f64,
     /// External leakage coefficient of each chamber to tank [m^3/(s Pa)], flow
     /// C_e p_i. Default 0: the paper neglects external leakage.
     pub external_leakage: f64,
@@ -111,9 +111,10 @@ pub struct PlantParameters {
     pub initial_low_pressure: f64,
 
     // ---- servo motor and pump (eq. (2)) ----
-    /// Static speed gain K_a of the speed-controlled servo motor [rad/(s V)].
+    /// Control gain K_a of eq. (2), omega = K_a u: the static speed gain of the speed-controlled
+    /// servo motor [rad/(s V)].
     /// Table 1: 25.13.
-    pub speed_gain: f64,
+    pub control_gain: f64,
     /// Time constant of the closed speed loop \[s\], `tau w' = sat(K_a u) - w`.
     /// Default 3 ms (a vector-controlled servo drive with ~50 Hz speed
     /// bandwidth); 0 makes eq. (2) exact (`w = sat(K_a u)`).
@@ -227,7 +228,7 @@ impl Default for PlantParameters {
             piston_area,
             pump_displacement: 1.70e-5,
             bulk_modulus: 900e6,
-            internal_leakage: 4e-10,
+            leakage_coefficient: 4e-10,
             external_leakage: 0.0,
             stroke: 1.2,
             mid_stroke_position: 0.5,
@@ -240,7 +241,7 @@ impl Default for PlantParameters {
             flushing_pressure: 1.0e6,
             flushing_shift_pressure: 0.2e6,
             initial_low_pressure: 2.0e6,
-            speed_gain: 25.13,
+            control_gain: 25.13,
             speed_time_constant: 3e-3,
             max_pump_speed: 4000.0 * core::f64::consts::PI / 30.0,
             carriage_mass: 500.0,
@@ -287,7 +288,7 @@ pub enum Integrator {
 
 /// The paper's nominal third-order model (4) of a plant: x''' = a1 x' + a2 x'' + b u.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NominalModel {
+pub struct NominalPlant {
     /// a1 = -A_p^2 beta_e / (m V_c) [1/s^2].
     pub a1: f64,
     /// a2 = -C_t beta_e / V_c [1/s].
@@ -297,6 +298,59 @@ pub struct NominalModel {
 }
 
 impl PlantParameters {
+    /// The real-valued parameter called `field` (a field of this struct, `noise.<field>` for
+    /// the measurement noise's), as the typed errors and the EhaPlant FMU's `field`s name it:
+    /// for programs that set parameters by name (the calibration example). None for another
+    /// name.
+    pub fn value_mut(&mut self, field: &str) -> Option<&mut f64> {
+        Some(match field {
+            "piston_area" => &mut self.piston_area,
+            "pump_displacement" => &mut self.pump_displacement,
+            "bulk_modulus" => &mut self.bulk_modulus,
+            "leakage_coefficient" => &mut self.leakage_coefficient,
+            "external_leakage" => &mut self.external_leakage,
+            "stroke" => &mut self.stroke,
+            "mid_stroke_position" => &mut self.mid_stroke_position,
+            "dead_volume" => &mut self.dead_volume,
+            "charge_pressure" => &mut self.charge_pressure,
+            "check_valve_conductance" => &mut self.check_valve_conductance,
+            "relief_pressure" => &mut self.relief_pressure,
+            "relief_conductance" => &mut self.relief_conductance,
+            "flushing_conductance" => &mut self.flushing_conductance,
+            "flushing_pressure" => &mut self.flushing_pressure,
+            "flushing_shift_pressure" => &mut self.flushing_shift_pressure,
+            "initial_low_pressure" => &mut self.initial_low_pressure,
+            "control_gain" => &mut self.control_gain,
+            "speed_time_constant" => &mut self.speed_time_constant,
+            "max_pump_speed" => &mut self.max_pump_speed,
+            "carriage_mass" => &mut self.carriage_mass,
+            "load_mass" => &mut self.load_mass,
+            "gravity" => &mut self.gravity,
+            "carriage_gravity_factor" => &mut self.carriage_gravity_factor,
+            "coulomb_friction" => &mut self.coulomb_friction,
+            "static_friction" => &mut self.static_friction,
+            "stribeck_velocity" => &mut self.stribeck_velocity,
+            "friction_smoothing_velocity" => &mut self.friction_smoothing_velocity,
+            "viscous_friction" => &mut self.viscous_friction,
+            "end_stop_stiffness" => &mut self.end_stop_stiffness,
+            "end_stop_damping" => &mut self.end_stop_damping,
+            "rope_stiffness" => &mut self.rope_stiffness,
+            "rope_damping" => &mut self.rope_damping,
+            "rope_pickup_position" => &mut self.rope_pickup_position,
+            "floor_stiffness" => &mut self.floor_stiffness,
+            "floor_damping" => &mut self.floor_damping,
+            "initial_position" => &mut self.initial_position,
+            "max_step" => &mut self.max_step,
+            "tolerance" => &mut self.tolerance,
+            "noise.white_variance" => &mut self.noise.white_variance,
+            "noise.harmonic1_amplitude" => &mut self.noise.harmonic1_amplitude,
+            "noise.harmonic1_frequency" => &mut self.noise.harmonic1_frequency,
+            "noise.harmonic2_amplitude" => &mut self.noise.harmonic2_amplitude,
+            "noise.harmonic2_frequency" => &mut self.noise.harmonic2_frequency,
+            _ => return None,
+        })
+    }
+
     /// The long-rope plant (the default before the calibration of issue 13, the
     /// `long-rope` scenario of the experiments): a 200 kg carriage lifting an
     /// 1100 kg load on a 1e6 N/m rope (about 10 m), the load landing on a stiff
@@ -352,14 +406,14 @@ impl PlantParameters {
 
     /// The nominal model (4) these parameters imply at mid-stroke, with the
     /// moving mass m_p = carriage + load and V_c = effective volume.
-    pub fn nominal_model(&self) -> NominalModel {
+    pub fn nominal_plant(&self) -> NominalPlant {
         let m = self.moving_mass();
         let vc = self.effective_volume(self.mid_stroke_position);
         let (a, beta) = (self.piston_area, self.bulk_modulus);
-        NominalModel {
+        NominalPlant {
             a1: -a * a * beta / (m * vc),
-            a2: -self.internal_leakage * beta / vc,
-            b: beta * a * self.pump_displacement * self.speed_gain / (m * vc),
+            a2: -self.leakage_coefficient * beta / vc,
+            b: beta * a * self.pump_displacement * self.control_gain / (m * vc),
         }
     }
 
@@ -409,7 +463,7 @@ impl PlantParameters {
         positive("piston_area", self.piston_area)?;
         positive("pump_displacement", self.pump_displacement)?;
         positive("bulk_modulus", self.bulk_modulus)?;
-        non_negative("internal_leakage", self.internal_leakage)?;
+        non_negative("leakage_coefficient", self.leakage_coefficient)?;
         non_negative("external_leakage", self.external_leakage)?;
         positive("stroke", self.stroke)?;
         finite("mid_stroke_position", self.mid_stroke_position)?;
@@ -422,7 +476,7 @@ impl PlantParameters {
         non_negative("flushing_pressure", self.flushing_pressure)?;
         positive("flushing_shift_pressure", self.flushing_shift_pressure)?;
         non_negative("initial_low_pressure", self.initial_low_pressure)?;
-        positive("speed_gain", self.speed_gain)?;
+        positive("control_gain", self.control_gain)?;
         non_negative("speed_time_constant", self.speed_time_constant)?;
         positive("max_pump_speed", self.max_pump_speed)?;
         positive("carriage_mass", self.carriage_mass)?;

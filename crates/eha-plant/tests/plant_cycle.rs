@@ -19,8 +19,8 @@ impl Follower {
         Self {
             kp: 250.0,
             area: p.piston_area,
-            ct: p.internal_leakage,
-            dp_ka: p.pump_displacement * p.speed_gain,
+            ct: p.leakage_coefficient,
+            dp_ka: p.pump_displacement * p.control_gain,
         }
     }
     fn u(&self, xd: f64, vd: f64, y: f64, pl: f64) -> f64 {

@@ -17,7 +17,7 @@ fn oil_column(leakage: f64) -> PlantParameters {
         carriage_mass: d.moving_mass(),
         load_mass: 0.0,
         gravity: 0.0,
-        internal_leakage: leakage,
+        leakage_coefficient: leakage,
         initial_position: d.mid_stroke_position,
         initial_low_pressure: 5e6,
         ..d
@@ -35,7 +35,7 @@ fn start_with_velocity(p: PlantParameters, v0: f64) -> Plant {
 #[test]
 fn undamped_oil_column_oscillates_at_sqrt_of_minus_a1() {
     let p = oil_column(0.0);
-    let n = p.nominal_model();
+    let n = p.nominal_plant();
     let w = (-n.a1).sqrt(); // sqrt(A^2 beta (1/V_A + 1/V_B) / m) = 104.28 rad/s
     let v0 = 1e-3;
     let amp = v0 / w;
@@ -59,8 +59,8 @@ fn undamped_oil_column_oscillates_at_sqrt_of_minus_a1() {
 #[test]
 fn leaky_oil_column_decays_with_a2() {
     // v'' = a2 v' + a1 v, v(0) = v0, v'(0) = 0.
-    let p = oil_column(PlantParameters::default().internal_leakage);
-    let n = p.nominal_model();
+    let p = oil_column(PlantParameters::default().leakage_coefficient);
+    let n = p.nominal_plant();
     let sigma = 0.5 * n.a2;
     let wd = (-n.a1 - sigma * sigma).sqrt();
     let v0 = 1e-3;
@@ -86,7 +86,7 @@ fn follow(max_step: f64, seconds: f64) -> Vec<[f64; 4]> {
     };
     let r = ReferenceTrajectory::default();
     let mut plant = Plant::new(p).unwrap();
-    let k = p.pump_displacement * p.speed_gain;
+    let k = p.pump_displacement * p.control_gain;
     let mut out = Vec::new();
     for _ in 0..(seconds / 1e-3).round() as usize {
         let o = plant.outputs();

@@ -29,7 +29,7 @@ fn lumped() -> PlantParameters {
 
 /// Pump input that feeds the leakage at the operating point.
 fn u0(p: &PlantParameters, s: &StateVector) -> f64 {
-    p.internal_leakage * (s[idx::PA] - s[idx::PB]) / (p.pump_displacement * p.speed_gain)
+    p.leakage_coefficient * (s[idx::PA] - s[idx::PB]) / (p.pump_displacement * p.control_gain)
 }
 
 fn mid_state(p: &PlantParameters) -> StateVector {
@@ -77,7 +77,7 @@ fn table1_defaults_give_the_papers_nominal_model() {
         ) < 1e-12
     );
     assert_eq!(p.moving_mass(), 1300.0);
-    let n = p.nominal_model();
+    let n = p.nominal_plant();
     assert!(rel(n.a1, A1) < 1e-5, "a1 = {}", n.a1);
     assert!(rel(n.a2, A2) < 1e-5, "a2 = {}", n.a2);
     assert!(rel(n.b, B) < 1e-5, "b = {}", n.b);
@@ -132,9 +132,9 @@ fn the_pump_lag_is_the_only_extra_pole_in_the_input_path() {
     let s = mid_state(&p);
     let ju = jac_col(&p, &s, NUM_STATES, 1e-3);
     let jw = jac_col(&p, &s, idx::OMEGA, 1e-3);
-    assert!(rel(ju[idx::OMEGA], p.speed_gain / 3e-3) < 1e-9);
+    assert!(rel(ju[idx::OMEGA], p.control_gain / 3e-3) < 1e-9);
     assert!(rel(jw[idx::OMEGA], -1.0 / 3e-3) < 1e-9);
-    let b_via_w = p.piston_area / p.carriage_mass * (jw[idx::PA] - jw[idx::PB]) * p.speed_gain;
+    let b_via_w = p.piston_area / p.carriage_mass * (jw[idx::PA] - jw[idx::PB]) * p.control_gain;
     assert!(rel(b_via_w, B) < 1e-5);
 }
 
@@ -161,9 +161,9 @@ fn eq1_holds_exactly_with_closed_valves_at_any_position() {
         let vc = p.effective_volume(x);
         let pl = pa - pb;
         let lhs = vc / p.bulk_modulus * (d[idx::PA] - d[idx::PB])
-            + p.internal_leakage * pl
+            + p.leakage_coefficient * pl
             + p.piston_area * v;
-        let rhs = p.pump_displacement * p.speed_gain * u;
+        let rhs = p.pump_displacement * p.control_gain * u;
         assert!(
             (lhs - rhs).abs() < 1e-12 + 1e-9 * rhs.abs(),
             "x = {x}: {lhs} vs {rhs}"

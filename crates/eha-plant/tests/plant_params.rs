@@ -11,7 +11,11 @@ fn cases() -> Vec<(&'static str, Setter, f64)> {
         ("piston_area", |p, v| p.piston_area = v, 0.0),
         ("pump_displacement", |p, v| p.pump_displacement = v, -1e-5),
         ("bulk_modulus", |p, v| p.bulk_modulus = v, 0.0),
-        ("internal_leakage", |p, v| p.internal_leakage = v, -1e-12),
+        (
+            "leakage_coefficient",
+            |p, v| p.leakage_coefficient = v,
+            -1e-12,
+        ),
         ("external_leakage", |p, v| p.external_leakage = v, -1e-12),
         ("stroke", |p, v| p.stroke = v, 0.0),
         (
@@ -44,7 +48,7 @@ fn cases() -> Vec<(&'static str, Setter, f64)> {
             |p, v| p.initial_low_pressure = v,
             -1.0,
         ),
-        ("speed_gain", |p, v| p.speed_gain = v, 0.0),
+        ("control_gain", |p, v| p.control_gain = v, 0.0),
         (
             "speed_time_constant",
             |p, v| p.speed_time_constant = v,

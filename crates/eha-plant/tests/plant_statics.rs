@@ -56,7 +56,7 @@ fn at_reset_the_load_hangs_or_rests_with_the_static_pressures() {
 fn a_locked_leak_free_pump_holds_the_load_at_m_g_over_a() {
     // Horizontal carriage, so the pressure carries exactly the hanging load.
     let p = PlantParameters {
-        internal_leakage: 0.0,
+        leakage_coefficient: 0.0,
         carriage_gravity_factor: 0.0,
         ..hanging()
     };
@@ -97,7 +97,7 @@ fn with_the_pump_locked_the_load_sinks_at_ct_pl_over_a() {
     for _ in 0..10 {
         run(&mut plant, 0.05, 0.0);
         let o = plant.outputs();
-        let v_expected = -p.internal_leakage * o.load_pressure / p.piston_area;
+        let v_expected = -p.leakage_coefficient * o.load_pressure / p.piston_area;
         assert!(
             (o.velocity - v_expected).abs() < 1e-3 * v_expected.abs(),
             "v = {}, expected {v_expected}",
@@ -107,9 +107,9 @@ fn with_the_pump_locked_the_load_sinks_at_ct_pl_over_a() {
     // And holding needs the pump to supply exactly the leakage: w = C_t p_L / D_p.
     let mut plant = Plant::new(p).unwrap();
     let pl = plant.outputs().load_pressure;
-    let u_hold = p.internal_leakage * pl / (p.pump_displacement * p.speed_gain);
+    let u_hold = p.leakage_coefficient * pl / (p.pump_displacement * p.control_gain);
     let mut s = *plant.state();
-    s[idx::OMEGA] = p.speed_gain * u_hold; // pump already turning at the holding speed
+    s[idx::OMEGA] = p.control_gain * u_hold; // pump already turning at the holding speed
     plant.set_state(s).unwrap();
     run(&mut plant, 1.0, u_hold);
     assert!((plant.outputs().position - 0.5).abs() < 1e-6);
@@ -120,7 +120,7 @@ fn relief_valves_cap_the_load_pressure_and_end_stops_hold() {
     // Without leakage the pump can build any pressure; drive it at full speed
     // against each end stop.
     let base = PlantParameters {
-        internal_leakage: 0.0,
+        leakage_coefficient: 0.0,
         ..PlantParameters::default()
     };
     let (lo, hi) = base.end_stops();
@@ -171,7 +171,7 @@ fn the_pump_speed_follows_ka_u_with_the_lag_and_saturates() {
     // One time constant after a small step: 1 - 1/e of K_a u.
     plant.advance(p.speed_time_constant, 1.0).unwrap();
     let w = plant.outputs().pump_speed;
-    let expected = p.speed_gain * (1.0 - (-1.0f64).exp());
+    let expected = p.control_gain * (1.0 - (-1.0f64).exp());
     assert!((w - expected).abs() < 1e-6 * expected, "{w} vs {expected}");
     plant.advance(0.1, 100.0).unwrap();
     assert!((plant.outputs().pump_speed - p.max_pump_speed).abs() < 1e-6);
@@ -185,7 +185,7 @@ fn a_flushing_bleed_pulls_the_low_side_onto_charge_pressure() {
     };
     let mut plant = Plant::new(p).unwrap();
     let pl = plant.outputs().load_pressure;
-    let u_hold = p.internal_leakage * pl / (p.pump_displacement * p.speed_gain);
+    let u_hold = p.leakage_coefficient * pl / (p.pump_displacement * p.control_gain);
     run(&mut plant, 3.0, u_hold);
     let o = plant.outputs();
     assert!(

@@ -141,9 +141,18 @@ fn lookup(table: &[(&str, &'static str)], key: &str, what: &str, var: &str) -> &
         .unwrap_or_else(|| panic!("variable `{var}`: unknown {what} `{key}`"))
 }
 
-fn const_name(name: &str) -> String {
+/// The Rust constant of a variable: UPPER_SNAKE_CASE, a camelCase hump starting a word
+/// (`observerKind` -> `OBSERVER_KIND`, `literalEq19` -> `LITERAL_EQ19`, `x_ref` -> `X_REF`).
+pub fn const_name(name: &str) -> String {
     let mut out = String::new();
+    let mut previous: Option<char> = None;
     for c in name.chars() {
+        let hump = c.is_ascii_uppercase()
+            && previous.is_some_and(|p| p.is_ascii_lowercase() || p.is_ascii_digit());
+        previous = Some(c);
+        if hump {
+            out.push('_');
+        }
         if c.is_ascii_alphanumeric() {
             out.push(c.to_ascii_uppercase());
         } else {
@@ -154,6 +163,55 @@ fn const_name(name: &str) -> String {
         out.insert(0, '_');
     }
     out
+}
+
+/// The Rust field of a variable in the generated `Parameters`: snake_case
+/// (`observerKind` -> `observer_kind`, `A_p` -> `a_p`).
+pub fn field_name(name: &str) -> String {
+    const KEYWORDS: &[&str] = &[
+        "as", "box", "const", "crate", "enum", "fn", "impl", "in", "loop", "match", "mod", "move",
+        "ref", "static", "struct", "type", "use", "where",
+    ];
+    let n = const_name(name).to_ascii_lowercase();
+    if KEYWORDS.contains(&n.as_str()) {
+        format!("r#{n}")
+    } else {
+        n
+    }
+}
+
+/// The Rust variant of an enumeration item: UpperCamelCase from its words (`KESO_discrete`
+/// -> `KesoDiscrete`, `RK4` -> `Rk4`, `TrackingDifferentiator` stays).
+pub fn variant_name(item: &str) -> String {
+    let mut out = String::new();
+    for word in item.split(|c: char| !c.is_ascii_alphanumeric()) {
+        let mut chars = word.chars();
+        let Some(first) = chars.next() else { continue };
+        out.push(first.to_ascii_uppercase());
+        let rest: String = chars.collect();
+        if word.chars().all(|c| !c.is_ascii_lowercase()) {
+            out.push_str(&rest.to_ascii_lowercase());
+        } else {
+            out.push_str(&rest);
+        }
+    }
+    if out.starts_with(|c: char| c.is_ascii_digit()) {
+        out.insert(0, '_');
+    }
+    out
+}
+
+/// Each variable's name with its `field` (the model-core field it maps to), in the order of
+/// the model description at `text` (a model's TOML): the same table the build script reads,
+/// for programs that set a core's parameters by FMU name without the FMU (the plant's
+/// calibration example).
+pub fn variable_fields(text: &str) -> Result<Vec<(String, Option<String>)>, String> {
+    let desc: Description = toml::from_str(text).map_err(|e| e.to_string())?;
+    Ok(desc
+        .variables
+        .into_iter()
+        .map(|v| (v.name, v.field))
+        .collect())
 }
 
 fn fnv1a(bytes: &[u8], basis: u64) -> u64 {
@@ -359,6 +417,11 @@ fn generate(path: &Path) -> (String, String) {
     vr_mod.push_str("}\n\n");
     out.push_str(&vr_mod);
 
+    // The enumerations as Rust enums, items by name.
+    out.push_str(&enums_module(&desc.enumerations));
+    // The parameters as one typed struct.
+    out.push_str(&parameters_struct(&vars, &slots));
+
     // Units.
     let _ = writeln!(out, "static UNITS: &[Unit] = &[");
     for u in &desc.units {
@@ -538,6 +601,114 @@ fn generate(path: &Path) -> (String, String) {
     (m.name.clone(), out)
 }
 
+/// `pub mod enums`: one Rust enum per `[[enumerations]]` entry, its variants the items by
+/// name with their values as discriminants, and the conversion from the stored Int64.
+fn enums_module(enumerations: &[EnumSpec]) -> String {
+    let mut out = String::from(
+        "/// The model's enumerations, one Rust enum each, items by name.\n\
+         #[allow(dead_code)]\npub mod enums {\n",
+    );
+    for e in enumerations {
+        let variants: Vec<(String, &ItemSpec)> =
+            e.items.iter().map(|i| (variant_name(&i.name), i)).collect();
+        let mut seen = BTreeSet::new();
+        for (v, i) in &variants {
+            assert!(
+                seen.insert(v.clone()),
+                "enumeration `{}`: item `{}` collides with another as `{v}`",
+                e.name,
+                i.name
+            );
+        }
+        let _ = writeln!(
+            out,
+            "    /// {}\n    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]\n    pub enum {} {{",
+            e.description, e.name
+        );
+        for (v, i) in &variants {
+            let _ = writeln!(
+                out,
+                "        /// `{}`: {}\n        {v} = {},",
+                i.name, i.description, i.value
+            );
+        }
+        let _ = writeln!(out, "    }}\n\n    impl {} {{", e.name);
+        let all: Vec<String> = variants.iter().map(|(v, _)| format!("Self::{v}")).collect();
+        let _ = writeln!(
+            out,
+            "        /// Every item, in the order of the description.\n        \
+             pub const ITEMS: &'static [Self] = &[{}];",
+            all.join(", ")
+        );
+        out.push_str(
+            "        /// The item whose value is `value`, if any.\n        \
+             pub const fn from_value(value: i64) -> Option<Self> {\n            match value {\n",
+        );
+        for (v, i) in &variants {
+            let _ = writeln!(out, "                {} => Some(Self::{v}),", i.value);
+        }
+        out.push_str(
+            "                _ => None,\n            }\n        }\n\n        \
+             /// The item's value (as stored and as modelDescription.xml declares it).\n        \
+             pub const fn value(self) -> i64 {\n            self as i64\n        }\n\n        \
+             /// The item's name in the model description.\n        \
+             pub const fn name(self) -> &'static str {\n            match self {\n",
+        );
+        for (v, i) in &variants {
+            let _ = writeln!(out, "                Self::{v} => {},", str_lit(&i.name));
+        }
+        out.push_str("            }\n        }\n    }\n\n");
+    }
+    out.push_str("}\n\n");
+    out
+}
+
+/// `pub struct Parameters`: every variable of causality parameter as a typed field
+/// (enumerations as their `enums` type), read from the value store at once.
+fn parameters_struct(vars: &[&VarSpec], slots: &[usize]) -> String {
+    let mut fields = String::new();
+    let mut reads = String::new();
+    for (v, slot) in vars.iter().zip(slots) {
+        if v.causality != "parameter" {
+            continue;
+        }
+        let f = field_name(&v.name);
+        let (ty, read) = match v.ty.as_str() {
+            "Float64" => ("f64".to_string(), format!("values[F64Var({slot})]")),
+            "Int64" => ("i64".to_string(), format!("values[I64Var({slot})]")),
+            "Boolean" => ("bool".to_string(), format!("values[BoolVar({slot})]")),
+            _ => {
+                let t = v.declared_type.as_ref().unwrap();
+                (
+                    format!("enums::{t}"),
+                    format!(
+                        "{{\n                let x = values[I64Var({slot})];\n                \
+                         enums::{t}::from_value(x).ok_or_else(|| \
+                         ::fmi_export::status::Failure::error(format!(\n                    \
+                         \"`{}` = {{x}} is not a known item\"\n                )))?\n            }}",
+                        v.name
+                    ),
+                )
+            }
+        };
+        let _ = writeln!(
+            fields,
+            "    /// `{}`: {}\n    pub {f}: {ty},",
+            v.name, v.description
+        );
+        let _ = writeln!(reads, "            {f}: {read},");
+    }
+    format!(
+        "/// The model's parameters, typed: one field per variable of causality parameter.\n\
+         #[allow(dead_code)]\n#[derive(Debug, Clone, PartialEq)]\npub struct Parameters {{\n{fields}}}\n\n\
+         #[allow(dead_code)]\nimpl Parameters {{\n    \
+         /// The parameters as `values` holds them; an enumeration value that is no item of \
+         its type is refused, naming the variable.\n    \
+         pub fn from_values(values: &Values) -> Result<Self, ::fmi_export::status::Failure> {{\n        \
+         Ok(Self {{\n{reads}        }})\n    }}\n}}\n\n"
+    )
+}
+
 /// The whole build script of an FMU crate: generates `$OUT_DIR/<Name>.rs` from the model
 /// description at `path` (relative to the crate's manifest directory), `<Name>` being the
 /// TOML's `model.name`. Panics (failing the build) with a message naming the variable on any
@@ -549,4 +720,41 @@ pub fn build_script(path: &str) {
     println!("cargo:rerun-if-changed={}", file.display());
     let (name, code) = generate(&file);
     std::fs::write(out_dir.join(format!("{name}.rs")), code).expect("write the generated table");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constant_names_are_upper_snake_case_with_a_word_per_camel_case_hump() {
+        for (name, constant) in [
+            ("observerKind", "OBSERVER_KIND"),
+            ("advisorObserverError", "ADVISOR_OBSERVER_ERROR"),
+            ("literalEq19", "LITERAL_EQ19"),
+            ("noiseAmplitude1", "NOISE_AMPLITUDE1"),
+            ("x_ref", "X_REF"),
+            ("A_p", "A_P"),
+            ("Ts", "TS"),
+            ("k_s0", "K_S0"),
+        ] {
+            assert_eq!(const_name(name), constant, "{name}");
+        }
+        assert_eq!(field_name("observerKind"), "observer_kind");
+        assert_eq!(field_name("A_p"), "a_p");
+    }
+
+    #[test]
+    fn enumeration_items_become_upper_camel_case_variants() {
+        for (item, variant) in [
+            ("KESO", "Keso"),
+            ("KESO_discrete", "KesoDiscrete"),
+            ("LESO_chain", "LesoChain"),
+            ("RK4", "Rk4"),
+            ("DormandPrince45", "DormandPrince45"),
+            ("TrackingDifferentiator", "TrackingDifferentiator"),
+        ] {
+            assert_eq!(variant_name(item), variant, "{item}");
+        }
+    }
 }

@@ -37,6 +37,7 @@
 //! Ts); every step above then spans that interval.
 #![forbid(unsafe_code)]
 
+pub mod advisor;
 pub mod config;
 pub mod error;
 pub mod filters;

@@ -17,8 +17,9 @@ pub struct PhysicalParameters {
     pub leakage_coefficient: f64,
     /// High-pressure chamber volume V_c [m^3]. Table 1: 0.5 A_p (= 3.927e-3 m^3).
     pub chamber_volume: f64,
-    /// Motor speed-loop gain K_a of eq. (2) [rad/(s V)]. Table 1: 25.13.
-    pub motor_gain: f64,
+    /// Control gain K_a of eq. (2), omega = K_a u (the motor speed loop) [rad/(s V)]. Table 1:
+    /// 25.13.
+    pub control_gain: f64,
 }
 
 impl Default for PhysicalParameters {
@@ -36,7 +37,7 @@ impl PhysicalParameters {
         bulk_modulus: 900e6,
         leakage_coefficient: 4e-10,
         chamber_volume: 0.5 * 7.854e-3,
-        motor_gain: 25.13,
+        control_gain: 25.13,
     };
 
     /// Check every parameter: finite, and positive where physical (C_t may be zero).
@@ -47,7 +48,7 @@ impl PhysicalParameters {
         positive("bulk_modulus", self.bulk_modulus)?;
         super::error::non_negative("leakage_coefficient", self.leakage_coefficient)?;
         positive("chamber_volume", self.chamber_volume)?;
-        positive("motor_gain", self.motor_gain)?;
+        positive("control_gain", self.control_gain)?;
         Ok(())
     }
 
@@ -58,7 +59,7 @@ impl PhysicalParameters {
         NominalPlant::new(
             -self.piston_area * self.piston_area * self.bulk_modulus / mass_volume,
             -self.leakage_coefficient * self.bulk_modulus / self.chamber_volume,
-            self.bulk_modulus * self.piston_area * self.pump_displacement * self.motor_gain
+            self.bulk_modulus * self.piston_area * self.pump_displacement * self.control_gain
                 / mass_volume,
         )
     }

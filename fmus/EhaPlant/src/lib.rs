@@ -7,7 +7,10 @@
 //! `EhaPlant.toml` (the one source of truth) and in the generated `README.md` beside it.
 pub mod model;
 
-pub use model::*;
+pub use model::{
+    enums, parameters_from, vr, EhaPlantModel, Parameters, MAX_ADAPTIVE_STEP,
+    MAX_SUBSTEPS_PER_STEP, MODEL_INFO,
+};
 
 #[cfg(feature = "fmi3")]
 fmi_export::export_fmi3!(crate::model::EhaPlantModel);

@@ -40,10 +40,11 @@ fn plant_failure(e: &PlantError) -> Failure {
 
 /// The integrator the enumeration `integrator` selects.
 fn integrator_from(values: &Values) -> Result<Integrator, Failure> {
-    match values[INTEGRATOR] {
-        1 => Ok(Integrator::DormandPrince),
-        2 => Ok(Integrator::Rk4),
-        x => Err(Failure::error(format!(
+    let x = values[INTEGRATOR];
+    match enums::Integrator::from_value(x) {
+        Some(enums::Integrator::DormandPrince45) => Ok(Integrator::DormandPrince),
+        Some(enums::Integrator::Rk4) => Ok(Integrator::Rk4),
+        None => Err(Failure::error(format!(
             "`integrator` = {x} is not a known item (FMU variable `integrator`)"
         ))),
     }
@@ -59,49 +60,49 @@ pub fn parameters_from(values: &Values) -> PlantParameters {
         piston_area: v[A_P],
         pump_displacement: v[D_P],
         bulk_modulus: v[BETA_E],
-        internal_leakage: v[C_T],
-        external_leakage: v[EXTERNALLEAKAGE],
+        leakage_coefficient: v[C_T],
+        external_leakage: v[EXTERNAL_LEAKAGE],
         stroke: v[STROKE],
-        mid_stroke_position: v[MIDSTROKEPOSITION],
-        dead_volume: v[DEADVOLUME],
-        charge_pressure: v[CHARGEPRESSURE],
-        check_valve_conductance: v[CHECKVALVECONDUCTANCE],
-        relief_pressure: v[RELIEFPRESSURE],
-        relief_conductance: v[RELIEFCONDUCTANCE],
-        flushing_conductance: v[FLUSHINGCONDUCTANCE],
-        flushing_pressure: v[FLUSHINGPRESSURE],
-        flushing_shift_pressure: v[FLUSHINGSHIFTPRESSURE],
-        initial_low_pressure: v[INITIALLOWPRESSURE],
-        speed_gain: v[K_A],
-        speed_time_constant: v[SPEEDTIMECONSTANT],
-        max_pump_speed: v[MAXPUMPSPEED],
-        carriage_mass: v[CARRIAGEMASS],
-        load_mass: v[LOADMASS],
+        mid_stroke_position: v[MID_STROKE_POSITION],
+        dead_volume: v[DEAD_VOLUME],
+        charge_pressure: v[CHARGE_PRESSURE],
+        check_valve_conductance: v[CHECK_VALVE_CONDUCTANCE],
+        relief_pressure: v[RELIEF_PRESSURE],
+        relief_conductance: v[RELIEF_CONDUCTANCE],
+        flushing_conductance: v[FLUSHING_CONDUCTANCE],
+        flushing_pressure: v[FLUSHING_PRESSURE],
+        flushing_shift_pressure: v[FLUSHING_SHIFT_PRESSURE],
+        initial_low_pressure: v[INITIAL_LOW_PRESSURE],
+        control_gain: v[K_A],
+        speed_time_constant: v[SPEED_TIME_CONSTANT],
+        max_pump_speed: v[MAX_PUMP_SPEED],
+        carriage_mass: v[CARRIAGE_MASS],
+        load_mass: v[LOAD_MASS],
         gravity: v[GRAVITY],
-        carriage_gravity_factor: v[CARRIAGEGRAVITYFACTOR],
-        coulomb_friction: v[COULOMBFRICTION],
-        static_friction: v[STATICFRICTION],
-        stribeck_velocity: v[STRIBECKVELOCITY],
-        friction_smoothing_velocity: v[FRICTIONSMOOTHINGVELOCITY],
-        viscous_friction: v[VISCOUSFRICTION],
-        end_stop_stiffness: v[ENDSTOPSTIFFNESS],
-        end_stop_damping: v[ENDSTOPDAMPING],
-        rope_stiffness: v[ROPESTIFFNESS],
-        rope_damping: v[ROPEDAMPING],
-        rope_pickup_position: v[ROPEPICKUPPOSITION],
-        floor_stiffness: v[FLOORSTIFFNESS],
-        floor_damping: v[FLOORDAMPING],
-        initial_position: v[INITIALPOSITION],
-        max_step: v[MAXSTEP],
+        carriage_gravity_factor: v[CARRIAGE_GRAVITY_FACTOR],
+        coulomb_friction: v[COULOMB_FRICTION],
+        static_friction: v[STATIC_FRICTION],
+        stribeck_velocity: v[STRIBECK_VELOCITY],
+        friction_smoothing_velocity: v[FRICTION_SMOOTHING_VELOCITY],
+        viscous_friction: v[VISCOUS_FRICTION],
+        end_stop_stiffness: v[END_STOP_STIFFNESS],
+        end_stop_damping: v[END_STOP_DAMPING],
+        rope_stiffness: v[ROPE_STIFFNESS],
+        rope_damping: v[ROPE_DAMPING],
+        rope_pickup_position: v[ROPE_PICKUP_POSITION],
+        floor_stiffness: v[FLOOR_STIFFNESS],
+        floor_damping: v[FLOOR_DAMPING],
+        initial_position: v[INITIAL_POSITION],
+        max_step: v[MAX_STEP],
         noise: NoiseParameters {
-            enabled: v[NOISEENABLED],
-            white_variance: v[NOISEVARIANCE],
-            harmonic1_amplitude: v[NOISEAMPLITUDE1],
-            harmonic1_frequency: v[NOISEFREQUENCY1],
-            harmonic2_amplitude: v[NOISEAMPLITUDE2],
-            harmonic2_frequency: v[NOISEFREQUENCY2],
+            enabled: v[NOISE_ENABLED],
+            white_variance: v[NOISE_VARIANCE],
+            harmonic1_amplitude: v[NOISE_AMPLITUDE1],
+            harmonic1_frequency: v[NOISE_FREQUENCY1],
+            harmonic2_amplitude: v[NOISE_AMPLITUDE2],
+            harmonic2_frequency: v[NOISE_FREQUENCY2],
             // The documented mapping: the Int64's bits are the seed.
-            seed: v[NOISESEED] as u64,
+            seed: v[NOISE_SEED] as u64,
         },
     }
 }
@@ -146,7 +147,7 @@ fn build(values: &Values) -> Result<Plant, Failure> {
 }
 
 fn write_calculated(values: &mut Values, p: &PlantParameters) {
-    let n = p.nominal_model();
+    let n = p.nominal_plant();
     values[M_P] = p.moving_mass();
     values[V_C] = p.effective_volume(p.mid_stroke_position);
     values[A1] = n.a1;
@@ -228,14 +229,15 @@ impl Model for EhaPlantModel {
     fn do_step(&mut self, values: &mut Values, _t: f64, h: f64) -> Outcome {
         let (u, f_ext) = inputs(values)?;
         // Bounded work per call (no hang on a huge step): refuse before touching anything.
-        let substeps = (h / values[MAXSTEP]).ceil();
-        if values[INTEGRATOR] != 2 && h > MAX_ADAPTIVE_STEP {
+        let substeps = (h / values[MAX_STEP]).ceil();
+        if values[INTEGRATOR] != enums::Integrator::Rk4.value() && h > MAX_ADAPTIVE_STEP {
             return Err(Failure::discard(format!(
                 "communicationStepSize = {h} is longer than the {MAX_ADAPTIVE_STEP} s the adaptive \
                  integrator takes in one step (split the step)"
             )));
         }
-        if values[INTEGRATOR] == 2 && substeps > MAX_SUBSTEPS_PER_STEP {
+        if values[INTEGRATOR] == enums::Integrator::Rk4.value() && substeps > MAX_SUBSTEPS_PER_STEP
+        {
             return Err(Failure::discard(format!(
                 "communicationStepSize = {h} needs {substeps:e} substeps of maxStep; at most \
                  {MAX_SUBSTEPS_PER_STEP:e} per step (split the step)"
@@ -299,6 +301,33 @@ mod tests {
     use fmi_export::instance::Instance;
     use fmi_export::model::{Causality, Start, VarType, Variability};
 
+    /// EhaPlant.toml's `field` of every real parameter names the plant field that
+    /// [`parameters_from`] sets from it (the table the calibration example reads too): a
+    /// parameter mapped onto another field, or a `field` the plant does not know, fails here.
+    #[test]
+    fn every_real_parameter_sets_the_plant_field_its_toml_entry_names() {
+        let start = Values::start(&MODEL_INFO);
+        let mut checked = 0;
+        for v in MODEL_INFO.variables {
+            let (Causality::Parameter, VarType::Float64, Some(field)) =
+                (v.causality, v.ty, v.field)
+            else {
+                continue;
+            };
+            let mut values = start.clone();
+            let var = fmi_export::model::F64Var(v.slot);
+            values[var] = 1.5 * values[var] + 0.25;
+            let mut expected = parameters_from(&start);
+            *expected
+                .value_mut(field)
+                .unwrap_or_else(|| panic!("`{}`: the plant has no field `{field}`", v.name)) =
+                values[var];
+            assert_eq!(parameters_from(&values), expected, "`{}`", v.name);
+            checked += 1;
+        }
+        assert!(checked >= 40, "{checked}");
+    }
+
     const OUTS: [u32; 12] = [
         vr::Y,
         vr::X,
@@ -351,7 +380,7 @@ mod tests {
 
     fn running(noise: bool) -> Instance<EhaPlantModel> {
         let mut i = Instance::<EhaPlantModel>::new("t", None, false).unwrap();
-        i.set_boolean(&[vr::NOISEENABLED], &[noise]).unwrap();
+        i.set_boolean(&[vr::NOISE_ENABLED], &[noise]).unwrap();
         i.enter_initialization_mode(None, 0.0, None).unwrap();
         i.exit_initialization_mode().unwrap();
         i
@@ -393,7 +422,7 @@ mod tests {
     #[test]
     fn a_bad_parameter_is_refused_at_exit_initialization_naming_the_fmu_variable() {
         let mut i = Instance::<EhaPlantModel>::new("t", None, false).unwrap();
-        i.set_float64(&[vr::STATICFRICTION], &[900.0]).unwrap(); // below coulombFriction
+        i.set_float64(&[vr::STATIC_FRICTION], &[900.0]).unwrap(); // below coulombFriction
         i.enter_initialization_mode(None, 0.0, None).unwrap();
         let e = i.exit_initialization_mode().unwrap_err();
         assert!(e.message.contains("`staticFriction`"), "{}", e.message);
@@ -473,7 +502,7 @@ mod tests {
             plant.advance(1e-3, u).unwrap();
         }
         i.set_float64(
-            &[vr::COULOMBFRICTION, vr::STATICFRICTION],
+            &[vr::COULOMB_FRICTION, vr::STATIC_FRICTION],
             &[3000.0, 3000.0],
         )
         .unwrap();
@@ -532,10 +561,10 @@ mod tests {
 
     #[test]
     fn the_seed_is_the_int64_bits_and_the_calculated_parameters_are_table_1() {
-        let seed = MODEL_INFO.variable(vr::NOISESEED).unwrap();
+        let seed = MODEL_INFO.variable(vr::NOISE_SEED).unwrap();
         assert_eq!(seed.variability, Variability::Fixed);
         let mut values = Values::start(&MODEL_INFO);
-        values[NOISESEED] = -1;
+        values[NOISE_SEED] = -1;
         assert_eq!(parameters_from(&values).noise.seed, u64::MAX);
         let mut i = Instance::<EhaPlantModel>::new("t", None, false).unwrap();
         let mut g = [0.0; 5];
@@ -544,7 +573,8 @@ mod tests {
         // the paper's nominal model implies) the calculated parameters are Table 1's.
         i.get_float64(&[vr::V_C], &mut g[..1]).unwrap();
         assert!(g[0] > 0.5 * 7.854e-3 * 1.05, "default V_c = {}", g[0]);
-        i.set_float64(&[vr::DEADVOLUME], &[0.4 * 7.854e-3]).unwrap();
+        i.set_float64(&[vr::DEAD_VOLUME], &[0.4 * 7.854e-3])
+            .unwrap();
         i.get_float64(&[vr::M_P, vr::V_C, vr::A1, vr::A2, vr::B], &mut g)
             .unwrap();
         assert_eq!(g[0], 1300.0);
@@ -554,7 +584,7 @@ mod tests {
         assert!((g[3] + 91.673).abs() < 1e-3, "a2 = {}", g[3]);
         assert!((g[4] - 591.52).abs() < 0.01, "b = {}", g[4]);
         assert_eq!(
-            MODEL_INFO.variable(vr::NOISEENABLED).unwrap().start,
+            MODEL_INFO.variable(vr::NOISE_ENABLED).unwrap().start,
             Some(Start::Boolean(false))
         );
     }

@@ -7,7 +7,7 @@
 //! `TrapezoidReference.toml` (the one source of truth) and in the generated `README.md` beside it.
 pub mod model;
 
-pub use model::*;
+pub use model::{parameters_from, vr, Parameters, TrapezoidReferenceModel, MODEL_INFO};
 
 #[cfg(feature = "fmi3")]
 fmi_export::export_fmi3!(crate::model::TrapezoidReferenceModel);

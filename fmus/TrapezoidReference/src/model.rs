@@ -34,10 +34,10 @@ pub fn parameters_from(values: &Values) -> ReferenceParameters {
         bottom: values[BOTTOM],
         stroke: values[STROKE],
         period: values[PERIOD],
-        start_dwell: values[STARTDWELL],
-        move_time: values[MOVETIME],
-        accel_time: values[ACCELTIME],
-        top_dwell: values[TOPDWELL],
+        start_dwell: values[START_DWELL],
+        move_time: values[MOVE_TIME],
+        accel_time: values[ACCEL_TIME],
+        top_dwell: values[TOP_DWELL],
     }
 }
 
@@ -214,7 +214,7 @@ mod tests {
     #[test]
     fn inconsistent_parameters_are_refused_naming_the_fmu_variables() {
         let mut i = Instance::<TrapezoidReferenceModel>::new("t", None, false).unwrap();
-        i.set_float64(&[vr::ACCELTIME], &[1.5]).unwrap();
+        i.set_float64(&[vr::ACCEL_TIME], &[1.5]).unwrap();
         i.enter_initialization_mode(None, 0.0, None).unwrap();
         let e = i.exit_initialization_mode().unwrap_err();
         assert!(
