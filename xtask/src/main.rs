@@ -40,8 +40,9 @@ struct Fmu {
     package: &'static str,
 }
 
-/// Every FMU of the project, one line each (the folder is `fmus/<model name>/`).
-const FMUS: &[Fmu] = &[
+/// Every FMU of the project, one line each (the folder is `fmus/<model name>/`); every list
+/// of FMUs in xtask is read from this one (a test checks that no other names an FMU crate).
+pub(crate) const FMUS: &[Fmu] = &[
     Fmu {
         info: &keso_asmc_fmu::MODEL_INFO,
         package: "keso-asmc-fmu",
@@ -264,8 +265,8 @@ fn main() -> ExitCode {
                 .flat_map(|&v| FMUS.iter().map(move |f| (f, v)))
                 .try_for_each(|(f, v)| package(f, v).map(|p| println!("wrote {}", p.display())))
                 .and_then(|()| {
-                    let tables = [FMUS[0].info, FMUS[1].info, FMUS[2].info];
-                    ssp::write(&root().join("dist"), tables, &generation_time())
+                    let tables: Vec<&ModelInfo> = FMUS.iter().map(|f| f.info).collect();
+                    ssp::write(&root().join("dist"), &tables, &generation_time())
                 })
                 .map(|p| println!("wrote {}", p.display()))
         }
@@ -308,6 +309,39 @@ mod tests {
     fn every_generated_file_is_up_to_date() {
         if let Err(e) = generate(true) {
             panic!("{e}");
+        }
+    }
+
+    /// Adding an FMU is its folder and its line in FMUS: no other place of xtask lists the
+    /// FMU crates (the SSP's loop looks its three components up by name in FMUS).
+    #[test]
+    fn fmus_is_the_only_list_of_the_fmu_crates_in_xtask() {
+        let dir = root().join("xtask/src");
+        let mut named = Vec::new();
+        for entry in fs::read_dir(&dir).unwrap().flatten() {
+            let text = fs::read_to_string(entry.path()).unwrap();
+            let file = entry.file_name().to_string_lossy().into_owned();
+            let body = match text.find("const FMUS: &[Fmu] = &[") {
+                Some(at) => {
+                    let end = at + text[at..].find("];").unwrap();
+                    format!("{}{}", &text[..at], &text[end..])
+                }
+                None => text,
+            };
+            for (line, l) in body.lines().enumerate() {
+                if l.contains("_fmu::") || l.contains("FMUS[") {
+                    named.push(format!("{file}:{}: {l}", line + 1));
+                }
+            }
+        }
+        // The needles themselves, in this test.
+        named.retain(|l| !l.contains("l.contains("));
+        assert!(named.is_empty(), "FMUs listed outside FMUS: {named:#?}");
+        for (_, model) in ssp::COMPONENTS {
+            assert!(
+                FMUS.iter().any(|f| f.info.model_name == model),
+                "the SSP's component {model} is not in FMUS"
+            );
         }
     }
 

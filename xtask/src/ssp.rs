@@ -186,10 +186,11 @@ fn start_of(info: &ModelInfo, name: &str) -> Result<f64, String> {
 }
 
 /// Writes `<dist>/KesoAsmcLoop.ssp`: SystemStructure.ssd and the three
-/// `resources/<Name>-fmi2.fmu`, taken from `dist` (package them first).
+/// `resources/<Name>-fmi2.fmu`, taken from `dist` (package them first); `tables` are every
+/// FMU's (xtask's FMUS), the loop's three looked up by name.
 pub fn write(
     dist: &Path,
-    tables: [&ModelInfo; 3],
+    tables: &[&ModelInfo],
     generation_date_and_time: &str,
 ) -> Result<PathBuf, String> {
     let components: Vec<(&str, &ModelInfo)> = COMPONENTS

@@ -79,12 +79,8 @@ pub fn markdown_table(info: &ModelInfo) -> String {
 mod tests {
     use super::*;
 
-    fn models() -> [&'static ModelInfo; 3] {
-        [
-            &keso_asmc_fmu::MODEL_INFO,
-            &eha_plant_fmu::MODEL_INFO,
-            &trapezoid_reference_fmu::MODEL_INFO,
-        ]
+    fn models() -> impl Iterator<Item = &'static ModelInfo> {
+        crate::FMUS.iter().map(|f| f.info)
     }
 
     #[test]
