@@ -60,8 +60,9 @@ TARGETS = {
     # Issue 12, part 2 (the FMI call path): ratios to the minimal C binary of the same run.
     "set1": (4.0, "x", "<="),  # KesoAsmc fmi3SetFloat64 of one value / the minimal's
     "get1": (4.0, "x", "<="),  # KesoAsmc fmi3GetFloat64 of one value / the minimal's
-    # KesoAsmc fmi3DoStep minus one controller sample (criterion), / the minimal's fmi3DoStep
-    "step_overhead": (4.0, "x", "<="),
+    # KesoAsmc fmi3DoStep in the closed loop (timing.c `loop`) / one controller sample
+    # (criterion), both of the same run: what the FMI glue adds to the sample where it runs
+    "closed_loop_step": (1.5, "x", "<="),
     "ecos_fmi3": (100.0, "x", ">="),  # real time, one core
     "instantiate": (200e3, "ns", "<="),
     "control_sample": (60.0, "ns", "<="),  # issue 12, part 3 (Controller::new and the Riccati solve: no target)
@@ -331,12 +332,13 @@ def render_fmi(d: dict) -> str:
     row("KesoAsmc `fmi3DoStep`, h = Ts (one KESO-ASMC sample)", "controller_step", c["doStep"])
     sample = find(d.get("criterion", {}), "controller sample")
     if sample is not None:
-        t, ok = target_cells("step_overhead", (c["doStep"] - sample) / floor)
+        closed = dp["controller"]
+        t, ok = target_cells("closed_loop_step", closed / sample)
         if "criterion_from" in d:  # the sample was timed in another run, under another load
             ok = "not judged (the sample is from another run)"
-        rows.append(f"| KesoAsmc `fmi3DoStep` minus one controller sample (criterion, {fmt_time(sample)}): "
-                    f"the FMI call path | {t} | {fmt_time(c['doStep'] - sample)} | "
-                    f"{(c['doStep'] - sample) / floor:.1f}× | {ok} |")
+        rows.append(f"| KesoAsmc `fmi3DoStep` in the closed loop (`timing.c` `loop`, {fmt_time(closed)}) / one "
+                    f"controller sample (criterion, {fmt_time(sample)}), same run | {t} | "
+                    f"{closed / sample:.2f}× the sample | {closed / floor:.1f}× | {ok} |")
     row("KesoAsmc `fmi3SetFloat64` (1 value) / minimal C's", "set1", c["set1"], m["set1"])
     row("KesoAsmc `fmi3GetFloat64` (1 value) / minimal C's", "get1", c["get1"], m["get1"])
     row("EhaPlant `fmi3DoStep`, h = 1 ms, in the closed loop (DormandPrince45, default)", "plant_step", dp["plant"])

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Mutation testing (cargo-mutants, configured in .cargo/mutants.toml) over the control core
-# (crates/keso-control) and the KesoAsmc FMU glue (fmus/KesoAsmc/src/model.rs): every mutant is
-# a small change of the source (an operator swapped, a function's result replaced, ...) that the
-# tests should notice. Writes target/mutation/<run>/mutants.out/, then the compact summary
+# (crates/keso-control) and the KesoAsmc FMU glue (fmus/KesoAsmc/src/model.rs, sampling.rs,
+# advice.rs): every mutant is a small change of the source (an operator swapped, a function's
+# result replaced, ...) that the tests should notice. Writes target/mutation/<run>/mutants.out/, then the compact summary
 # docs/src/developer/mutants.json and the tables of docs/src/developer/mutation.md
 # (scripts/mutants.py; `scripts/mutants.py --check` verifies the tables, run by fmu-tests/).
 #
@@ -35,7 +35,8 @@ part_args() {
     control) args=(-p keso-control) ;;
     # The glue's tests are its own (keso-asmc-fmu) and those that load it through the C ABI
     # (fmu-test-support: tunables, hardening, misuse matrix).
-    glue) args=(-p keso-asmc-fmu -f fmus/KesoAsmc/src/model.rs
+    glue) args=(-p keso-asmc-fmu -f fmus/KesoAsmc/src/model.rs -f fmus/KesoAsmc/src/sampling.rs
+                -f fmus/KesoAsmc/src/advice.rs
                 --test-package keso-asmc-fmu --test-package fmu-test-support) ;;
     *) echo "unknown part $1 (control or glue)" >&2; exit 2 ;;
   esac

@@ -15,6 +15,8 @@ use crate::model::{
 };
 
 /// The warning of a fault episode's first sample: which inputs are bad and what happens.
+#[cold]
+#[inline(never)]
 pub(crate) fn fault_message(values: &Values) -> String {
     let limit = values[SIGNAL_LIMIT];
     let mut bad: Vec<String> = Vec::new();
@@ -87,7 +89,10 @@ pub(crate) fn advise(
     advisor.observe(c, &seen, &limits, |f| say(message(&f, c, &limits)));
 }
 
-/// A finding of the advisor as the warning that names the FMU variables to check.
+/// A finding of the advisor as the warning that names the FMU variables to check (out of
+/// the per-sample path: formatted only when an episode starts).
+#[cold]
+#[inline(never)]
 fn message(finding: &Finding, c: &Controller, limits: &AdvisorLimits) -> String {
     let config = c.config();
     let u_max = config.limits.max_command;

@@ -173,17 +173,33 @@ pub(crate) fn write_calculated(values: &mut Values, c: &Controller) {
     values[L4] = l4;
 }
 
+// The real outputs u .. e are consecutive slots of the value store (KesoAsmc.toml declares
+// them in this order), so write_outputs stores them with one bounds check.
+const _: () = assert!(
+    X1_HAT.0 == U.0 + 1
+        && X2_HAT.0 == U.0 + 2
+        && X3_HAT.0 == U.0 + 3
+        && D_HAT.0 == U.0 + 4
+        && S_HAT.0 == U.0 + 5
+        && K_S.0 == U.0 + 6
+        && K_S0.0 == U.0 + 7
+        && E.0 == U.0 + 8
+);
+
+/// The outputs of the sample the diagnostics `d` describe.
 #[inline]
 pub(crate) fn write_outputs(values: &mut Values, d: &Diagnostics) {
-    values[U] = d.command;
-    values[X1_HAT] = d.position_estimate;
-    values[X2_HAT] = d.velocity_estimate;
-    values[X3_HAT] = d.acceleration_estimate;
-    values[D_HAT] = d.disturbance_estimate;
-    values[S_HAT] = d.sliding_variable;
-    values[K_S] = d.switching_gain;
-    values[K_S0] = d.desired_switching_gain;
-    values[E] = d.tracking_error;
+    values.float64[U.0..=E.0].copy_from_slice(&[
+        d.command,
+        d.position_estimate,
+        d.velocity_estimate,
+        d.acceleration_estimate,
+        d.disturbance_estimate,
+        d.sliding_variable,
+        d.switching_gain,
+        d.desired_switching_gain,
+        d.tracking_error,
+    ]);
     values[SATURATED] = d.saturated;
     values[FAULT] = d.fault;
 }

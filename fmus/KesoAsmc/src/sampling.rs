@@ -97,9 +97,17 @@ impl Timing {
         if at_ts && self.step_warnings == 0 {
             return None; // h = Ts from the first step: as designed, nothing to say
         }
+        Some(self.changed_step(h))
+    }
+
+    /// [`Self::report_step`]'s message, out of the per-step path (the step's code stays
+    /// compact in the instruction cache: the closed loop evicts it between steps).
+    #[cold]
+    #[inline(never)]
+    fn changed_step(&mut self, h: f64) -> String {
         let mut m = step_message(h, self.nominal);
         m.push_str(self.count());
-        Some(m)
+        m
     }
 
     /// Count a warning about the timing; the last one allowed says so.
@@ -213,11 +221,7 @@ pub(crate) fn step(
     };
     let too_long = timing.follows_the_step() && h > MAX_FOLLOWED_STEP;
     if periods > MAX_SAMPLES_PER_STEP || too_long {
-        return Err(Failure::discard(format!(
-            "communicationStepSize = {h} covers {periods:e} sample periods of Ts = {ts}; at \
-             most {MAX_SAMPLES_PER_STEP:e} periods per step, and {MAX_FOLLOWED_STEP} s with \
-             Ts = 0 (split the step)"
-        )));
+        return Err(too_long_step(h, periods, ts));
     }
     // The sample of this step, if any, and the interval it closes: at the start of a whole
     // step; in a step shorter than Ts the grid instant inside it (at most one).
@@ -233,13 +237,8 @@ pub(crate) fn step(
     if let Some((_, dt)) = sample {
         if dt != c.period() {
             // On error set_period changes nothing: the step is refused, the instance as it was.
-            c.set_period(dt).map_err(|e| {
-                Failure::discard(format!(
-                    "communicationStepSize = {h}: the controller cannot be discretized for \
-                     a sample interval of {dt} s ({}); use a shorter step",
-                    config_failure(&e).message
-                ))
-            })?;
+            c.set_period(dt)
+                .map_err(|e| undiscretizable_step(h, dt, &e))?;
             rediscretized = true;
         }
     }
@@ -257,29 +256,7 @@ pub(crate) fn step(
         say(m);
     }
     if rediscretized {
-        let dt = c.period();
-        let used = c.bandwidths();
-        let config = c.config();
-        let configured = [
-            config.reference_differentiator_bandwidth,
-            config.adaptation.differentiator_bandwidth,
-        ];
-        // Reported with the step's own warning, or counted as one (jitter: bounded).
-        if used != timing.bandwidths && (counted || timing.step_warnings < STEP_CHANGES_REPORTED) {
-            let suffix = if counted { "" } else { timing.count() };
-            let mut m = String::new();
-            for (i, name) in ["w_ref", "w_s"].into_iter().enumerate() {
-                if used[i] != timing.bandwidths[i] {
-                    if !m.is_empty() {
-                        m.push_str("; ");
-                    }
-                    m.push_str(&bandwidth_message(name, configured[i], used[i], dt));
-                }
-            }
-            m.push_str(suffix);
-            say(m);
-        }
-        timing.bandwidths = used;
+        report_bandwidths(c, timing, counted, &mut say);
         write_calculated(values, c);
     }
     let mut fault_began = false;
@@ -306,4 +283,61 @@ pub(crate) fn step(
         say(advice::fault_message(values));
     }
     Ok(report)
+}
+
+/// The step refused as too long to run: the Discard's message.
+#[cold]
+#[inline(never)]
+fn too_long_step(h: f64, periods: f64, ts: f64) -> Failure {
+    Failure::discard(format!(
+        "communicationStepSize = {h} covers {periods:e} sample periods of Ts = {ts}; at \
+         most {MAX_SAMPLES_PER_STEP:e} periods per step, and {MAX_FOLLOWED_STEP} s with \
+         Ts = 0 (split the step)"
+    ))
+}
+
+/// The step refused because the controller cannot be discretized for its interval `dt`.
+#[cold]
+#[inline(never)]
+fn undiscretizable_step(h: f64, dt: f64, e: &keso_control::ConfigError) -> Failure {
+    Failure::discard(format!(
+        "communicationStepSize = {h}: the controller cannot be discretized for \
+         a sample interval of {dt} s ({}); use a shorter step",
+        config_failure(e).message
+    ))
+}
+
+/// After a re-discretization: the warning about the bandwidths now in use, when they changed
+/// (with the step's own warning, or counted as one: bounded under jitter), through `say`.
+#[cold]
+#[inline(never)]
+fn report_bandwidths(
+    c: &Controller,
+    timing: &mut Timing,
+    counted: bool,
+    say: &mut impl FnMut(String),
+) {
+    let dt = c.period();
+    let used = c.bandwidths();
+    let config = c.config();
+    let configured = [
+        config.reference_differentiator_bandwidth,
+        config.adaptation.differentiator_bandwidth,
+    ];
+    // Reported with the step's own warning, or counted as one (jitter: bounded).
+    if used != timing.bandwidths && (counted || timing.step_warnings < STEP_CHANGES_REPORTED) {
+        let suffix = if counted { "" } else { timing.count() };
+        let mut m = String::new();
+        for (i, name) in ["w_ref", "w_s"].into_iter().enumerate() {
+            if used[i] != timing.bandwidths[i] {
+                if !m.is_empty() {
+                    m.push_str("; ");
+                }
+                m.push_str(&bandwidth_message(name, configured[i], used[i], dt));
+            }
+        }
+        m.push_str(suffix);
+        say(m);
+    }
+    timing.bandwidths = used;
 }
