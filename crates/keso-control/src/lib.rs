@@ -293,6 +293,25 @@ pub struct Diagnostics {
     pub fault: bool,
 }
 
+impl Diagnostics {
+    /// The real-valued diagnostics in declaration order: u, x1_hat, x2_hat, x3_hat, d_hat,
+    /// s_hat, k_s, k_s0, e.
+    #[inline]
+    pub fn reals(&self) -> [f64; 9] {
+        [
+            self.command,
+            self.position_estimate,
+            self.velocity_estimate,
+            self.acceleration_estimate,
+            self.disturbance_estimate,
+            self.sliding_variable,
+            self.switching_gain,
+            self.desired_switching_gain,
+            self.tracking_error,
+        ]
+    }
+}
+
 /// Number of f64 words of the controller's dynamic state ([`Controller::export_state`]).
 pub const STATE_LEN: usize =
     OBSERVER_STATE_LEN + 3 + 5 + ADAPTIVE_STATE_LEN + PID_STATE_LEN + 4 + DIAGNOSTIC_LEN;
@@ -705,19 +724,8 @@ impl Controller {
             flag(self.needs_reference_seed),
         ]);
         let d = &self.diagnostics;
-        w.put(&[
-            d.command,
-            d.position_estimate,
-            d.velocity_estimate,
-            d.acceleration_estimate,
-            d.disturbance_estimate,
-            d.sliding_variable,
-            d.switching_gain,
-            d.desired_switching_gain,
-            d.tracking_error,
-            flag(d.saturated),
-            flag(d.fault),
-        ]);
+        w.put(&d.reals());
+        w.put(&[flag(d.saturated), flag(d.fault)]);
     }
 
     /// Restore the words of [`Self::export_state`]; refuses a wrong length, non-finite words

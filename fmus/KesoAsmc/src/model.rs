@@ -174,7 +174,8 @@ pub(crate) fn write_calculated(values: &mut Values, c: &Controller) {
 }
 
 // The real outputs u .. e are consecutive slots of the value store (KesoAsmc.toml declares
-// them in this order), so write_outputs stores them with one bounds check.
+// them in the order of `Diagnostics::reals`), so write_outputs stores them with one bounds
+// check.
 const _: () = assert!(
     X1_HAT.0 == U.0 + 1
         && X2_HAT.0 == U.0 + 2
@@ -189,17 +190,7 @@ const _: () = assert!(
 /// The outputs of the sample the diagnostics `d` describe.
 #[inline]
 pub(crate) fn write_outputs(values: &mut Values, d: &Diagnostics) {
-    values.float64[U.0..=E.0].copy_from_slice(&[
-        d.command,
-        d.position_estimate,
-        d.velocity_estimate,
-        d.acceleration_estimate,
-        d.disturbance_estimate,
-        d.sliding_variable,
-        d.switching_gain,
-        d.desired_switching_gain,
-        d.tracking_error,
-    ]);
+    values.float64[U.0..=E.0].copy_from_slice(&d.reals());
     values[SATURATED] = d.saturated;
     values[FAULT] = d.fault;
 }
