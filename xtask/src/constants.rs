@@ -5,13 +5,31 @@
 /// Every constant the docs quote, with its value as Rust prints it (a JSON number).
 fn table() -> [(&'static str, String); 7] {
     [
-        ("MAX_SAMPLES_PER_STEP", keso_asmc_fmu::MAX_SAMPLES_PER_STEP.to_string()),
-        ("STEP_CHANGES_REPORTED", keso_asmc_fmu::STEP_CHANGES_REPORTED.to_string()),
-        ("MAX_SUBSTEPS_PER_STEP", eha_plant_fmu::MAX_SUBSTEPS_PER_STEP.to_string()),
-        ("MAX_ADAPTIVE_STEP", eha_plant_fmu::MAX_ADAPTIVE_STEP.to_string()),
+        (
+            "MAX_SAMPLES_PER_STEP",
+            keso_asmc_fmu::MAX_SAMPLES_PER_STEP.to_string(),
+        ),
+        (
+            "STEP_CHANGES_REPORTED",
+            keso_asmc_fmu::STEP_CHANGES_REPORTED.to_string(),
+        ),
+        (
+            "MAX_SUBSTEPS_PER_STEP",
+            eha_plant_fmu::MAX_SUBSTEPS_PER_STEP.to_string(),
+        ),
+        (
+            "MAX_ADAPTIVE_STEP",
+            eha_plant_fmu::MAX_ADAPTIVE_STEP.to_string(),
+        ),
         ("MAX_STEPS", eha_plant::integrator::MAX_STEPS.to_string()),
-        ("SAMPLE_TOLERANCE", fmi_export::clock::SAMPLE_TOLERANCE.to_string()),
-        ("TIME_TOLERANCE", fmi_export::instance::TIME_TOLERANCE.to_string()),
+        (
+            "SAMPLE_TOLERANCE",
+            fmi_export::clock::SAMPLE_TOLERANCE.to_string(),
+        ),
+        (
+            "TIME_TOLERANCE",
+            fmi_export::instance::TIME_TOLERANCE.to_string(),
+        ),
     ]
 }
 

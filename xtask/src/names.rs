@@ -123,7 +123,8 @@ fn classify(span: &str) -> Option<Named> {
         && !span.starts_with("..")
         && !span.starts_with('/')
     {
-        return Some(Named::Path(span.trim_end_matches('/').to_string()));
+        let path = span.strip_prefix("./").unwrap_or(span);
+        return Some(Named::Path(path.trim_end_matches('/').to_string()));
     }
     let bare = span
         .trim_end_matches("()")
@@ -312,6 +313,10 @@ mod tests {
             Some(Named::Path("crates/fmi-export/src/ffi.rs".into()))
         );
         assert_eq!(classify("ffi.rs"), Some(Named::Path("ffi.rs".into())));
+        assert_eq!(
+            classify("./scripts/run.sh"),
+            Some(Named::Path("scripts/run.sh".into()))
+        );
         assert_eq!(
             classify("fmus/<Name>/"),
             Some(Named::Path("fmus/<Name>".into()))
