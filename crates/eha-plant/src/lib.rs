@@ -106,6 +106,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod designs;
 pub mod integrator;
 mod model;
 pub mod noise;
