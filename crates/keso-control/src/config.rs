@@ -37,6 +37,13 @@ pub enum SwitchingFunction {
     Sign,
     /// sat(s_hat / width): a boundary layer of the given width [m/s^2] for chattering-free use.
     BoundaryLayer { width: f64 },
+    /// A boundary layer whose width follows the gain: width = `periods` k_s Ts [m/s^2], the
+    /// distance s_hat moves in `periods` samples under the full switching action (beyond the
+    /// paper). Inside it the law is the linear feedback s_hat / (`periods` Ts), whatever k_s:
+    /// with sgn a discrete law chatters in a band of about k_s Ts anyway, and a fixed width
+    /// makes the loop gain k_s / width grow with k_s (past 2 / Ts it is unstable); here k_s
+    /// only sets how large an uncertainty the layer can hold, which is what (16) asks of it.
+    ScaledBoundaryLayer { periods: f64 },
 }
 
 /// Where the reference derivatives x_d', x_d'', x_d''' come from (Section III.B, eq. (15)).
@@ -63,6 +70,23 @@ pub struct ObserverConfig {
     pub prefilter_cutoff_hz: Option<f64>,
 }
 
+/// Where the adaptive law takes its estimate of the uncertainty |S_c A X~ + S_c B d~| in the
+/// desired gain k_s0 of eq. (19).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum UncertaintyEstimate {
+    /// Eq. (19) in the paired discrete form: the rate of s_hat over each sample plus the
+    /// switching action delivered over it, filtered by a tracking differentiator of bandwidth
+    /// [`AdaptationConfig::differentiator_bandwidth`] (see [`crate::smc::AdaptiveGain`]).
+    #[default]
+    SlidingRate,
+    /// From KESO's extended state instead of s_hat: the disturbance estimate lags a changing
+    /// disturbance by the observer's lag tau_d (steady error of d_hat for a ramp in d, from the
+    /// observer's own matrices), so b tau_d |d_hat'| estimates the S_c B d~ term of (16) without
+    /// differentiating s_hat and without a bandwidth of its own (beyond the paper; see
+    /// [`crate::smc::AdaptiveGain::update_from_disturbance`]).
+    DisturbanceLag,
+}
+
 /// Adaptive switching-gain settings, eqs. (19)-(20).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptationConfig {
@@ -82,6 +106,8 @@ pub struct AdaptationConfig {
     /// the paired discrete form; for comparison only: it winds k_s up to k_max (see
     /// [`crate::smc::AdaptiveGain`]).
     pub literal_desired_gain: bool,
+    /// The uncertainty estimate of k_s0 (default: the paired sliding rate of eq. (19)).
+    pub uncertainty_estimate: UncertaintyEstimate,
 }
 
 /// PID baseline settings (Section IV.D.2).

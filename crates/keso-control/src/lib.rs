@@ -50,7 +50,7 @@ use nalgebra::SVector;
 
 pub use config::{
     ActuatorLimits, AdaptationConfig, ControllerConfig, ControllerKind, ObserverConfig,
-    ObserverKind, PidConfig, ReferenceDerivatives, SwitchingFunction,
+    ObserverKind, PidConfig, ReferenceDerivatives, SwitchingFunction, UncertaintyEstimate,
 };
 pub use error::{ConfigError, StateError};
 pub use observer::ExtendedStateObserver;
@@ -84,6 +84,7 @@ impl Default for AdaptationConfig {
             max_gain: 8000.0,
             differentiator_bandwidth: 100.0,
             literal_desired_gain: false,
+            uncertainty_estimate: UncertaintyEstimate::SlidingRate,
         }
     }
 }
@@ -349,7 +350,8 @@ impl Controller {
             differentiator_bandwidth: w_s,
             ..config.adaptation
         };
-        let adaptive = AdaptiveGain::new(&adaptation, period)?;
+        let adaptive = AdaptiveGain::new(&adaptation, period)?
+            .with_disturbance_lag(plant.b * observer.disturbance_lag(period));
         let pid = Pid::new(&config.pid, period)?;
         let mut controller = Self {
             config: *config,
@@ -543,16 +545,26 @@ impl Controller {
                     self.surface
                         .equivalent_command(reference_term, model_term, disturbance);
                 let gain = if kind == ControllerKind::AdaptiveSmc {
-                    self.adaptive.update(
-                        sliding,
-                        &self.config.switching,
-                        self.config.adaptation.literal_desired_gain,
-                    );
+                    match self.config.adaptation.uncertainty_estimate {
+                        UncertaintyEstimate::SlidingRate => self.adaptive.update(
+                            sliding,
+                            &self.config.switching,
+                            self.config.adaptation.literal_desired_gain,
+                        ),
+                        UncertaintyEstimate::DisturbanceLag => {
+                            self.adaptive.update_from_disturbance(sliding, disturbance)
+                        }
+                    }
                     self.adaptive.gain()
                 } else {
                     self.config.fixed_switching_gain
                 };
-                let action = gain * self.config.switching.apply(sliding);
+                let action = gain
+                    * self
+                        .config
+                        .switching
+                        .for_gain(gain, self.period)
+                        .apply(sliding);
                 (self.surface.command(equivalent, action), equivalent)
             }
         };

@@ -265,6 +265,18 @@ impl ExtendedStateObserver {
         self.previous_measurement = measurement;
     }
 
+    /// The lag tau_d [s] of the disturbance estimate behind a disturbance that ramps: for
+    /// d' = w constant (and the plant equal to the nominal model), the estimation error settles
+    /// at e = (I - Phi)^-1 (-w Ts e_4) (the fourth state integrates w over each sample and the
+    /// observer's error obeys e_k = Phi e_(k-1) + that increment), so d~ = -tau_d w with
+    /// tau_d = Ts [(I - Phi)^-1]_(4,4). Computed from the discretization for `period`, so it
+    /// holds for every observer kind; for the integrator-chain LESO it is the lag of f_hat.
+    pub fn disturbance_lag(&self, period: f64) -> f64 {
+        (Matrix4::identity() - self.phi)
+            .try_inverse()
+            .map_or(0.0, |m| (m[(3, 3)] * period).abs())
+    }
+
     /// The observer gain (K of eq. (10), L of a LESO, or the discrete filter gain).
     pub fn gain(&self) -> [f64; 4] {
         [self.gain[0], self.gain[1], self.gain[2], self.gain[3]]

@@ -1,6 +1,6 @@
 //! Sliding-mode law (15) and the adaptive switching gain (19)-(20) of Section III.B.
 
-use super::config::{AdaptationConfig, SwitchingFunction};
+use super::config::{AdaptationConfig, SwitchingFunction, UncertaintyEstimate};
 use super::error::{non_negative, positive, ConfigError};
 use super::filters::TrackingDifferentiator;
 use super::plant::NominalPlant;
@@ -11,6 +11,27 @@ impl SwitchingFunction {
         match *self {
             Self::Sign => Ok(()),
             Self::BoundaryLayer { width } => positive("boundary_layer_width", width).map(|_| ()),
+            Self::ScaledBoundaryLayer { periods } => {
+                positive("boundary_layer_periods", periods).map(|_| ())
+            }
+        }
+    }
+
+    /// The switching function in force with gain k_s at the sample interval `period`: a
+    /// [`Self::ScaledBoundaryLayer`] becomes the layer of width `periods` k_s Ts (sgn for
+    /// k_s = 0); the others are returned unchanged.
+    #[inline]
+    pub fn for_gain(&self, gain: f64, period: f64) -> Self {
+        match *self {
+            Self::ScaledBoundaryLayer { periods } => {
+                let width = periods * gain * period;
+                if width > 0.0 {
+                    Self::BoundaryLayer { width }
+                } else {
+                    Self::Sign
+                }
+            }
+            other => other,
         }
     }
 
@@ -28,6 +49,8 @@ impl SwitchingFunction {
                 }
             }
             Self::BoundaryLayer { width } => (s / width).clamp(-1.0, 1.0),
+            // Without a gain the width is unknown: the sign (see `for_gain`).
+            Self::ScaledBoundaryLayer { .. } => Self::Sign.apply(s),
         }
     }
 }
@@ -149,6 +172,9 @@ pub struct AdaptiveGain {
     previous_sliding: f64,
     previous_action: f64,
     has_previous: bool,
+    /// b tau_d [m/s^3 per V/s] of [`UncertaintyEstimate::DisturbanceLag`].
+    disturbance_lag_gain: f64,
+    previous_disturbance: f64,
 }
 
 /// Number of f64 words of [`AdaptiveGain`]'s dynamic state.
@@ -172,7 +198,36 @@ impl AdaptiveGain {
             previous_sliding: 0.0,
             previous_action: 0.0,
             has_previous: false,
+            disturbance_lag_gain: 0.0,
+            previous_disturbance: 0.0,
         })
+    }
+
+    /// Set b tau_d, the uncertainty per unit rate of d_hat, for
+    /// [`UncertaintyEstimate::DisturbanceLag`] (the controller computes it from its observer:
+    /// [`crate::ExtendedStateObserver::disturbance_lag`]).
+    pub fn with_disturbance_lag(mut self, gain: f64) -> Self {
+        self.disturbance_lag_gain = if gain.is_finite() { gain.abs() } else { 0.0 };
+        self
+    }
+
+    /// Update with this sample's s_hat and d_hat, [`UncertaintyEstimate::DisturbanceLag`]:
+    /// k_s0 = b tau_d |d_hat_k - d_hat_(k-1)| / Ts + k_b, then eq. (20) as in [`Self::update`].
+    ///
+    /// Why: (16) asks k_s to exceed |S_c A X~ + S_c B d~|. While the disturbance moves at rate
+    /// d', a linear observer's d_hat trails it by tau_d d' (its steady error for a ramp), so
+    /// b tau_d |d_hat'| is the S_c B d~ part of that bound, read from the extended state of
+    /// (9) instead of the rate of s_hat. It needs no differentiator of s_hat and no filter
+    /// bandwidth: the observer already is the filter, and tau_d comes from its gain (Q/R).
+    #[inline]
+    pub fn update_from_disturbance(&mut self, sliding: f64, disturbance: f64) {
+        let rate = if self.has_previous {
+            (disturbance - self.previous_disturbance) / self.period
+        } else {
+            0.0
+        };
+        self.previous_disturbance = disturbance;
+        self.adapt(self.disturbance_lag_gain * rate.abs(), sliding);
     }
 
     /// The switching gain k_s to use at this sample [m/s^3].
@@ -191,17 +246,23 @@ impl AdaptiveGain {
     /// paper's form (19) with today's action, kept only to show why it is not the default.
     #[inline]
     pub fn update(&mut self, sliding: f64, switching: &SwitchingFunction, literal: bool) {
-        let c = &self.config;
         let delta = if literal {
             let rate = self.differentiator.step(sliding)[1];
-            rate + self.gain * switching.apply(sliding)
+            rate + self.gain * switching.for_gain(self.gain, self.period).apply(sliding)
         } else if self.has_previous {
             let raw = (sliding - self.previous_sliding) / self.period + self.previous_action;
             self.differentiator.step(raw)[0]
         } else {
             self.differentiator.state()[0]
         };
-        self.desired_gain = delta.abs() + c.base_gain;
+        self.adapt(delta.abs(), sliding);
+    }
+
+    /// k_s0 = uncertainty + k_b (19), then one explicit Euler step of (20) over Ts, clamped.
+    #[inline]
+    fn adapt(&mut self, uncertainty: f64, sliding: f64) {
+        let c = &self.config;
+        self.desired_gain = uncertainty + c.base_gain;
         let difference = self.desired_gain - self.gain;
         let rate = if difference < 0.0 {
             -c.rate_constant + c.rate_proportional * difference
@@ -237,6 +298,13 @@ impl AdaptiveGain {
         self.has_previous = false;
     }
 
+    fn previous_word(&self) -> f64 {
+        match self.config.uncertainty_estimate {
+            UncertaintyEstimate::SlidingRate => self.previous_action,
+            UncertaintyEstimate::DisturbanceLag => self.previous_disturbance,
+        }
+    }
+
     pub fn export(&self) -> [f64; ADAPTIVE_STATE_LEN] {
         let d = self.differentiator.state();
         [
@@ -246,7 +314,9 @@ impl AdaptiveGain {
             d[1],
             self.differentiator.previous_input(),
             self.previous_sliding,
-            self.previous_action,
+            // Word 6: the previous delivered action, or the previous d_hat for
+            // DisturbanceLag (which does not use the action).
+            self.previous_word(),
             f64::from(u8::from(self.has_previous)),
         ]
     }
@@ -257,7 +327,10 @@ impl AdaptiveGain {
         self.differentiator
             .set_state(nalgebra::SVector::<f64, 2>::new(w[2], w[3]), w[4]);
         self.previous_sliding = w[5];
-        self.previous_action = w[6];
+        match self.config.uncertainty_estimate {
+            UncertaintyEstimate::SlidingRate => self.previous_action = w[6],
+            UncertaintyEstimate::DisturbanceLag => self.previous_disturbance = w[6],
+        }
         self.has_previous = w[7] != 0.0;
     }
 }

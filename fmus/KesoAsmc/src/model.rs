@@ -155,6 +155,7 @@ pub fn config_from(values: &Values) -> Result<ControllerConfig, Failure> {
             max_gain: v[K_MAX],
             differentiator_bandwidth: v[W_S],
             literal_desired_gain: v[LITERALEQ19],
+            ..AdaptationConfig::default()
         },
         pid: PidConfig {
             proportional: v[K_P],

@@ -1,0 +1,159 @@
+//! The two options beyond the paper's (19) that the design study (issue 21) measures, each off
+//! by default: the uncertainty estimate from KESO's extended state
+//! ([`UncertaintyEstimate::DisturbanceLag`]) and the boundary layer whose width follows the
+//! gain ([`SwitchingFunction::ScaledBoundaryLayer`]).
+
+use keso_control::observer::extended_system;
+use keso_control::smc::AdaptiveGain;
+use keso_control::{
+    AdaptationConfig, Controller, ControllerConfig, ExtendedStateObserver, ObserverConfig,
+    PlantModel, SwitchingFunction, UncertaintyEstimate,
+};
+
+const TS: f64 = 1e-3;
+
+fn lag_config() -> AdaptationConfig {
+    AdaptationConfig {
+        uncertainty_estimate: UncertaintyEstimate::DisturbanceLag,
+        ..AdaptationConfig::default()
+    }
+}
+
+#[test]
+fn the_defaults_keep_the_paired_sliding_rate_and_the_fixed_layer() {
+    let c = ControllerConfig::default();
+    assert_eq!(
+        c.adaptation.uncertainty_estimate,
+        UncertaintyEstimate::SlidingRate
+    );
+    assert_eq!(c.switching, SwitchingFunction::BoundaryLayer { width: 0.5 });
+}
+
+#[test]
+fn with_the_disturbance_lag_k_s0_is_b_tau_d_times_the_rate_of_d_hat_plus_k_b() {
+    let c = lag_config();
+    let mut a = AdaptiveGain::new(&c, TS).unwrap().with_disturbance_lag(2.0);
+    a.update_from_disturbance(0.1, 0.5);
+    assert_eq!(
+        a.desired_gain(),
+        c.base_gain,
+        "nothing to pair on the first sample"
+    );
+    a.record_action(123.0); // the delivered action plays no part in this estimate
+    a.update_from_disturbance(0.1, 0.49);
+    // |d_hat'| = 0.01 V / 1 ms = 10 V/s, times b tau_d = 2.
+    assert!(
+        (a.desired_gain() - (c.base_gain + 20.0)).abs() < 1e-9,
+        "{}",
+        a.desired_gain()
+    );
+    a.record_action(-50.0);
+    a.update_from_disturbance(0.1, 0.49);
+    assert_eq!(
+        a.desired_gain(),
+        c.base_gain,
+        "a constant d_hat is no uncertainty"
+    );
+}
+
+#[test]
+fn after_an_interruption_the_disturbance_lag_pairs_nothing() {
+    let c = lag_config();
+    let mut a = AdaptiveGain::new(&c, TS).unwrap().with_disturbance_lag(2.0);
+    a.update_from_disturbance(0.0, 0.0);
+    a.record_action(0.0);
+    a.interrupt();
+    a.update_from_disturbance(0.0, 5.0);
+    assert_eq!(a.desired_gain(), c.base_gain);
+}
+
+#[test]
+fn the_exported_state_carries_the_previous_d_hat_of_the_disturbance_lag() {
+    let c = lag_config();
+    let mut a = AdaptiveGain::new(&c, TS).unwrap().with_disturbance_lag(3.0);
+    a.update_from_disturbance(0.2, 1.0);
+    a.record_action(7.0);
+    let mut b = AdaptiveGain::new(&c, TS).unwrap().with_disturbance_lag(3.0);
+    b.import(a.export());
+    a.update_from_disturbance(0.2, 1.002);
+    b.update_from_disturbance(0.2, 1.002);
+    assert_eq!(a.desired_gain(), b.desired_gain());
+    assert!((a.desired_gain() - (c.base_gain + 6.0)).abs() < 1e-9);
+}
+
+#[test]
+fn the_disturbance_lag_of_keso_is_its_continuous_steady_error_for_a_ramp() {
+    // d~ = -tau_d w for d' = w: continuous tau_d = -[(A - K C)^-1]_(4,4).
+    let plant = PlantModel::default().nominal().unwrap();
+    let config = ObserverConfig::default();
+    let observer = ExtendedStateObserver::new(&config, &plant, TS).unwrap();
+    let (a, _, c) = extended_system(&plant);
+    let k = nalgebra::Vector4::from(observer.gain());
+    let continuous = -(a - k * c).try_inverse().unwrap()[(3, 3)];
+    let lag = observer.disturbance_lag(TS);
+    assert!(continuous > 0.0);
+    assert!(
+        (lag / continuous - 1.0).abs() < 0.02,
+        "{lag} s against {continuous} s"
+    );
+    // A slower observer (larger R) lags more.
+    let slow = ExtendedStateObserver::new(
+        &ObserverConfig {
+            measurement_noise_variance: 1e-7,
+            ..config
+        },
+        &plant,
+        TS,
+    )
+    .unwrap();
+    assert!(slow.disturbance_lag(TS) > 2.0 * lag);
+}
+
+#[test]
+fn the_scaled_layer_is_periods_k_s_ts_wide_so_inside_it_the_action_does_not_depend_on_k_s() {
+    let scaled = SwitchingFunction::ScaledBoundaryLayer { periods: 2.0 };
+    assert_eq!(
+        scaled.for_gain(500.0, TS),
+        SwitchingFunction::BoundaryLayer { width: 1.0 }
+    );
+    assert_eq!(scaled.for_gain(0.0, TS), SwitchingFunction::Sign);
+    let s = 0.1;
+    for gain in [200.0, 500.0, 3000.0] {
+        let action = gain * scaled.for_gain(gain, TS).apply(s);
+        assert!(
+            (action - s / (2.0 * TS)).abs() < 1e-9,
+            "k_s {gain}: {action}"
+        );
+    }
+    // Outside the layer the action is the full k_s.
+    assert_eq!(200.0 * scaled.for_gain(200.0, TS).apply(1.0), 200.0);
+    // The other functions pass through unchanged.
+    let fixed = SwitchingFunction::BoundaryLayer { width: 0.5 };
+    assert_eq!(fixed.for_gain(500.0, TS), fixed);
+    assert!(SwitchingFunction::ScaledBoundaryLayer { periods: 0.0 }
+        .validate()
+        .is_err());
+}
+
+#[test]
+fn a_controller_with_both_options_runs_and_its_gain_rises_above_k_b_when_d_hat_moves() {
+    let config = ControllerConfig {
+        switching: SwitchingFunction::ScaledBoundaryLayer { periods: 2.0 },
+        adaptation: lag_config(),
+        ..ControllerConfig::default()
+    };
+    let mut controller = Controller::new(&config).unwrap();
+    let mut peak = 0.0f64;
+    for k in 0..2000 {
+        // A measurement that runs away from the model: d_hat has to move.
+        let y = 1e-3 * (k as f64 * TS).powi(2);
+        let u = controller.step(&keso_control::Measurement {
+            y,
+            reference: keso_control::Reference::position(0.0),
+            known_state: None,
+        });
+        assert!(u.is_finite());
+        peak = peak.max(controller.diagnostics().switching_gain);
+    }
+    assert!(peak > config.adaptation.base_gain, "peak k_s {peak}");
+}
