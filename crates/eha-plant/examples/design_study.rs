@@ -181,7 +181,7 @@ struct Run {
     mae_early: f64,
     /// Share of samples with |u| at u_max over the run.
     saturated: f64,
-    /// Time at k_max [s].
+    /// Time at k_max after the first cycle [s].
     pinned: f64,
     /// Peak k_s over cycles 3-4.
     peak_gain: f64,
@@ -264,7 +264,10 @@ fn run(design: &Design, config: &ControllerConfig, known: bool, noise: bool, cyc
         if u.abs() >= u_max * (1.0 - 1e-9) {
             saturated += 1;
         }
+        // Pinned: at k_max after the first cycle (a start-up cap, as in the paper's Fig. 13,
+        // is not pinned).
         if config.controller == ControllerKind::AdaptiveSmc
+            && t >= period
             && controller.diagnostics().switching_gain >= cap
         {
             pinned += 1;
@@ -487,6 +490,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut settings = Settings::default();
     let mut set = "training".to_string();
     let (mut search, mut seed, mut estimate_share) = (0usize, 1u64, 0.0);
+    let (mut switch_kind, mut k_b_max) = (None, 600.0);
     for arg in std::env::args().skip(1) {
         let (name, value) = arg
             .split_once('=')
@@ -497,6 +501,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "seed" => seed = value.parse()?,
             // The share of search candidates with the DisturbanceLag estimate.
             "estimate_share" => estimate_share = value.parse()?,
+            // Search one switching function only: 0 sgn, 1 fixed layer, 2 scaled layer.
+            "switch_kind" => switch_kind = Some(value.parse::<f64>()?),
+            "k_b_max" => k_b_max = value.parse()?,
             _ => settings.set(name, value.parse()?)?,
         }
     }
@@ -544,11 +551,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut random = Random(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
     let mut best: Option<(f64, Settings)> = None;
     for i in 0..search {
-        let switching = random.next();
+        let mut switching = random.next();
+        if let Some(kind) = switch_kind {
+            switching = (kind + 0.5) / 3.0;
+        }
+        let estimate_draw = random.next();
         let candidate = Settings {
             lambda_per_mode: Some(random.log_uniform(0.2, 2.0)),
             w_s_per_lambda: Some(random.log_uniform(0.5, 30.0)),
-            k_b: Some(random.log_uniform(50.0, 600.0)),
+            k_b: Some(random.log_uniform(50.0, k_b_max)),
             lambda_ks: Some(random.log_uniform(20.0, 1000.0)),
             lambda_ac: Some(random.log_uniform(5.0, 1000.0)),
             boundary_layer: Some(if switching < 1.0 / 3.0 {
@@ -557,7 +568,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 random.log_uniform(0.05, 2.0)
             }),
             layer_periods: (switching >= 2.0 / 3.0).then(|| random.log_uniform(0.5, 4.0)),
-            estimate: Some(if random.next() < estimate_share {
+            estimate: Some(if estimate_draw < estimate_share {
                 1.0
             } else {
                 0.0

@@ -1,6 +1,7 @@
 //! Controller configuration: every tunable number of the paper, with the
 //! paper's values as defaults where it gives them.
 
+use super::error::ConfigError;
 use super::plant::PlantModel;
 
 /// Which observer estimates x1, x2, x3 and the lumped disturbance d (Section III.A, IV.B).
@@ -164,4 +165,47 @@ pub struct ControllerConfig {
     pub reference_differentiator_bandwidth: f64,
     /// Any |y| or |x_d| (or derivative) above this is treated as a faulty signal, like NaN.
     pub signal_limit: f64,
+}
+
+/// Rules that set the sliding surface (and the filter of the paired sliding-rate estimate) from
+/// the nominal model instead of fixed numbers (beyond the paper). Fixed numbers suit one plant:
+/// lambda = 40 rad/s is 0.38 of the oil column's natural frequency sqrt(-a1) on Table 1 but 0.56
+/// on a plant with half the stiffness over mass; the design study (eha-plant example
+/// `design_study`) measured the noisy-loop MAE on eight training designs (a1 from -5017 to
+/// -19566 1/s^2) best near lambda = 0.7 sqrt(-a1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantScaling {
+    /// lambda = `surface_per_mode` sqrt(-a1) [1/s].
+    pub surface_per_mode: f64,
+    /// w_s = `differentiator_per_surface` lambda, at most
+    /// [`crate::MAX_BANDWIDTH_PERIOD_PRODUCT`] / Ts; `None` keeps w_s.
+    pub differentiator_per_surface: Option<f64>,
+}
+
+impl ControllerConfig {
+    /// This configuration with lambda (and w_s) from `rules` and its own nominal model and Ts.
+    /// Refuses a model without an oil-column mode (a1 >= 0) and non-positive factors.
+    pub fn scaled_to_plant(&self, rules: &PlantScaling) -> Result<Self, ConfigError> {
+        let plant = self.plant.nominal()?;
+        super::error::positive("surface_per_mode", rules.surface_per_mode)?;
+        if plant.a1 >= 0.0 {
+            return Err(ConfigError::OutOfRange {
+                name: "a1",
+                value: plant.a1,
+                reason: "scaling to the plant needs a1 < 0 (an oil-column mode sqrt(-a1))",
+            });
+        }
+        let surface_lambda = rules.surface_per_mode * (-plant.a1).sqrt();
+        let mut adaptation = self.adaptation;
+        if let Some(factor) = rules.differentiator_per_surface {
+            super::error::positive("differentiator_per_surface", factor)?;
+            let limit = crate::MAX_BANDWIDTH_PERIOD_PRODUCT / self.sample_period;
+            adaptation.differentiator_bandwidth = (factor * surface_lambda).min(limit);
+        }
+        Ok(Self {
+            surface_lambda,
+            adaptation,
+            ..*self
+        })
+    }
 }

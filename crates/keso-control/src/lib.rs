@@ -50,7 +50,8 @@ use nalgebra::SVector;
 
 pub use config::{
     ActuatorLimits, AdaptationConfig, ControllerConfig, ControllerKind, ObserverConfig,
-    ObserverKind, PidConfig, ReferenceDerivatives, SwitchingFunction, UncertaintyEstimate,
+    ObserverKind, PidConfig, PlantScaling, ReferenceDerivatives, SwitchingFunction,
+    UncertaintyEstimate,
 };
 pub use error::{ConfigError, StateError};
 pub use observer::ExtendedStateObserver;

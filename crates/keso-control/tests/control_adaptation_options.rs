@@ -157,3 +157,57 @@ fn a_controller_with_both_options_runs_and_its_gain_rises_above_k_b_when_d_hat_m
     }
     assert!(peak > config.adaptation.base_gain, "peak k_s {peak}");
 }
+
+#[test]
+fn scaling_to_the_plant_sets_lambda_from_the_oil_column_and_caps_w_s() {
+    let base = ControllerConfig::default();
+    let rules = keso_control::PlantScaling {
+        surface_per_mode: 0.7,
+        differentiator_per_surface: Some(100.0),
+    };
+    let scaled = base.scaled_to_plant(&rules).unwrap();
+    let mode = (-base.plant.nominal().unwrap().a1).sqrt();
+    assert!((mode - 104.28).abs() < 0.01, "{mode}");
+    assert!((scaled.surface_lambda - 0.7 * mode).abs() < 1e-9);
+    // 100 lambda = 7300 rad/s is above 2 / Ts: capped.
+    assert_eq!(scaled.adaptation.differentiator_bandwidth, 2000.0);
+    Controller::new(&scaled).unwrap();
+    // Everything else is kept, and without a factor w_s is too.
+    let kept = base
+        .scaled_to_plant(&keso_control::PlantScaling {
+            differentiator_per_surface: None,
+            ..rules
+        })
+        .unwrap();
+    assert_eq!(kept.adaptation, base.adaptation);
+    assert_eq!(
+        ControllerConfig {
+            surface_lambda: base.surface_lambda,
+            ..kept
+        },
+        base
+    );
+}
+
+#[test]
+fn scaling_refuses_a_model_without_an_oil_column_mode() {
+    let config = ControllerConfig {
+        plant: PlantModel::Coefficients {
+            a1: 0.0,
+            a2: -10.0,
+            b: 500.0,
+        },
+        ..ControllerConfig::default()
+    };
+    let rules = keso_control::PlantScaling {
+        surface_per_mode: 0.7,
+        differentiator_per_surface: None,
+    };
+    let error = config.scaled_to_plant(&rules).unwrap_err();
+    assert!(error.to_string().contains("a1"), "{error}");
+    let bad = keso_control::PlantScaling {
+        surface_per_mode: -1.0,
+        ..rules
+    };
+    assert!(ControllerConfig::default().scaled_to_plant(&bad).is_err());
+}
