@@ -10,8 +10,10 @@
 //!
 //! `cargo run --release -p eha-plant --example design_study -- [set=training|held-out|all]
 //! [name=value ...]` with the controller settings `lambda`, `w_s`, `k_b`, `lambda_ks`,
-//! `lambda_ac`, `k_max`, `boundary_layer` (0 for sgn), `Q`, `R`, `w_ref`, and the rules
-//! `lambda_per_mode` (lambda = value x sqrt(-a1)), `w_s_per_lambda` (w_s = value x lambda),
+//! `lambda_ac`, `k_max`, `boundary_layer` (0 for sgn), `layer_periods` (the scaled layer),
+//! `estimate` (1: the disturbance-lag estimate), `Q`, `R`, `w_ref`, and the rules
+//! `lambda_per_mode` (lambda = value x sqrt(-a1), `ControllerConfig::scaled_to_plant`),
+//! `w_s_per_lambda` (w_s = value x lambda, with `lambda_per_mode` only),
 //! `boundary_per_lambda` (width = value x lambda^2 in m/s^2 per m of error: value is the
 //! error in m at which the layer saturates). Prints one line per design and the summary.
 //! `search=N seed=S` runs a random search of N configurations on the training set instead.
@@ -21,7 +23,7 @@ use eha_plant::reference::ReferenceTrajectory;
 use eha_plant::Plant;
 use keso_control::{
     Controller, ControllerConfig, ControllerKind, Measurement, PhysicalParameters, PlantModel,
-    Reference, ReferenceDerivatives, SwitchingFunction, UncertaintyEstimate,
+    PlantScaling, Reference, ReferenceDerivatives, SwitchingFunction, UncertaintyEstimate,
 };
 
 /// Settings beyond today's defaults; `None` keeps the default.
@@ -119,16 +121,18 @@ impl Settings {
         if let Some(v) = self.lambda {
             c.surface_lambda = v;
         }
-        if let Some(v) = self.lambda_per_mode {
-            c.surface_lambda = v * (-n.model.a1).sqrt();
-        }
-        let lambda = c.surface_lambda;
         if let Some(v) = self.w_s {
             c.adaptation.differentiator_bandwidth = v;
         }
-        if let Some(v) = self.w_s_per_lambda {
-            c.adaptation.differentiator_bandwidth = (v * lambda).min(2.0 / c.sample_period);
+        if let Some(surface_per_mode) = self.lambda_per_mode {
+            c = c
+                .scaled_to_plant(&PlantScaling {
+                    surface_per_mode,
+                    differentiator_per_surface: self.w_s_per_lambda,
+                })
+                .expect("every design has an oil-column mode");
         }
+        let lambda = c.surface_lambda;
         if let Some(v) = self.k_b {
             c.adaptation.base_gain = v;
             c.adaptation.min_gain = v;
