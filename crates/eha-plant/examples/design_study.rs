@@ -46,6 +46,9 @@ struct Settings {
     estimate: Option<f64>,
     /// [`SwitchingFunction::ScaledBoundaryLayer`] with this many periods.
     layer_periods: Option<f64>,
+    /// 1: the controller's default nominal model (Table 1, V_c = 0.5 A_p) instead of the
+    /// design's, as a user who leaves the FMU's plant parameters alone has it.
+    table1: Option<f64>,
 }
 
 impl Settings {
@@ -66,6 +69,7 @@ impl Settings {
             "w_ref" => &mut self.w_ref,
             "estimate" => &mut self.estimate,
             "layer_periods" => &mut self.layer_periods,
+            "table1" => &mut self.table1,
             _ => return Err(format!("unknown setting `{name}`")),
         };
         *slot = Some(v);
@@ -94,6 +98,7 @@ impl Settings {
         put("w_ref", self.w_ref);
         put("estimate", self.estimate);
         put("layer_periods", self.layer_periods);
+        put("table1", self.table1);
         if out.is_empty() {
             "today's defaults".into()
         } else {
@@ -118,6 +123,9 @@ impl Settings {
             ..ControllerConfig::default()
         };
         c.limits.max_command = n.max_command;
+        if self.table1 == Some(1.0) {
+            c.plant = PlantModel::default();
+        }
         if let Some(v) = self.lambda {
             c.surface_lambda = v;
         }
@@ -539,7 +547,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if d.resizing.is_empty() {
                 String::new()
             } else {
-                format!(", resized in {} steps: {}", d.resizing.len(), d.resizing.last().unwrap())
+                format!(", resized in {} steps:\n  {}", d.resizing.len(), d.resizing.join("\n  "))
             }
         );
     }
