@@ -49,6 +49,8 @@ struct Settings {
     /// 1: the controller's default nominal model (Table 1, V_c = 0.5 A_p) instead of the
     /// design's, as a user who leaves the FMU's plant parameters alone has it.
     table1: Option<f64>,
+    /// 1: the reference tracking differentiator in every run (known-state ones too).
+    differentiator_everywhere: Option<f64>,
 }
 
 impl Settings {
@@ -70,6 +72,7 @@ impl Settings {
             "estimate" => &mut self.estimate,
             "layer_periods" => &mut self.layer_periods,
             "table1" => &mut self.table1,
+            "differentiator_everywhere" => &mut self.differentiator_everywhere,
             _ => return Err(format!("unknown setting `{name}`")),
         };
         *slot = Some(v);
@@ -99,6 +102,7 @@ impl Settings {
         put("estimate", self.estimate);
         put("layer_periods", self.layer_periods);
         put("table1", self.table1);
+        put("differentiator_everywhere", self.differentiator_everywhere);
         if out.is_empty() {
             "today's defaults".into()
         } else {
@@ -123,6 +127,9 @@ impl Settings {
             ..ControllerConfig::default()
         };
         c.limits.max_command = n.max_command;
+        if self.differentiator_everywhere == Some(1.0) {
+            c.reference_derivatives = ReferenceDerivatives::TrackingDifferentiator;
+        }
         if self.table1 == Some(1.0) {
             c.plant = PlantModel::default();
         }
