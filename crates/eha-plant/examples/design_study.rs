@@ -42,7 +42,7 @@ struct Settings {
     q: Option<f64>,
     r: Option<f64>,
     w_ref: Option<f64>,
-    /// 1: [`UncertaintyEstimate::DisturbanceLag`].
+    /// 1: [`UncertaintyEstimate::DisturbanceLag`], 2: [`UncertaintyEstimate::Larger`].
     estimate: Option<f64>,
     /// [`SwitchingFunction::ScaledBoundaryLayer`] with this many periods.
     layer_periods: Option<f64>,
@@ -185,8 +185,10 @@ impl Settings {
         if let Some(periods) = self.layer_periods {
             c.switching = SwitchingFunction::ScaledBoundaryLayer { periods };
         }
-        if self.estimate == Some(1.0) {
-            c.adaptation.uncertainty_estimate = UncertaintyEstimate::DisturbanceLag;
+        match self.estimate {
+            Some(1.0) => c.adaptation.uncertainty_estimate = UncertaintyEstimate::DisturbanceLag,
+            Some(2.0) => c.adaptation.uncertainty_estimate = UncertaintyEstimate::Larger,
+            _ => {}
         }
         c
     }

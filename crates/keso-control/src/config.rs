@@ -86,6 +86,10 @@ pub enum UncertaintyEstimate {
     /// differentiating s_hat and without a bandwidth of its own (beyond the paper; see
     /// [`crate::smc::AdaptiveGain::update_from_disturbance`]).
     DisturbanceLag,
+    /// The larger of the two above (beyond the paper): the sliding rate sees what d_hat does
+    /// not (a reference corner, an unmodelled jump within a sample), the lag what the filtered
+    /// rate smooths away.
+    Larger,
 }
 
 /// Adaptive switching-gain settings, eqs. (19)-(20).

@@ -552,9 +552,20 @@ impl Controller {
                             &self.config.switching,
                             self.config.adaptation.literal_desired_gain,
                         ),
+                        // The previous sample's d_hat is the last diagnostics' (exported with
+                        // the state); after a fault or reset the gain pairs nothing anyway.
                         UncertaintyEstimate::DisturbanceLag => {
-                            self.adaptive.update_from_disturbance(sliding, disturbance)
+                            self.adaptive.update_from_disturbance(
+                                sliding,
+                                disturbance,
+                                self.diagnostics.disturbance_estimate,
+                            )
                         }
+                        UncertaintyEstimate::Larger => self.adaptive.update_from_both(
+                            sliding,
+                            disturbance,
+                            self.diagnostics.disturbance_estimate,
+                        ),
                     }
                     self.adaptive.gain()
                 } else {

@@ -1,6 +1,6 @@
 //! Sliding-mode law (15) and the adaptive switching gain (19)-(20) of Section III.B.
 
-use super::config::{AdaptationConfig, SwitchingFunction, UncertaintyEstimate};
+use super::config::{AdaptationConfig, SwitchingFunction};
 use super::error::{non_negative, positive, ConfigError};
 use super::filters::TrackingDifferentiator;
 use super::plant::NominalPlant;
@@ -174,7 +174,6 @@ pub struct AdaptiveGain {
     has_previous: bool,
     /// b tau_d [m/s^3 per V/s] of [`UncertaintyEstimate::DisturbanceLag`].
     disturbance_lag_gain: f64,
-    previous_disturbance: f64,
 }
 
 /// Number of f64 words of [`AdaptiveGain`]'s dynamic state.
@@ -199,7 +198,6 @@ impl AdaptiveGain {
             previous_action: 0.0,
             has_previous: false,
             disturbance_lag_gain: 0.0,
-            previous_disturbance: 0.0,
         })
     }
 
@@ -211,8 +209,10 @@ impl AdaptiveGain {
         self
     }
 
-    /// Update with this sample's s_hat and d_hat, [`UncertaintyEstimate::DisturbanceLag`]:
-    /// k_s0 = b tau_d |d_hat_k - d_hat_(k-1)| / Ts + k_b, then eq. (20) as in [`Self::update`].
+    /// Update with this sample's s_hat and d_hat and the previous sample's d_hat,
+    /// [`UncertaintyEstimate::DisturbanceLag`]: k_s0 = b tau_d |d_hat_k - d_hat_(k-1)| / Ts + k_b,
+    /// then eq. (20) as in [`Self::update`]. (The controller passes the d_hat of its last
+    /// diagnostics, which its state export already carries.)
     ///
     /// Why: (16) asks k_s to exceed |S_c A X~ + S_c B d~|. While the disturbance moves at rate
     /// d', a linear observer's d_hat trails it by tau_d d' (its steady error for a ramp), so
@@ -220,14 +220,43 @@ impl AdaptiveGain {
     /// (9) instead of the rate of s_hat. It needs no differentiator of s_hat and no filter
     /// bandwidth: the observer already is the filter, and tau_d comes from its gain (Q/R).
     #[inline]
-    pub fn update_from_disturbance(&mut self, sliding: f64, disturbance: f64) {
-        let rate = if self.has_previous {
-            (disturbance - self.previous_disturbance) / self.period
+    pub fn update_from_disturbance(
+        &mut self,
+        sliding: f64,
+        disturbance: f64,
+        previous_disturbance: f64,
+    ) {
+        let lag = self.lag_term(disturbance, previous_disturbance);
+        self.adapt(lag, sliding);
+    }
+
+    /// [`UncertaintyEstimate::Larger`]: the larger of the paired sliding rate of
+    /// [`Self::update`] and the disturbance lag of [`Self::update_from_disturbance`].
+    #[inline]
+    pub fn update_from_both(&mut self, sliding: f64, disturbance: f64, previous_disturbance: f64) {
+        let rate = self.paired_rate(sliding).abs();
+        let lag = self.lag_term(disturbance, previous_disturbance);
+        self.adapt(rate.max(lag), sliding);
+    }
+
+    #[inline]
+    fn lag_term(&self, disturbance: f64, previous_disturbance: f64) -> f64 {
+        if self.has_previous {
+            self.disturbance_lag_gain * ((disturbance - previous_disturbance) / self.period).abs()
         } else {
             0.0
-        };
-        self.previous_disturbance = disturbance;
-        self.adapt(self.disturbance_lag_gain * rate.abs(), sliding);
+        }
+    }
+
+    /// The paired discrete form of (19)'s uncertainty, filtered (see the type's docs).
+    #[inline]
+    fn paired_rate(&mut self, sliding: f64) -> f64 {
+        if self.has_previous {
+            let raw = (sliding - self.previous_sliding) / self.period + self.previous_action;
+            self.differentiator.step(raw)[0]
+        } else {
+            self.differentiator.state()[0]
+        }
     }
 
     /// The switching gain k_s to use at this sample [m/s^3].
@@ -249,11 +278,8 @@ impl AdaptiveGain {
         let delta = if literal {
             let rate = self.differentiator.step(sliding)[1];
             rate + self.gain * switching.for_gain(self.gain, self.period).apply(sliding)
-        } else if self.has_previous {
-            let raw = (sliding - self.previous_sliding) / self.period + self.previous_action;
-            self.differentiator.step(raw)[0]
         } else {
-            self.differentiator.state()[0]
+            self.paired_rate(sliding)
         };
         self.adapt(delta.abs(), sliding);
     }
@@ -298,13 +324,6 @@ impl AdaptiveGain {
         self.has_previous = false;
     }
 
-    fn previous_word(&self) -> f64 {
-        match self.config.uncertainty_estimate {
-            UncertaintyEstimate::SlidingRate => self.previous_action,
-            UncertaintyEstimate::DisturbanceLag => self.previous_disturbance,
-        }
-    }
-
     pub fn export(&self) -> [f64; ADAPTIVE_STATE_LEN] {
         let d = self.differentiator.state();
         [
@@ -314,9 +333,7 @@ impl AdaptiveGain {
             d[1],
             self.differentiator.previous_input(),
             self.previous_sliding,
-            // Word 6: the previous delivered action, or the previous d_hat for
-            // DisturbanceLag (which does not use the action).
-            self.previous_word(),
+            self.previous_action,
             f64::from(u8::from(self.has_previous)),
         ]
     }
@@ -327,10 +344,7 @@ impl AdaptiveGain {
         self.differentiator
             .set_state(nalgebra::SVector::<f64, 2>::new(w[2], w[3]), w[4]);
         self.previous_sliding = w[5];
-        match self.config.uncertainty_estimate {
-            UncertaintyEstimate::SlidingRate => self.previous_action = w[6],
-            UncertaintyEstimate::DisturbanceLag => self.previous_disturbance = w[6],
-        }
+        self.previous_action = w[6];
         self.has_previous = w[7] != 0.0;
     }
 }

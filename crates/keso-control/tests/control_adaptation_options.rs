@@ -33,14 +33,14 @@ fn the_defaults_keep_the_paired_sliding_rate_and_the_fixed_layer() {
 fn with_the_disturbance_lag_k_s0_is_b_tau_d_times_the_rate_of_d_hat_plus_k_b() {
     let c = lag_config();
     let mut a = AdaptiveGain::new(&c, TS).unwrap().with_disturbance_lag(2.0);
-    a.update_from_disturbance(0.1, 0.5);
+    a.update_from_disturbance(0.1, 0.5, 0.0);
     assert_eq!(
         a.desired_gain(),
         c.base_gain,
         "nothing to pair on the first sample"
     );
     a.record_action(123.0); // the delivered action plays no part in this estimate
-    a.update_from_disturbance(0.1, 0.49);
+    a.update_from_disturbance(0.1, 0.49, 0.5);
     // |d_hat'| = 0.01 V / 1 ms = 10 V/s, times b tau_d = 2.
     assert!(
         (a.desired_gain() - (c.base_gain + 20.0)).abs() < 1e-9,
@@ -48,7 +48,7 @@ fn with_the_disturbance_lag_k_s0_is_b_tau_d_times_the_rate_of_d_hat_plus_k_b() {
         a.desired_gain()
     );
     a.record_action(-50.0);
-    a.update_from_disturbance(0.1, 0.49);
+    a.update_from_disturbance(0.1, 0.49, 0.49);
     assert_eq!(
         a.desired_gain(),
         c.base_gain,
@@ -60,25 +60,70 @@ fn with_the_disturbance_lag_k_s0_is_b_tau_d_times_the_rate_of_d_hat_plus_k_b() {
 fn after_an_interruption_the_disturbance_lag_pairs_nothing() {
     let c = lag_config();
     let mut a = AdaptiveGain::new(&c, TS).unwrap().with_disturbance_lag(2.0);
-    a.update_from_disturbance(0.0, 0.0);
+    a.update_from_disturbance(0.0, 0.0, 0.0);
     a.record_action(0.0);
     a.interrupt();
-    a.update_from_disturbance(0.0, 5.0);
+    a.update_from_disturbance(0.0, 5.0, 0.0);
     assert_eq!(a.desired_gain(), c.base_gain);
 }
 
 #[test]
-fn the_exported_state_carries_the_previous_d_hat_of_the_disturbance_lag() {
-    let c = lag_config();
-    let mut a = AdaptiveGain::new(&c, TS).unwrap().with_disturbance_lag(3.0);
-    a.update_from_disturbance(0.2, 1.0);
-    a.record_action(7.0);
-    let mut b = AdaptiveGain::new(&c, TS).unwrap().with_disturbance_lag(3.0);
-    b.import(a.export());
-    a.update_from_disturbance(0.2, 1.002);
-    b.update_from_disturbance(0.2, 1.002);
-    assert_eq!(a.desired_gain(), b.desired_gain());
-    assert!((a.desired_gain() - (c.base_gain + 6.0)).abs() < 1e-9);
+fn the_larger_estimate_takes_whichever_of_the_two_is_larger() {
+    let c = AdaptationConfig {
+        uncertainty_estimate: UncertaintyEstimate::Larger,
+        ..AdaptationConfig::default()
+    };
+    let start = || {
+        let mut a = AdaptiveGain::new(&c, TS).unwrap().with_disturbance_lag(2.0);
+        a.update_from_both(0.0, 0.0, 0.0);
+        a.record_action(0.0);
+        a
+    };
+    // d_hat moves by 0.1 V in a sample (lag term 200), s_hat does not move (rate term 0).
+    let mut a = start();
+    a.update_from_both(0.0, 0.1, 0.0);
+    assert!(
+        (a.desired_gain() - (c.base_gain + 200.0)).abs() < 1e-9,
+        "{}",
+        a.desired_gain()
+    );
+    // s_hat jumps by 1 m/s^2 in a sample and d_hat stays: the sliding rate, filtered, decides.
+    let mut b = start();
+    b.update_from_both(1.0, 0.0, 0.0);
+    let mut rate_only = AdaptiveGain::new(&AdaptationConfig::default(), TS).unwrap();
+    rate_only.update(0.0, &SwitchingFunction::Sign, false);
+    rate_only.record_action(0.0);
+    rate_only.update(1.0, &SwitchingFunction::Sign, false);
+    assert!(b.desired_gain() > c.base_gain);
+    assert_eq!(b.desired_gain(), rate_only.desired_gain());
+}
+
+#[test]
+fn a_restored_controller_continues_the_disturbance_lag_exactly() {
+    let config = ControllerConfig {
+        adaptation: lag_config(),
+        ..ControllerConfig::default()
+    };
+    let mut a = Controller::new(&config).unwrap();
+    let sample = |k: usize| keso_control::Measurement {
+        y: 1e-3 * (k as f64 * TS).powi(2),
+        reference: keso_control::Reference::position(0.0),
+        known_state: None,
+    };
+    for k in 0..300 {
+        a.step(&sample(k));
+    }
+    let mut words = [0.0; keso_control::STATE_LEN];
+    a.export_state(&mut words);
+    let mut b = Controller::new(&config).unwrap();
+    b.import_state(&words).unwrap();
+    for k in 300..400 {
+        assert_eq!(a.step(&sample(k)), b.step(&sample(k)));
+        assert_eq!(
+            a.diagnostics().desired_switching_gain,
+            b.diagnostics().desired_switching_gain
+        );
+    }
 }
 
 #[test]
