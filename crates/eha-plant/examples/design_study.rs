@@ -206,6 +206,8 @@ struct Run {
     pinned: f64,
     /// Peak k_s over cycles 3-4.
     peak_gain: f64,
+    /// Total variation of u over cycles 1-2 [V].
+    variation: f64,
     failed: bool,
 }
 
@@ -218,6 +220,7 @@ fn run(design: &Design, config: &ControllerConfig, known: bool, noise: bool, cyc
         saturated: 1.0,
         pinned: 0.0,
         peak_gain: 0.0,
+        variation: f64::INFINITY,
         failed: true,
     };
     let (Ok(mut controller), Ok(mut plant), Ok(reference)) = (
@@ -243,6 +246,7 @@ fn run(design: &Design, config: &ControllerConfig, known: bool, noise: bool, cyc
     let (mut max_late, mut sum_early, mut n_early, mut saturated, mut pinned) =
         (0.0f64, 0.0, 0usize, 0usize, 0usize);
     let mut peak_gain = 0.0f64;
+    let (mut variation, mut previous_u) = (0.0f64, 0.0f64);
     let u_max = config.limits.max_command;
     let cap = 0.999 * config.adaptation.max_gain;
     for k in 0..n {
@@ -278,6 +282,7 @@ fn run(design: &Design, config: &ControllerConfig, known: bool, noise: bool, cyc
         if t < 2.0 * period - 1e-9 {
             sum_early += e;
             n_early += 1;
+            variation += (u - previous_u).abs();
         } else if t < 4.0 * period - 1e-9 {
             max_late = max_late.max(e);
             peak_gain = peak_gain.max(controller.diagnostics().switching_gain);
@@ -296,6 +301,7 @@ fn run(design: &Design, config: &ControllerConfig, known: bool, noise: bool, cyc
         if design.spring_stiffness > 0.0 {
             let _ = plant.set_external_force(design.spring_force(o.position));
         }
+        previous_u = u;
         if plant.advance(h, u).is_err() {
             return failed;
         }
@@ -306,6 +312,7 @@ fn run(design: &Design, config: &ControllerConfig, known: bool, noise: bool, cyc
         saturated: saturated as f64 / n as f64,
         pinned: pinned as f64 * h,
         peak_gain,
+        variation,
         failed: false,
     }
 }
@@ -323,6 +330,7 @@ struct Metrics {
     noisy_td: f64,
     noisy_saturated: f64,
     noisy_pinned: f64,
+    noisy_variation: f64,
     failed: bool,
 }
 
@@ -384,6 +392,7 @@ fn evaluate(design: &Design, config: &ControllerConfig) -> Metrics {
         noisy_td: nt.mae_early,
         noisy_saturated: na.saturated,
         noisy_pinned: na.pinned,
+        noisy_variation: na.variation,
         // The configuration under test: its adaptive runs (a fixed-gain comparison that fails
         // shows as inf in the table).
         failed: ka.failed || na.failed || nt.failed,
@@ -462,12 +471,12 @@ fn score(s: &Summary) -> f64 {
 
 fn print_table(designs: &[Design], new: &[Metrics], old: &[Metrics]) {
     println!(
-        "| design | known max|e| ASMC / 500 / 200 [mm] | Fig. 8 | noisy MAE ASMC / SMC [mm] | Table 3 | old ASMC MAE | new/old | TD/supplied | sat. | pinned [s] | peak k_s |"
+        "| design | known max|e| ASMC / 500 / 200 [mm] | Fig. 8 | noisy MAE ASMC / SMC [mm] | Table 3 | old ASMC MAE | new/old | TD/supplied | sat. | pinned [s] | peak k_s | TV(u) [V] |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for ((d, m), o) in designs.iter().zip(new).zip(old) {
         println!(
-            "| {} | {:.3} / {:.3} / {:.3} | {} | {:.3} / {:.3} | {} | {:.3} | {:.2} | {:.2} | {:.1} % | {:.2} | {:.0} |",
+            "| {} | {:.3} / {:.3} / {:.3} | {} | {:.3} / {:.3} | {} | {:.3} | {:.2} | {:.2} | {:.1} % | {:.2} | {:.0} | {:.0} |",
             d.name,
             m.known_asmc,
             m.known_500,
@@ -482,6 +491,7 @@ fn print_table(designs: &[Design], new: &[Metrics], old: &[Metrics]) {
             100.0 * m.noisy_saturated,
             m.known_pinned + m.noisy_pinned,
             m.known_peak_gain,
+            m.noisy_variation,
         );
     }
 }
