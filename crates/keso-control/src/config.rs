@@ -1,6 +1,7 @@
 //! Controller configuration: every tunable number of the paper, with the
 //! paper's values as defaults where it gives them.
 
+use super::error::ConfigError;
 use super::plant::PlantModel;
 
 /// Which observer estimates x1, x2, x3 and the lumped disturbance d (Section III.A, IV.B).
@@ -37,6 +38,13 @@ pub enum SwitchingFunction {
     Sign,
     /// sat(s_hat / width): a boundary layer of the given width [m/s^2] for chattering-free use.
     BoundaryLayer { width: f64 },
+    /// A boundary layer whose width follows the gain: width = `periods` k_s Ts [m/s^2], the
+    /// distance s_hat moves in `periods` samples under the full switching action (beyond the
+    /// paper). Inside it the law is the linear feedback s_hat / (`periods` Ts), whatever k_s:
+    /// with sgn a discrete law chatters in a band of about k_s Ts anyway, and a fixed width
+    /// makes the loop gain k_s / width grow with k_s (past 2 / Ts it is unstable); here k_s
+    /// only sets how large an uncertainty the layer can hold, which is what (16) asks of it.
+    ScaledBoundaryLayer { periods: f64 },
 }
 
 /// Where the reference derivatives x_d', x_d'', x_d''' come from (Section III.B, eq. (15)).
@@ -63,6 +71,27 @@ pub struct ObserverConfig {
     pub prefilter_cutoff_hz: Option<f64>,
 }
 
+/// Where the adaptive law takes its estimate of the uncertainty |S_c A X~ + S_c B d~| in the
+/// desired gain k_s0 of eq. (19).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum UncertaintyEstimate {
+    /// Eq. (19) in the paired discrete form: the rate of s_hat over each sample plus the
+    /// switching action delivered over it, filtered by a tracking differentiator of bandwidth
+    /// [`AdaptationConfig::differentiator_bandwidth`] (see [`crate::smc::AdaptiveGain`]).
+    #[default]
+    SlidingRate,
+    /// From KESO's extended state instead of s_hat: the disturbance estimate lags a changing
+    /// disturbance by the observer's lag tau_d (steady error of d_hat for a ramp in d, from the
+    /// observer's own matrices), so b tau_d |d_hat'| estimates the S_c B d~ term of (16) without
+    /// differentiating s_hat and without a bandwidth of its own (beyond the paper; see
+    /// [`crate::smc::AdaptiveGain::update_from_disturbance`]).
+    DisturbanceLag,
+    /// The larger of the two above (beyond the paper): the sliding rate sees what d_hat does
+    /// not (a reference corner, an unmodelled jump within a sample), the lag what the filtered
+    /// rate smooths away.
+    Larger,
+}
+
 /// Adaptive switching-gain settings, eqs. (19)-(20).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptationConfig {
@@ -82,6 +111,8 @@ pub struct AdaptationConfig {
     /// the paired discrete form; for comparison only: it winds k_s up to k_max (see
     /// [`crate::smc::AdaptiveGain`]).
     pub literal_desired_gain: bool,
+    /// The uncertainty estimate of k_s0 (default: the paired sliding rate of eq. (19)).
+    pub uncertainty_estimate: UncertaintyEstimate,
 }
 
 /// PID baseline settings (Section IV.D.2).
@@ -138,4 +169,47 @@ pub struct ControllerConfig {
     pub reference_differentiator_bandwidth: f64,
     /// Any |y| or |x_d| (or derivative) above this is treated as a faulty signal, like NaN.
     pub signal_limit: f64,
+}
+
+/// Rules that set the sliding surface (and the filter of the paired sliding-rate estimate) from
+/// the nominal model instead of fixed numbers (beyond the paper). Fixed numbers suit one plant:
+/// lambda = 40 rad/s is 0.38 of the oil column's natural frequency sqrt(-a1) on Table 1 but 0.56
+/// on a plant with half the stiffness over mass; the design study (eha-plant example
+/// `design_study`) measured the noisy-loop MAE on eight training designs (a1 from -5017 to
+/// -19566 1/s^2) best near lambda = 0.7 sqrt(-a1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantScaling {
+    /// lambda = `surface_per_mode` sqrt(-a1) [1/s].
+    pub surface_per_mode: f64,
+    /// w_s = `differentiator_per_surface` lambda, at most
+    /// [`crate::MAX_BANDWIDTH_PERIOD_PRODUCT`] / Ts; `None` keeps w_s.
+    pub differentiator_per_surface: Option<f64>,
+}
+
+impl ControllerConfig {
+    /// This configuration with lambda (and w_s) from `rules` and its own nominal model and Ts.
+    /// Refuses a model without an oil-column mode (a1 >= 0) and non-positive factors.
+    pub fn scaled_to_plant(&self, rules: &PlantScaling) -> Result<Self, ConfigError> {
+        let plant = self.plant.nominal()?;
+        super::error::positive("surface_per_mode", rules.surface_per_mode)?;
+        if plant.a1 >= 0.0 {
+            return Err(ConfigError::OutOfRange {
+                name: "a1",
+                value: plant.a1,
+                reason: "scaling to the plant needs a1 < 0 (an oil-column mode sqrt(-a1))",
+            });
+        }
+        let surface_lambda = rules.surface_per_mode * (-plant.a1).sqrt();
+        let mut adaptation = self.adaptation;
+        if let Some(factor) = rules.differentiator_per_surface {
+            super::error::positive("differentiator_per_surface", factor)?;
+            let limit = crate::MAX_BANDWIDTH_PERIOD_PRODUCT / self.sample_period;
+            adaptation.differentiator_bandwidth = (factor * surface_lambda).min(limit);
+        }
+        Ok(Self {
+            surface_lambda,
+            adaptation,
+            ..*self
+        })
+    }
 }

@@ -11,6 +11,27 @@ impl SwitchingFunction {
         match *self {
             Self::Sign => Ok(()),
             Self::BoundaryLayer { width } => positive("boundary_layer_width", width).map(|_| ()),
+            Self::ScaledBoundaryLayer { periods } => {
+                positive("boundary_layer_periods", periods).map(|_| ())
+            }
+        }
+    }
+
+    /// The switching function in force with gain k_s at the sample interval `period`: a
+    /// [`Self::ScaledBoundaryLayer`] becomes the layer of width `periods` k_s Ts (sgn for
+    /// k_s = 0); the others are returned unchanged.
+    #[inline]
+    pub fn for_gain(&self, gain: f64, period: f64) -> Self {
+        match *self {
+            Self::ScaledBoundaryLayer { periods } => {
+                let width = periods * gain * period;
+                if width > 0.0 {
+                    Self::BoundaryLayer { width }
+                } else {
+                    Self::Sign
+                }
+            }
+            other => other,
         }
     }
 
@@ -28,6 +49,8 @@ impl SwitchingFunction {
                 }
             }
             Self::BoundaryLayer { width } => (s / width).clamp(-1.0, 1.0),
+            // Without a gain the width is unknown: the sign (see `for_gain`).
+            Self::ScaledBoundaryLayer { .. } => Self::Sign.apply(s),
         }
     }
 }
@@ -149,6 +172,8 @@ pub struct AdaptiveGain {
     previous_sliding: f64,
     previous_action: f64,
     has_previous: bool,
+    /// b tau_d [m/s^3 per V/s] of [`UncertaintyEstimate::DisturbanceLag`].
+    disturbance_lag_gain: f64,
 }
 
 /// Number of f64 words of [`AdaptiveGain`]'s dynamic state.
@@ -172,7 +197,66 @@ impl AdaptiveGain {
             previous_sliding: 0.0,
             previous_action: 0.0,
             has_previous: false,
+            disturbance_lag_gain: 0.0,
         })
+    }
+
+    /// Set b tau_d, the uncertainty per unit rate of d_hat, for
+    /// [`UncertaintyEstimate::DisturbanceLag`] (the controller computes it from its observer:
+    /// [`crate::ExtendedStateObserver::disturbance_lag`]).
+    pub fn with_disturbance_lag(mut self, gain: f64) -> Self {
+        self.disturbance_lag_gain = if gain.is_finite() { gain.abs() } else { 0.0 };
+        self
+    }
+
+    /// Update with this sample's s_hat and d_hat and the previous sample's d_hat,
+    /// [`UncertaintyEstimate::DisturbanceLag`]: k_s0 = b tau_d |d_hat_k - d_hat_(k-1)| / Ts + k_b,
+    /// then eq. (20) as in [`Self::update`]. (The controller passes the d_hat of its last
+    /// diagnostics, which its state export already carries.)
+    ///
+    /// Why: (16) asks k_s to exceed |S_c A X~ + S_c B d~|. While the disturbance moves at rate
+    /// d', a linear observer's d_hat trails it by tau_d d' (its steady error for a ramp), so
+    /// b tau_d |d_hat'| is the S_c B d~ part of that bound, read from the extended state of
+    /// (9) instead of the rate of s_hat. It needs no differentiator of s_hat and no filter
+    /// bandwidth: the observer already is the filter, and tau_d comes from its gain (Q/R).
+    #[inline]
+    pub fn update_from_disturbance(
+        &mut self,
+        sliding: f64,
+        disturbance: f64,
+        previous_disturbance: f64,
+    ) {
+        let lag = self.lag_term(disturbance, previous_disturbance);
+        self.adapt(lag, sliding);
+    }
+
+    /// [`UncertaintyEstimate::Larger`]: the larger of the paired sliding rate of
+    /// [`Self::update`] and the disturbance lag of [`Self::update_from_disturbance`].
+    #[inline]
+    pub fn update_from_both(&mut self, sliding: f64, disturbance: f64, previous_disturbance: f64) {
+        let rate = self.paired_rate(sliding).abs();
+        let lag = self.lag_term(disturbance, previous_disturbance);
+        self.adapt(rate.max(lag), sliding);
+    }
+
+    #[inline]
+    fn lag_term(&self, disturbance: f64, previous_disturbance: f64) -> f64 {
+        if self.has_previous {
+            self.disturbance_lag_gain * ((disturbance - previous_disturbance) / self.period).abs()
+        } else {
+            0.0
+        }
+    }
+
+    /// The paired discrete form of (19)'s uncertainty, filtered (see the type's docs).
+    #[inline]
+    fn paired_rate(&mut self, sliding: f64) -> f64 {
+        if self.has_previous {
+            let raw = (sliding - self.previous_sliding) / self.period + self.previous_action;
+            self.differentiator.step(raw)[0]
+        } else {
+            self.differentiator.state()[0]
+        }
     }
 
     /// The switching gain k_s to use at this sample [m/s^3].
@@ -191,17 +275,20 @@ impl AdaptiveGain {
     /// paper's form (19) with today's action, kept only to show why it is not the default.
     #[inline]
     pub fn update(&mut self, sliding: f64, switching: &SwitchingFunction, literal: bool) {
-        let c = &self.config;
         let delta = if literal {
             let rate = self.differentiator.step(sliding)[1];
-            rate + self.gain * switching.apply(sliding)
-        } else if self.has_previous {
-            let raw = (sliding - self.previous_sliding) / self.period + self.previous_action;
-            self.differentiator.step(raw)[0]
+            rate + self.gain * switching.for_gain(self.gain, self.period).apply(sliding)
         } else {
-            self.differentiator.state()[0]
+            self.paired_rate(sliding)
         };
-        self.desired_gain = delta.abs() + c.base_gain;
+        self.adapt(delta.abs(), sliding);
+    }
+
+    /// k_s0 = uncertainty + k_b (19), then one explicit Euler step of (20) over Ts, clamped.
+    #[inline]
+    fn adapt(&mut self, uncertainty: f64, sliding: f64) {
+        let c = &self.config;
+        self.desired_gain = uncertainty + c.base_gain;
         let difference = self.desired_gain - self.gain;
         let rate = if difference < 0.0 {
             -c.rate_constant + c.rate_proportional * difference

@@ -112,6 +112,7 @@ pub fn config_of(p: &Parameters) -> ControllerConfig {
             max_gain: p.k_max,
             differentiator_bandwidth: p.w_s,
             literal_desired_gain: p.literal_eq19,
+            ..AdaptationConfig::default()
         },
         pid: PidConfig {
             proportional: p.k_p,
