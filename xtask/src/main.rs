@@ -320,7 +320,9 @@ mod tests {
     }
 
     /// Adding an FMU is its folder and its line in FMUS: no other place of xtask lists the
-    /// FMU crates (the SSP's loop looks its three components up by name in FMUS).
+    /// FMU crates' models (their `MODEL_INFO`) or picks FMUs by index into FMUS; the
+    /// SSP's loop looks its three components up by name in FMUS. Naming one FMU's constant
+    /// (the docs' contract limits in `constants.rs`) is not a list of the FMUs.
     #[test]
     fn fmus_is_the_only_list_of_the_fmu_crates_in_xtask() {
         let dir = root().join("xtask/src");
@@ -336,7 +338,7 @@ mod tests {
                 None => text,
             };
             for (line, l) in body.lines().enumerate() {
-                if l.contains("_fmu::") || l.contains("FMUS[") {
+                if l.contains("_fmu::MODEL_INFO") || l.contains("FMUS[") {
                     named.push(format!("{file}:{}: {l}", line + 1));
                 }
             }

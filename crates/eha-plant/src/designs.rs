@@ -125,7 +125,8 @@ impl Design {
             leakage_coefficient: p.leakage_coefficient,
             chamber_volume: p.effective_volume(p.mid_stroke_position),
             control_gain: p.control_gain,
-            max_command: (10.0 * COMMAND_FRACTION * p.max_pump_speed / p.control_gain).floor() / 10.0,
+            max_command: (10.0 * COMMAND_FRACTION * p.max_pump_speed / p.control_gain).floor()
+                / 10.0,
             model: p.nominal_plant(),
         }
     }

@@ -53,7 +53,8 @@ fn the_family_spans_the_scales_the_issue_asks_for() {
     assert!(lo <= 0.31 && hi >= 2.99, "area x{lo}-{hi}");
     let (lo, hi) = ratio(&|d: &Design| d.nominal().moving_mass);
     assert!(lo <= 200.0 && hi >= 5000.0, "mass {lo}-{hi}");
-    let (lo, hi) = ratio(&|d: &Design| d.plant.leakage_coefficient / calibrated.leakage_coefficient);
+    let (lo, hi) =
+        ratio(&|d: &Design| d.plant.leakage_coefficient / calibrated.leakage_coefficient);
     assert!(lo <= 0.2 && hi >= 5.0, "leakage x{lo}-{hi}");
     let (lo, hi) = ratio(&|d: &Design| d.plant.bulk_modulus / calibrated.bulk_modulus);
     assert!(lo <= 0.5 && hi >= 1.5, "beta x{lo}-{hi}");
