@@ -106,10 +106,10 @@ def test_the_guide_tables_are_what_these_runs_give(runs, loop):
 
 
 def test_the_guide_quotes_the_warning_of_the_5_ts_run_verbatim(runs):
-    # docs/src/guide/communication-step.md, "The warning": the block quote is the message the
+    # docs/src/guide/communication-step.md, "The message": the block quote is the message the
     # h = 5 Ts run logs (its numbers included: 0.005 s, 2.5 > 2, 400 rad/s), word for word.
     page = commstep.PAGE.read_text()
-    quote = page.split("## The warning", 1)[1].split("\n\n")[2]
+    quote = page.split("## The message", 1)[1].split("\n\n")[2]
     quoted = " ".join(line.removeprefix(">").strip() for line in quote.splitlines())
     (logged,) = runs[(5e-3, 1e-3)].warnings
     assert quoted == " ".join(logged.split()), quoted

@@ -259,16 +259,17 @@ def drive(f, vr, k0, n):
     return out
 
 
-def test_at_a_step_of_5_ts_the_fmi2_front_end_samples_once_per_step_warns_and_equals_fmi3(slave, both):
+def test_at_a_step_of_5_ts_the_fmi2_front_end_samples_once_per_step_logs_once_and_equals_fmi3(slave, both):
     """Issue 11 through FMI 2.0: the same glue, so h = 5 Ts gives bitwise the FMI 3.0 samples,
-    tracks (no end-stop contact), and fmi2DoStep logs the warning once; h = Ts logs none."""
+    tracks (no end-stop contact), and fmi2DoStep logs the message once; h = Ts logs none."""
     logs = {}
     rows = {}
     for h in (TS, 5 * TS):
         logged = Logged()
         ctrl = slave("KesoAsmc", 2, f"h{h}", callbacks=logged.callbacks, loggingOn=True)
         rows[h] = closed_loop(slave, both, 2, n=round(5.0 / h), h=h, controller=ctrl)
-        logs[h] = [m for (_, _, status, _, m) in logged.lines if status == 1]  # fmi2Warning
+        # The step message of a handled condition: fmi2OK, category logHandledConditions.
+        logs[h] = [m for (_, _, status, cat, m) in logged.lines if cat == "logHandledConditions" and status == 0]
     assert logs[TS] == []
     assert len(logs[5 * TS]) == 1 and "h = 5 Ts" in logs[5 * TS][0], logs[5 * TS]
     assert np.array_equal(rows[5 * TS], closed_loop(slave, both, 3, n=1000, h=5 * TS))
@@ -524,7 +525,7 @@ def test_the_fmusim_final_fmu_state_file_sequence_with_the_state_itself_freed_do
     """fmusim of the Reference FMUs (before #682) with --final-fmu-state-file ends a run with
     GetFMUState, SerializedFMUStateSize, SerializeFMUState and then FreeFMUState(S, FMUState):
     the state itself instead of a pointer to it (issue 16, point 8). The same calls on the
-    packed binary: the state is recognised, freed, a warning; the instance goes on."""
+    packed binary: the state is recognised, freed, OK; the instance goes on."""
     f = slave(name, version=version)
     start(f)
     f.doStep(0.0, TS)
@@ -534,7 +535,7 @@ def test_the_fmusim_final_fmu_state_file_sequence_with_the_state_itself_freed_do
     free = f.dll.fmi2FreeFMUstate if version == 2 else f.dll.fmi3FreeFMUState
     free.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
     free.restype = ctypes.c_int
-    assert free(f.component, state) == 1  # fmi2Warning / fmi3Warning, no crash
+    assert free(f.component, state) == 0  # fmi2OK / fmi3OK (a handled condition), no crash
     again = f.getFMUState()
     f.freeFMUState(again)
 

@@ -358,12 +358,12 @@ def test_a_jittered_step_pattern_is_deterministic_and_close_to_fixed_steps(new_i
     assert all(np.isfinite(v).all() for v in jittered.values())
 
 
-def test_a_step_other_than_ts_logs_one_warning_and_h_equal_to_ts_none(new_instance, vr):
+def test_a_step_other_than_ts_logs_one_handled_message_and_h_equal_to_ts_none(new_instance, vr):
     for kind, expected in (("Ts", 0), ("Ts/3", 1), ("10Ts", 1)):
         lines = []
         f = new_instance(kind, logMessage=collecting_logger(lines), loggingOn=True)
         run_pattern(f, vr, pattern_points(kind))
-        warnings = [m for (s, _, m) in lines if s == 1]
+        warnings = [m for (s, c, m) in lines if s == 0 and c == "logHandledConditions"]
         assert len(warnings) == expected, (kind, warnings)
         assert all("Ts = 0" in w for w in warnings)
 
@@ -392,7 +392,7 @@ def collecting_logger(lines):
 
 def test_illegal_call_sequences_get_errors_with_a_message(new_instance, vr):
     lines = []
-    f = new_instance(logMessage=collecting_logger(lines))
+    f = new_instance(logMessage=collecting_logger(lines), loggingOn=True)
     # Every fmi3Error takes the instance to Terminated (FMI 3.0 2.3.1): fmi3Reset recovers.
     with pytest.raises(FMICallException):
         f.doStep(0.0, TS)  # before initialization
@@ -425,7 +425,7 @@ def test_illegal_call_sequences_get_errors_with_a_message(new_instance, vr):
 
 def test_bad_values_get_errors_naming_the_variable(new_instance, vr):
     lines = []
-    f = new_instance(logMessage=collecting_logger(lines))
+    f = new_instance(logMessage=collecting_logger(lines), loggingOn=True)
     with pytest.raises(FMICallException):
         f.setInt64([vr["observerKind"]], [9])
     with pytest.raises(FMICallException):

@@ -88,7 +88,7 @@ def test_every_variable_has_a_description_floats_a_unit_and_no_output_feeds_thro
             assert v.start is not None, v.name
     outputs = {v.valueReference for v in md.modelVariables if v.causality == "output"}
     assert {u.variable.valueReference for u in md.outputs} == outputs
-    assert all(len(u.dependencies) == 0 for u in md.outputs)
+    assert all(d.causality != "input" for u in md.outputs for d in u.dependencies)
 
 
 @pytest.mark.parametrize("name", NEW_FMUS)
@@ -197,7 +197,7 @@ def test_noise_has_the_papers_per_sample_variance_at_one_sample_per_step(package
 def test_a_bad_plant_parameter_is_refused_at_exit_initialization_with_its_name_in_the_log(packaged, new_slave):
     vr = packaged("EhaPlant").vr
     lines = []
-    f = new_slave("EhaPlant", logMessage=collecting_logger(lines))
+    f = new_slave("EhaPlant", logMessage=collecting_logger(lines), loggingOn=True)
     f.setFloat64([vr["carriageMass"]], [-200.0])
     f.enterInitializationMode(startTime=0.0)
     with pytest.raises(FMICallException):
@@ -208,7 +208,7 @@ def test_a_bad_plant_parameter_is_refused_at_exit_initialization_with_its_name_i
 def test_a_non_finite_plant_input_is_refused_with_its_name_in_the_log(packaged, new_slave):
     vr = packaged("EhaPlant").vr
     lines = []
-    f = new_slave("EhaPlant", logMessage=collecting_logger(lines))
+    f = new_slave("EhaPlant", logMessage=collecting_logger(lines), loggingOn=True)
     start(f)
     f.setFloat64([vr["u"]], [float("nan")])
     with pytest.raises(FMICallException):
@@ -268,7 +268,7 @@ def test_simulate_fmu_runs_the_reference_over_a_cycle(packaged):
 def test_inconsistent_reference_parameters_are_refused_naming_them(packaged, new_slave):
     vr = packaged("TrapezoidReference").vr
     lines = []
-    f = new_slave("TrapezoidReference", logMessage=collecting_logger(lines))
+    f = new_slave("TrapezoidReference", logMessage=collecting_logger(lines), loggingOn=True)
     f.setFloat64([vr["moveTime"]], [3.0])  # 0.5 + 2 * 3 + 0.5 > period 5
     f.enterInitializationMode(startTime=0.0)
     with pytest.raises(FMICallException):
@@ -325,7 +325,7 @@ def advised_closed_loop(packaged, new_slave, seconds, sign=1.0):
     rv, cv, pv = (packaged(n).vr for n in ("TrapezoidReference", "KesoAsmc", "EhaPlant"))
     lines = []
     ref, plant = new_slave("TrapezoidReference"), new_slave("EhaPlant")
-    ctrl = new_slave("KesoAsmc", logMessage=collecting_logger(lines))
+    ctrl = new_slave("KesoAsmc", logMessage=collecting_logger(lines), loggingOn=True)
     for f in (ref, ctrl, plant):
         start(f)
     for k in range(round(seconds / TS)):

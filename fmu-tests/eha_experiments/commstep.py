@@ -47,6 +47,8 @@ CASES = [
 #: w_ref [rad/s] at h = Ts = 1 ms: up to w_ref Ts = 2, the largest the FMU accepts.
 BANDWIDTHS = [500.0, 1000.0, 2000.0]
 WARNING = 1  # fmi3Warning
+#: The h != Ts messages: a handled condition, logged at fmi3OK under this category.
+HANDLED = b"logHandledConditions"
 
 
 @dataclass
@@ -89,7 +91,7 @@ def run(loop: _Loop, h: float, ts: float, stop: float = STOP, controller: dict |
     warnings = []
 
     def log(env, status, category, message):
-        if status == WARNING:
+        if status == WARNING or category == HANDLED:
             warnings.append(message.decode())
 
     ref, rv = loop.instance("reference")
@@ -155,7 +157,7 @@ def cpu() -> str:
 
 def table(results) -> str:
     base = next((r for r in results if r.h == r.ts == 1e-3), None)
-    lines = ["| h [ms] | Ts [ms] | MAE [mm] | MAE / MAE(h = Ts = 1 ms) | max \\|e\\| [mm] | end-stop contact | warnings |",
+    lines = ["| h [ms] | Ts [ms] | MAE [mm] | MAE / MAE(h = Ts = 1 ms) | max \\|e\\| [mm] | end-stop contact | messages |",
              "|---|---|---|---|---|---|---|"]
     for r in results:
         ratio = f"{r.mae / base.mae:.2f}" if base else "–"
@@ -167,7 +169,7 @@ def table(results) -> str:
 
 def bandwidth_table(runs) -> str:
     """The w_ref rows at h = Ts = 1 ms, from {w_ref: Result}."""
-    lines = ["| w_ref [rad/s] | w_ref Ts | MAE [mm] | max \\|e\\| [mm] | warnings |", "|---|---|---|---|---|"]
+    lines = ["| w_ref [rad/s] | w_ref Ts | MAE [mm] | max \\|e\\| [mm] | messages |", "|---|---|---|---|---|"]
     for w, r in runs.items():
         lines.append(f"| {w:g} | {w * 1e-3:g} | {r.mae * 1e3:.3f} | {r.max_e * 1e3:.2f} | {len(r.warnings)} |")
     return "\n".join(lines)

@@ -38,7 +38,7 @@ pub trait Sink: Sized + 'static {
 /// The status code of an outcome.
 pub fn status_of<S: Sink>(o: &Outcome) -> S::Status {
     match o {
-        Ok(Success::Ok) => S::OK,
+        Ok(Success::Ok | Success::Handled(_)) => S::OK,
         Ok(Success::Warning(_)) => S::WARNING,
         Err(f) => match f.severity {
             Severity::Discard => S::DISCARD,
@@ -116,6 +116,7 @@ impl<M: Model, S: Sink> Handle<M, S> {
         match &outcome {
             Ok(Success::Ok) => {}
             Ok(Success::Warning(m)) => self.log(status, log::WARNING, &prefixed(call, m)),
+            Ok(Success::Handled(m)) => self.log(status, log::HANDLED, &prefixed(call, m)),
             Err(f) => self.log(
                 status,
                 log::failure_category(f.severity),
@@ -560,12 +561,14 @@ pub unsafe fn set_state<M: Model, S: Sink>(h: &mut Handle<M, S>, state: *mut c_v
     Ok(Success::Ok)
 }
 
-/// Free-FMU-state (`*state` NULL does nothing); sets `*state` to NULL.
+/// Free-FMU-state (`state` or `*state` NULL: ignored, FMI 3.0 §2.2.7.4, FMI 2.0 §2.1.8);
+/// sets `*state` to NULL.
 ///
 /// A known importer bug (fmusim of the Reference FMUs up to #682, with
 /// `--final-fmu-state-file`) passes the state itself instead of a pointer to it: `state` is
 /// then one of this instance's live states. It is recognised before anything is read
-/// through it, freed, and answered with a warning (nothing can be set to NULL).
+/// through it, freed, and answered OK with a `logHandledConditions` line (nothing can be set
+/// to NULL; the run goes on: a strict importer stops at a Warning).
 ///
 /// # Safety
 /// `state` is NULL, a live state of this instance, or valid for reads and writes of a
@@ -575,12 +578,12 @@ pub unsafe fn free_state<M: Model, S: Sink>(
     state: *mut *mut c_void,
 ) -> Outcome {
     if state.is_null() {
-        return Err(Failure::error("FMUState is NULL"));
+        return Ok(Success::Ok);
     }
     let as_state: *mut c_void = state.cast();
     if h.is_live_state(as_state) {
         h.drop_state(as_state);
-        return Ok(Success::Warning(
+        return Ok(Success::Handled(
             "got the FMU state itself instead of a pointer to it (an importer bug): freed it; the importer's variable still holds the freed pointer"
                 .into(),
         ));

@@ -78,11 +78,12 @@ pub fn mode_name(m: Mode) -> &'static str {
     }
 }
 
-/// The importer's fmi2CallbackLogger with what it needs passed back.
+/// The importer's fmi2CallbackLogger with what it needs passed back, and its stepFinished.
 pub struct Logger2 {
     callback: fmi2CallbackLogger,
     environment: fmi2ComponentEnvironment,
     instance_name: CString,
+    step_finished: fmi2StepFinished,
 }
 
 /// `message` with the characters FMI 2.0 loggers interpret escaped: `%` (a printf format)
@@ -117,6 +118,17 @@ impl Sink for Logger2 {
                     msg.as_ptr(),
                 )
             };
+        }
+    }
+}
+
+impl Logger2 {
+    /// Tell the importer's stepFinished (if it gave one) that a step completed.
+    fn step_finished(&self, status: fmi2Status) {
+        if let Some(done) = self.step_finished {
+            // SAFETY: `done` is the importer's stepFinished; `environment` is passed back
+            // unchanged, as the logger gets it.
+            unsafe { done(self.environment, status) };
         }
     }
 }
@@ -182,12 +194,12 @@ pub unsafe fn instantiate<M: Model>(
     let callbacks = unsafe { *functions };
     let result = catch_unwind(AssertUnwindSafe(|| -> Result<fmi2Component, Failure> {
         // SAFETY: FMI contract: strings are NULL or NUL-terminated.
-        let name = unsafe { string(instance_name) }
-            .ok_or_else(|| Failure::error("instanceName is NULL"))?;
+        let name = unsafe { string(instance_name) };
         let logger = Logger2 {
             callback: callbacks.logger,
             environment: callbacks.componentEnvironment,
-            instance_name: c_message(&name),
+            instance_name: c_message(name.as_deref().unwrap_or("")),
+            step_finished: callbacks.stepFinished,
         };
         let fail = |f: Failure| {
             logger.send(
@@ -196,6 +208,14 @@ pub unsafe fn instantiate<M: Model>(
                 &format!("fmi2Instantiate: {}", f.message),
             );
             f
+        };
+        // §2.1.5: "It is not allowed to provide a null pointer and this string must be
+        // non-empty (in other words, must have at least one character that is no white
+        // space)"; the reason goes to functions->logger.
+        let name = match name {
+            Some(n) if !n.trim().is_empty() => n,
+            Some(_) => return Err(fail(Failure::error("instanceName is empty"))),
+            None => return Err(fail(Failure::error("instanceName is NULL"))),
         };
         let model = M::info().model_name;
         if fmu_type != fmi2Type_fmi2CoSimulation {
@@ -237,7 +257,7 @@ pub unsafe fn instantiate<M: Model>(
         };
         let inner =
             Instance::<M>::with_vocabulary(&VOCABULARY, &name, resources, false).map_err(&fail)?;
-        let handle = Handle::into_raw(logger, LogSettings::new(logging_on != 0), inner);
+        let handle = Handle::into_raw(logger, LogSettings::fmi2(logging_on != 0), inner);
         // SAFETY: just created by `Handle::into_raw` for this `M`.
         let h = unsafe { &*handle.cast::<H<M>>() };
         h.event(|| format!("fmi2Instantiate: instance `{name}` created"));
@@ -251,6 +271,7 @@ pub unsafe fn instantiate<M: Model>(
                 callback: callbacks.logger,
                 environment: callbacks.componentEnvironment,
                 instance_name: c"?".to_owned(),
+                step_finished: None,
             };
             let _ = catch_unwind(AssertUnwindSafe(|| {
                 logger.send(
@@ -344,8 +365,16 @@ pub unsafe fn do_step<M: Model>(
                      communicationStepSize = {communication_step_size})"
                 )
             });
-            h.inner
-                .do_step(current_communication_point, communication_step_size)
+            let outcome = h
+                .inner
+                .do_step(current_communication_point, communication_step_size);
+            // §2.1.5: "If a pointer to a function is provided, it must be called by the FMU
+            // after a completed communication step" (the step is computed synchronously,
+            // before fmi2DoStep returns; a refused step is not completed).
+            if outcome.is_ok() {
+                h.sink.step_finished(ffi::status_of::<Logger2>(&outcome));
+            }
+            outcome
         })
     }
 }

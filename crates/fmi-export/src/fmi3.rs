@@ -112,10 +112,21 @@ fn raw_log(
     message: &str,
 ) {
     if let Some(cb) = callback {
-        let msg = c_message(message);
+        let msg = c_message(&escape_message(message));
         // SAFETY: `cb` is the importer's fmi3LogMessageCallback; both strings are valid,
         // NUL-terminated and outlive the call; `environment` is passed back unchanged.
         unsafe { cb(environment, status, category.as_ptr(), msg.as_ptr()) };
+    }
+}
+
+/// `message` with `#` written `##`: FMI 3.0 §2.3.1, "Variables can be referenced in a
+/// message with `#<ValueReference>#`. If the character `#` shall be included in the message,
+/// it has to be prefixed with `#`".
+pub fn escape_message(message: &str) -> std::borrow::Cow<'_, str> {
+    if message.contains('#') {
+        message.replace('#', "##").into()
+    } else {
+        message.into()
     }
 }
 
@@ -291,7 +302,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
                 callback: log_message,
                 environment,
             },
-            LogSettings::new(logging_on),
+            LogSettings::fmi3(logging_on),
             inner,
         );
         // SAFETY: just created by `Handle::into_raw` for this `M`.

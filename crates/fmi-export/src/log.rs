@@ -1,9 +1,12 @@
 //! Log categories every FMU of the project declares (modelDescription.xml `LogCategories`)
 //! and the policy of what is logged. Independent of the FMI version.
 //!
-//! Policy: warnings, discards, errors and fatal errors are always sent to the importer's
-//! logger (when it gave one); `logEvents` (one line per lifecycle call and step) only when
-//! logging is on and that category is enabled.
+//! Policy: a message goes out only if its category is on. FMI 3.0 §2.3.1: `loggingOn`
+//! switches every category ("If loggingOn = fmi3False, then any logging is disabled and the
+//! logMessage callback function must not be called by the FMU"). FMI 2.0 §2.1.5 leaves open
+//! which categories `loggingOn` sets: it switches the debug ones (`logEvents`,
+//! `logHandledConditions`), the status categories start on so that failures reach the user.
+//! fmi(2|3)SetDebugLogging switches the categories it names (all if none) in both versions.
 #![forbid(unsafe_code)]
 
 use std::ffi::CStr;
@@ -24,8 +27,9 @@ pub const WARNING: usize = 1;
 pub const DISCARD: usize = 2;
 pub const ERROR: usize = 3;
 pub const FATAL: usize = 4;
+pub const HANDLED: usize = 5;
 
-pub static CATEGORIES: [LogCategory; 5] = [
+pub static CATEGORIES: [LogCategory; 6] = [
     LogCategory {
         name: "logEvents",
         c_name: c"logEvents",
@@ -51,6 +55,11 @@ pub static CATEGORIES: [LogCategory; 5] = [
         c_name: c"logStatusFatal",
         description: "Calls that returned fmi3Fatal (including caught panics)",
     },
+    LogCategory {
+        name: "logHandledConditions",
+        c_name: c"logHandledConditions",
+        description: "Conditions the FMU handled as documented; the call returned OK (a communication step other than Ts, an FMU state passed instead of a pointer to it)",
+    },
 ];
 
 /// Index of the category called `name`.
@@ -70,23 +79,30 @@ pub fn failure_category(s: Severity) -> usize {
 /// Which categories are on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct LogSettings {
-    pub logging_on: bool,
     pub enabled: [bool; CATEGORIES.len()],
 }
 
 impl LogSettings {
-    pub fn new(logging_on: bool) -> Self {
+    /// FMI 3.0 instantiation: `loggingOn` switches every category.
+    pub fn fmi3(logging_on: bool) -> Self {
         Self {
-            logging_on,
-            enabled: [true; CATEGORIES.len()],
+            enabled: [logging_on; CATEGORIES.len()],
         }
+    }
+
+    /// FMI 2.0 instantiation: `loggingOn` switches the debug categories; the status
+    /// categories are on.
+    pub fn fmi2(logging_on: bool) -> Self {
+        let mut enabled = [true; CATEGORIES.len()];
+        enabled[EVENTS] = logging_on;
+        enabled[HANDLED] = logging_on;
+        Self { enabled }
     }
 
     /// fmi(2|3)SetDebugLogging: no categories = all of them. An unknown name is refused
     /// and nothing changes.
     pub fn set(&mut self, logging_on: bool, categories: &[&str]) -> Result<(), String> {
         let mut next = *self;
-        next.logging_on = logging_on;
         if categories.is_empty() {
             next.enabled = [logging_on; CATEGORIES.len()];
         } else {
@@ -108,11 +124,7 @@ impl LogSettings {
     /// Should a message of category `index` go out?
     #[inline]
     pub fn wants(&self, index: usize) -> bool {
-        if index == EVENTS {
-            self.logging_on && self.enabled[EVENTS]
-        } else {
-            true
-        }
+        self.enabled[index]
     }
 }
 
@@ -121,20 +133,31 @@ mod tests {
     use super::*;
 
     #[test]
-    fn events_are_logged_only_when_logging_is_on_and_errors_always() {
-        let mut s = LogSettings::new(false);
-        assert!(!s.wants(EVENTS));
-        assert!(s.wants(ERROR));
+    fn fmi3_logging_off_switches_every_category_off() {
+        let mut s = LogSettings::fmi3(false);
+        assert!((0..CATEGORIES.len()).all(|i| !s.wants(i)));
+        s.set(true, &["logStatusFatal"]).unwrap();
+        assert!(s.wants(FATAL) && !s.wants(ERROR) && !s.wants(EVENTS));
         s.set(true, &[]).unwrap();
-        assert!(s.wants(EVENTS));
+        assert!((0..CATEGORIES.len()).all(|i| s.wants(i)));
         s.set(false, &["logEvents"]).unwrap();
-        assert!(!s.wants(EVENTS));
-        assert!(s.wants(FATAL));
+        assert!(!s.wants(EVENTS) && s.wants(ERROR));
+    }
+
+    #[test]
+    fn fmi2_logging_off_keeps_the_status_categories_until_switched_off() {
+        let mut s = LogSettings::fmi2(false);
+        assert!(!s.wants(EVENTS) && !s.wants(HANDLED));
+        assert!(s.wants(WARNING) && s.wants(ERROR) && s.wants(FATAL));
+        s.set(false, &["logStatusError"]).unwrap();
+        assert!(!s.wants(ERROR) && s.wants(FATAL));
+        s.set(false, &[]).unwrap();
+        assert!((0..CATEGORIES.len()).all(|i| !s.wants(i)));
     }
 
     #[test]
     fn an_unknown_category_is_refused_and_changes_nothing() {
-        let mut s = LogSettings::new(true);
+        let mut s = LogSettings::fmi3(true);
         let before = s;
         let e = s.set(false, &["logEvents", "noSuchCategory"]).unwrap_err();
         assert!(e.contains("noSuchCategory"), "{e}");

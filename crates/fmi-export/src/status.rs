@@ -12,6 +12,9 @@ pub enum Success {
     Ok,
     /// Went through, but the importer should know: the message is logged.
     Warning(Cow<'static, str>),
+    /// Went through: a condition the FMU handles as documented (the status is OK); the
+    /// message is logged under `logHandledConditions` when that category is on.
+    Handled(Cow<'static, str>),
 }
 
 /// How bad a failure is.
@@ -69,10 +72,10 @@ pub type Outcome = Result<Success, Failure>;
 /// `Ok(Success::Ok)`.
 pub const OK: Outcome = Ok(Success::Ok);
 
-/// Combine two successes: a warning wins.
+/// Combine two successes: a warning wins over a handled condition, which wins over OK.
 pub fn worse(a: Success, b: Success) -> Success {
     match (a, b) {
-        (Success::Ok, b) => b,
+        (Success::Ok, b) | (Success::Handled(_), b @ Success::Warning(_)) => b,
         (a, _) => a,
     }
 }

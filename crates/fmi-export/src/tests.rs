@@ -39,8 +39,15 @@ struct Fixture {
 }
 
 impl Fixture {
+    /// Logging on (FMI 3.0 logs nothing otherwise), `logEvents` off: the failures' lines only.
     fn new() -> Self {
-        Self::with_token(Lag::info().instantiation_token).expect("instantiated")
+        let x = Self::with_token(Lag::info().instantiation_token).expect("instantiated");
+        let events = [c"logEvents".as_ptr()];
+        assert_eq!(
+            unsafe { f::set_debug_logging::<Lag>(x.p, false, 1, events.as_ptr()) },
+            OK
+        );
+        x
     }
 
     fn with_token(token: &str) -> Result<Self, Box<Env>> {
@@ -53,7 +60,7 @@ impl Fixture {
                 token.as_ptr(),
                 ptr::null(),
                 false,
-                false,
+                true,
                 false,
                 false,
                 ptr::null(),

@@ -138,6 +138,21 @@ pub fn listed(info: &ModelInfo) -> Vec<&Variable> {
         .collect()
 }
 
+/// `dependencies` without the independent variable, which FMI 2.0 does not list (see
+/// above): a dependency on time is left out. At initialization fmi2SetupExperiment sets the
+/// start time before any value is exchanged; in a step the time is the master's
+/// communication point: neither closes a loop between FMUs.
+fn listed_only(info: &ModelInfo, dependencies: &[u32]) -> Vec<u32> {
+    dependencies
+        .iter()
+        .copied()
+        .filter(|&vr| {
+            info.variable(vr)
+                .is_some_and(|k| k.causality != Causality::Independent)
+        })
+        .collect()
+}
+
 /// The complete FMI 2.0 modelDescription.xml of a model, or why the table cannot be one.
 pub fn model_description(
     info: &ModelInfo,
@@ -281,7 +296,7 @@ pub fn model_description(
     if !outputs.is_empty() {
         out.push_str("    <Outputs>\n");
         for v in outputs {
-            let deps = index_list(v.output_dependencies.unwrap_or(&[]))?;
+            let deps = index_list(&listed_only(info, v.output_dependencies.unwrap_or(&[])))?;
             let _ = writeln!(
                 out,
                 "      <Unknown index=\"{}\" dependencies=\"{deps}\"/>",
@@ -300,17 +315,7 @@ pub fn model_description(
         for v in initial {
             match v.initial_dependencies {
                 Some(d) => {
-                    // The independent variable is not listed in FMI 2.0 (see above): a
-                    // dependency on the start time is left out (fmi2SetupExperiment sets it
-                    // before any value is exchanged, so it closes no loop).
-                    let d: Vec<u32> = d
-                        .iter()
-                        .copied()
-                        .filter(|&vr| {
-                            info.variable(vr)
-                                .is_some_and(|k| k.causality != Causality::Independent)
-                        })
-                        .collect();
+                    let d = listed_only(info, d);
                     let _ = writeln!(
                         out,
                         "      <Unknown index=\"{}\" dependencies=\"{}\"/>",

@@ -29,16 +29,26 @@ pub const FRONTS: &[Front] = &[
 
 #[derive(Default)]
 pub struct Env {
+    /// (status, message) of every logMessage / logger call, escapes undone.
     pub lines: RefCell<Vec<(u32, String)>>,
+    /// (status, category, message) as the FMU sent them (escapes kept).
+    pub raw: RefCell<Vec<(u32, String, String)>>,
+    /// The statuses FMI 2.0's stepFinished callback was called with.
+    pub steps_finished: RefCell<Vec<u32>>,
 }
 
 fn text(p: *const c_char) -> String {
     unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
 }
 
-pub extern "C" fn log3(env: *mut c_void, status: u32, _cat: *const c_char, msg: *const c_char) {
+pub extern "C" fn log3(env: *mut c_void, status: u32, cat: *const c_char, msg: *const c_char) {
     let env = unsafe { &*env.cast::<Env>() };
-    env.lines.borrow_mut().push((status, text(msg)));
+    let raw = text(msg);
+    // The FMU escapes `#` as `##` (the `#<vr>#` syntax); undo it for the assertions.
+    env.lines
+        .borrow_mut()
+        .push((status, raw.replace("##", "#")));
+    env.raw.borrow_mut().push((status, text(cat), raw));
 }
 
 #[cfg(feature = "fmi2")]
@@ -46,14 +56,22 @@ pub extern "C" fn log2(
     env: *mut c_void,
     _name: *const c_char,
     status: u32,
-    _cat: *const c_char,
+    cat: *const c_char,
     msg: *const c_char,
 ) {
     let env = unsafe { &*env.cast::<Env>() };
+    let raw = text(msg);
     // The FMU escapes `%` as `%%` for printf-style loggers; undo it for the assertions.
     env.lines
         .borrow_mut()
-        .push((status, text(msg).replace("%%", "%").replace("##", "#")));
+        .push((status, raw.replace("%%", "%").replace("##", "#")));
+    env.raw.borrow_mut().push((status, text(cat), raw));
+}
+
+#[cfg(feature = "fmi2")]
+pub extern "C" fn step_finished(env: *mut c_void, status: u32) {
+    let env = unsafe { &*env.cast::<Env>() };
+    env.steps_finished.borrow_mut().push(status);
 }
 
 /// One instance behind the C functions of one front end.
@@ -65,10 +83,32 @@ pub struct Abi<M: Model> {
 }
 
 impl<M: Model> Abi<M> {
+    /// An instance as an importer that wants the FMU's errors and warnings makes it: logging
+    /// on at instantiation, then `logEvents` (a line per call) switched off.
     pub fn new(front: Front) -> Self {
+        let a = Self::with_logging(front, "abi-test", true, false);
+        let events = [c"logEvents".as_ptr()];
+        let s = match front {
+            Front::Fmi3 => unsafe {
+                fmi_export::fmi3::set_debug_logging::<M>(a.p, false, 1, events.as_ptr())
+            },
+            #[cfg(feature = "fmi2")]
+            Front::Fmi2 => unsafe {
+                fmi_export::fmi2::set_debug_logging::<M>(a.p, 0, 1, events.as_ptr())
+            },
+        };
+        assert_eq!(s, OK, "{front:?}: logEvents off");
+        a
+    }
+
+    /// An instance named `name` created with `loggingOn = logging_on` (FMI 2.0: with a
+    /// stepFinished callback if `step_finished`).
+    pub fn with_logging(front: Front, name: &str, logging_on: bool, step_finished: bool) -> Self {
         let env = Box::<Env>::default();
         let envp = (&*env as *const Env).cast_mut().cast::<c_void>();
-        let name = CString::new("abi-test").unwrap();
+        let name = CString::new(name).unwrap();
+        #[cfg(not(feature = "fmi2"))]
+        let _ = step_finished;
         let p = match front {
             Front::Fmi3 => {
                 use fmi_export::fmi3 as f;
@@ -79,7 +119,7 @@ impl<M: Model> Abi<M> {
                         token.as_ptr(),
                         ptr::null(),
                         false,
-                        false,
+                        logging_on,
                         false,
                         false,
                         ptr::null(),
@@ -94,7 +134,10 @@ impl<M: Model> Abi<M> {
             Front::Fmi2 => {
                 use fmi_export::fmi2::{self as f, sys};
                 let guid = CString::new(fmi_export::xml2::guid(M::info())).unwrap();
-                let callbacks = fmi2_callbacks(envp);
+                let mut callbacks = fmi2_callbacks(envp);
+                if step_finished {
+                    callbacks.stepFinished = Some(self::step_finished);
+                }
                 unsafe {
                     f::instantiate::<M>(
                         name.as_ptr(),
@@ -103,7 +146,7 @@ impl<M: Model> Abi<M> {
                         ptr::null(),
                         &callbacks,
                         0,
-                        0,
+                        i32::from(logging_on),
                     )
                 }
             }

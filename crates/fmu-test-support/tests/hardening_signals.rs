@@ -89,7 +89,7 @@ fn run(n: usize, bad: std::ops::Range<usize>, signal: &str, value: f64) -> Recor
         .unwrap();
         let outcome: Outcome = c.do_step(t, TS);
         match outcome {
-            Ok(Success::Ok) => {}
+            Ok(Success::Ok | Success::Handled(_)) => {}
             Ok(Success::Warning(m)) => rec.warnings.push((k, m.into_owned())),
             Err(f) => panic!("controller doStep failed at t = {t}: {}", f.message),
         }

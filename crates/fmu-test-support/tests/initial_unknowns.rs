@@ -264,3 +264,66 @@ fn print_observed_dependencies() {
     print::<EhaPlantModel>();
     print::<TrapezoidReferenceModel>();
 }
+
+/// The Float64 outputs' bits after one step of `h` from start time `t0` with the start
+/// values (nothing else set).
+fn outputs_after_a_step_from<M: Model>(t0: f64, h: f64) -> Vec<(&'static Variable, u64)> {
+    let a = Abi::<M>::new(Front::Fmi3);
+    unsafe {
+        assert_eq!(
+            f::enter_initialization_mode::<M>(a.p, false, 0.0, t0, false, 0.0),
+            OK
+        );
+        assert_eq!(f::exit_initialization_mode::<M>(a.p), OK);
+        let (mut e, mut s, mut r, mut last) = (false, false, false, 0.0);
+        assert_eq!(
+            f::do_step::<M>(a.p, t0, h, false, &mut e, &mut s, &mut r, &mut last),
+            OK
+        );
+    }
+    M::info()
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Output && v.ty == VarType::Float64)
+        .map(|v| (v, a.get(v.vr).to_bits()))
+        .collect()
+}
+
+/// FMI 3.0 §2.4.8: the knowns of an Output in Step Mode are the inputs, the continuous-time
+/// states and the independent variable; `dependencies=""` says "none of them". An output
+/// that changes when only the start time changes (same inputs, same parameters) depends on
+/// the independent variable and must list it.
+fn check_time_dependence<M: Model>() -> usize {
+    let info = M::info();
+    let h = info.default_step_size.unwrap_or(1e-3);
+    let time = info
+        .variables
+        .iter()
+        .find(|v| v.causality == Causality::Independent)
+        .map(|v| v.vr);
+    let mut n = 0;
+    for ((v, a), (_, b)) in outputs_after_a_step_from::<M>(0.75, h)
+        .into_iter()
+        .zip(outputs_after_a_step_from::<M>(1.5, h))
+    {
+        if a != b {
+            n += 1;
+            let declared = v.output_dependencies.unwrap_or(&[]);
+            assert!(
+                time.is_some_and(|t| declared.contains(&t)),
+                "{}: output `{}` changes with the start time alone but does not list the independent variable (declared: {declared:?})",
+                info.model_name,
+                v.name
+            );
+        }
+    }
+    n
+}
+
+#[test]
+fn every_output_that_changes_with_time_alone_lists_the_independent_variable() {
+    assert_eq!(check_time_dependence::<KesoAsmcModel>(), 0);
+    assert_eq!(check_time_dependence::<EhaPlantModel>(), 0);
+    // x_ref, dx_ref, ddx_ref (a trapezoid of time); dddx_ref is 0 throughout.
+    assert_eq!(check_time_dependence::<TrapezoidReferenceModel>(), 3);
+}

@@ -326,7 +326,7 @@ fn step_message(h: f64, ts: f64) -> String {
         "To sample at Ts, give the FMU a communication step of Ts = {ts} s (Simulink FMU Import \
          block: sample time; Amesim FMI import: communication interval; OMSimulator: step size; \
          fmpy: output_interval / step_size); to run at this step instead, set Ts = {h} s, or \
-         Ts = 0 to follow the communication step; either silences this warning"
+         Ts = 0 to follow the communication step; either silences this message"
     );
     let ratio = h / ts;
     if (h - ts).abs() <= SAMPLE_TOLERANCE * ts {
@@ -693,6 +693,11 @@ impl Model for KesoAsmcModel {
             }
         }
 
+        // Handled conditions (issue 23): a step other than Ts, and a bandwidth lowered for it,
+        // are done exactly as documented (communication-step page), so their messages are
+        // logged at OK (`logHandledConditions`); the advisor's and the fault's stay warnings.
+        let mut handled = self.timing.report_step(h);
+        let counted = handled.is_some();
         let mut report = String::new();
         let mut say = |m: String| {
             if !report.is_empty() {
@@ -700,11 +705,6 @@ impl Model for KesoAsmcModel {
             }
             report.push_str(&m);
         };
-        let reported = self.timing.report_step(h);
-        let counted = reported.is_some();
-        if let Some(m) = reported {
-            say(m);
-        }
         if rediscretized {
             let dt = c.period();
             let used = c.bandwidths();
@@ -728,7 +728,10 @@ impl Model for KesoAsmcModel {
                     }
                 }
                 m.push_str(suffix);
-                say(m);
+                handled = Some(match handled {
+                    Some(step) => format!("{step}\n{m}"),
+                    None => m,
+                });
             }
             self.timing.bandwidths = used;
             write_calculated(values, c);
@@ -756,10 +759,12 @@ impl Model for KesoAsmcModel {
             // Once per fault episode (the flag's rising edge), not at every bad sample.
             say(fault_message(values));
         }
-        if report.is_empty() {
-            OK
-        } else {
-            Ok(Success::Warning(report.into()))
+        match (handled, report.is_empty()) {
+            (None, true) => OK,
+            (Some(m), true) => Ok(Success::Handled(m.into())),
+            // A warning carries the handled messages along (one message, as before).
+            (Some(m), false) => Ok(Success::Warning(format!("{m}\n{report}").into())),
+            (None, false) => Ok(Success::Warning(report.into())),
         }
     }
 
@@ -1428,7 +1433,7 @@ mod tests {
         for k in 0..n {
             let (xr, y) = (0.01 * (t * 5.0).sin(), 0.009 * (t * 5.0).sin());
             i.set_float64(&[vr::X_REF, vr::Y], &[xr, y]).unwrap();
-            if let Success::Warning(m) = i.do_step(t, h(k)).unwrap() {
+            if let Success::Warning(m) | Success::Handled(m) = i.do_step(t, h(k)).unwrap() {
                 warnings.push(m.into_owned());
             }
             t += h(k);
@@ -1526,14 +1531,14 @@ mod tests {
         i.enter_initialization_mode(None, 0.0, None).unwrap();
         let e = i.exit_initialization_mode().unwrap_err();
         assert!(e.message.contains("w_ref"), "{}", e.message);
-        // With Ts = 0 it is accepted, and lowered at a step too long for it.
+        // With Ts = 0 it is accepted, and lowered at a step too long for it (handled: OK).
         let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
         i.set_float64(&[vr::W_REF, vr::TS], &[5000.0, 0.0]).unwrap();
         i.enter_initialization_mode(None, 0.0, None).unwrap();
         i.exit_initialization_mode().unwrap();
         match i.do_step(0.0, 1e-3).unwrap() {
-            Success::Warning(m) => assert!(m.contains("lowered to 2000"), "{m}"),
-            Success::Ok => panic!("no warning"),
+            Success::Handled(m) => assert!(m.contains("lowered to 2000"), "{m}"),
+            other => panic!("not handled: {other:?}"),
         }
     }
 

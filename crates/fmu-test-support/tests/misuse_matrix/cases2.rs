@@ -7,8 +7,8 @@ use fmi_export::model::{Model, VarType};
 
 use super::common_abi::{fmi2_callbacks, Abi, Env};
 use super::{
-    case, live, live_as, never, only, settable, start_f64, start_i64, strictly, vars, where_ok,
-    Case, St, DISCARD, ERROR, OK, WARNING,
+    case, live, never, only, settable, start_f64, start_i64, strictly, vars, where_ok, Case, St,
+    DISCARD, ERROR, OK, WARNING,
 };
 
 /// FMI 2.0 §4.2.4: the getters are not allowed in instantiated (issue 16, point 3); in
@@ -599,9 +599,9 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         |a| unsafe { f::set_fmu_state::<M>(a.p, ptr::null_mut()) },
         never(),
     ));
-    // Issue 16, point 8: fmusim (Reference FMUs before #682, --final-fmu-state-file) passes
-    // the state itself instead of a pointer to it. Recognised as a live state of the instance
-    // before anything is read through it: freed, a warning, no crash.
+    // fmusim (Reference FMUs before #682, --final-fmu-state-file) passes the state itself
+    // instead of a pointer to it. Recognised as a live state of the instance before anything
+    // is read through it: freed, OK with a logHandledConditions line, no crash.
     c.push(case(
         "fmi2FreeFMUstate",
         "the FMU state itself (fmusim bug)",
@@ -610,7 +610,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
             let s = take(a);
             unsafe { f::free_fmu_state::<M>(a.p, s.cast()) }
         },
-        live_as(WARNING),
+        live(),
     ));
     // A pointer to a variable holding something that is no state of this instance.
     c.push(case(
@@ -636,10 +636,10 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
     ));
     c.push(case(
         "fmi2FreeFMUstate",
-        "FMUstate NULL",
+        "FMUstate NULL (ignored)",
         false,
         |a| unsafe { f::free_fmu_state::<M>(a.p, ptr::null_mut()) },
-        never(),
+        live(),
     ));
     c.push(case(
         "fmi2SerializedFMUstateSize",

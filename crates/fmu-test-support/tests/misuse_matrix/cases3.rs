@@ -8,7 +8,7 @@ use fmi_export::model::Model;
 use super::common_abi::{log3, Abi};
 use super::{
     case, live, live_as, never, only, settable, start_f64, start_i64, strictly, vars, where_ok,
-    Case, St, DISCARD, ERROR, OK, WARNING,
+    Case, St, DISCARD, ERROR, OK,
 };
 
 fn envp<M: Model>(a: &Abi<M>) -> *mut c_void {
@@ -911,9 +911,9 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
         |a| unsafe { f::set_fmu_state::<M>(a.p, ptr::null_mut()) },
         never(),
     ));
-    // Issue 16, point 8: fmusim (Reference FMUs before #682, --final-fmu-state-file) passes
-    // the state itself instead of a pointer to it. Recognised as a live state of the instance
-    // before anything is read through it: freed, a warning, no crash.
+    // fmusim (Reference FMUs before #682, --final-fmu-state-file) passes the state itself
+    // instead of a pointer to it. Recognised as a live state of the instance before anything
+    // is read through it: freed, OK with a logHandledConditions line, no crash.
     c.push(case(
         "fmi3FreeFMUState",
         "the FMU state itself (fmusim bug)",
@@ -922,7 +922,7 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
             let s = take(a);
             unsafe { f::free_fmu_state::<M>(a.p, s.cast()) }
         },
-        live_as(WARNING),
+        live(),
     ));
     // A pointer to a variable holding something that is no state of this instance.
     c.push(case(
@@ -958,10 +958,10 @@ pub fn cases<M: Model>() -> Vec<Case<M>> {
     ));
     c.push(case(
         "fmi3FreeFMUState",
-        "FMUState NULL",
+        "FMUState NULL (ignored)",
         false,
         |a| unsafe { f::free_fmu_state::<M>(a.p, ptr::null_mut()) },
-        never(),
+        live(),
     ));
     c.push(case(
         "fmi3SerializedFMUStateSize",
