@@ -141,8 +141,8 @@ def test_model_description_validates_against_the_fmi2_schema_shipped_with_fmpy(b
 def test_the_archive_has_binaries_linux64_and_the_binary_exports_the_44_fmi2_functions(both, name):
     b = both(name)
     names = set(zipfile.ZipFile(b.path2).namelist())
-    assert {"modelDescription.xml", f"binaries/linux64/{name}.so", "documentation/index.html", "licenses/LICENSE.txt",
-            "model.png"} <= names
+    assert {"modelDescription.xml", f"binaries/linux64/{name}.so", "documentation/index.html",
+            "documentation/licenses/license.txt", "documentation/licenses/third-party.txt", "model.png"} <= names
     assert zipfile.ZipFile(b.path2).read("model.png")[:8] == b"\x89PNG\r\n\x1a\n"
     assert zipfile.ZipFile(b.path3).read("terminalsAndIcons/icon.png") == zipfile.ZipFile(b.path2).read("model.png")
     if shutil.which("nm") is None:

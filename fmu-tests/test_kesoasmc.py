@@ -50,7 +50,8 @@ def test_the_archive_holds_description_binary_documentation_and_licenses(fmu_pat
         "modelDescription.xml",
         "binaries/x86_64-linux/KesoAsmc.so",
         "documentation/index.html",
-        "licenses/LICENSE.txt",
+        "documentation/licenses/license.txt",
+        "documentation/licenses/third-party.txt",
         "terminalsAndIcons/icon.png",
     } <= names
 

@@ -62,7 +62,8 @@ def test_the_archive_holds_description_binary_documentation_and_licenses(package
         "modelDescription.xml",
         f"binaries/x86_64-linux/{name}.so",
         "documentation/index.html",
-        "licenses/LICENSE.txt",
+        "documentation/licenses/license.txt",
+        "documentation/licenses/third-party.txt",
         "terminalsAndIcons/icon.png",
     } <= names
 

@@ -2,8 +2,8 @@
 //!
 //! - `cargo run -p xtask -- fmu`: build every FMU binary (release: LTO, stripped) and write
 //!   `dist/<Name>.fmu` for each FMU of [`FMUS`] (modelDescription.xml,
-//!   binaries/x86_64-linux/<Name>.so, documentation/, licenses/), checking that each library
-//!   exports exactly the fmi3 functions it should and nothing else. FMI 2.0 FMUs go to
+//!   binaries/x86_64-linux/<Name>.so, documentation/ with documentation/licenses/), checking
+//!   that each library exports exactly the fmi3 functions it should and nothing else. FMI 2.0 FMUs go to
 //!   `dist/<Name>-fmi2.fmu` (binaries/linux64/<Name>.so, the 44 fmi2 functions): the same
 //!   crate built with its feature `fmi2` instead of `fmi3`.
 //!   Every archive also carries the cross-built Windows and aarch64 Linux binaries
@@ -12,7 +12,9 @@
 //!   Then `dist/KesoAsmcLoop.ssp`: the closed loop of the FMI 2.0 FMUs as SSP (`ssp.rs`).
 //! - `cargo run -p xtask -- generate [--check]`: write (or check) every generated file: each
 //!   FMU's `fmus/<Name>/README.md` with its variable table (`tables.rs`) and its
-//!   `documentation/index.html`, rendered from the docs book's page of the FMU (`docs.rs`).
+//!   `documentation/index.html`, rendered from the docs book's page of the FMU (`docs.rs`),
+//!   and its `documentation/licenses/third-party.txt`, the licences of the crates linked
+//!   into its binaries from Cargo's metadata (`licenses.rs`).
 //! - `cargo run -p xtask -- docs --check-links`: every relative link and anchor of README.md
 //!   and the docs book resolves (`docs.rs`; `scripts/docs.sh` runs it, then mdBook).
 //! - `cargo run -p xtask -- model-description [Name]`: print one modelDescription.xml.
@@ -28,6 +30,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 mod cross;
 mod docs;
+mod licenses;
 mod ssp;
 mod tables;
 
@@ -207,8 +210,13 @@ fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
         "documentation/index.html",
         &read("documentation/index.html")?,
     )?;
-    let license = read("LICENSE.txt")?;
-    add("licenses/LICENSE.txt", &license)?;
+    // FMI 3.0 §2.4.1 / FMI 2.0 §2.3: documentation/licenses/ with the entry point
+    // license.{txt|html|spdx}; the third-party licences of what is linked (licenses.rs).
+    add("documentation/licenses/license.txt", &read("LICENSE.txt")?)?;
+    add(
+        "documentation/licenses/third-party.txt",
+        &read(licenses::THIRD_PARTY)?,
+    )?;
     // The icon (fmus/<Name>/icon.png, drawn by scripts/make_icons.py): FMI 3.0 §2.4.1
     // terminalsAndIcons/icon.png, FMI 2.0 §2.3 model.png at the archive root.
     let icon = read("icon.png")?;
@@ -243,6 +251,17 @@ fn generate(check: bool) -> Result<(), String> {
     for f in FMUS {
         let page = docs::fmu_documentation(&root(), f.info.model_name)?;
         update(f.folder().join("documentation/index.html"), page)?;
+    }
+    let fmus: Vec<(&str, &str)> = FMUS
+        .iter()
+        .map(|f| (f.info.model_name, f.package))
+        .collect();
+    for (name, text) in licenses::third_party(&root(), &fmus)? {
+        let path = root().join("fmus").join(name).join(licenses::THIRD_PARTY);
+        if !check {
+            fs::create_dir_all(path.parent().unwrap()).map_err(|e| e.to_string())?;
+        }
+        update(path, text)?;
     }
     if stale.is_empty() {
         Ok(())
