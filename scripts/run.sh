@@ -14,11 +14,12 @@ shift || true
 
 if [ "${NATIVE_ONLY:-1}" = 1 ]; then setup_system; else setup_system cross; fi
 
+# The venv first: it holds the zig linker of the FMU build (xtask/requirements.txt) too.
+setup_venv
+
 # The experiments load the native binaries only, so the main job skips the Windows and aarch64
 # cross builds (minutes on a fresh machine) unless NATIVE_ONLY=0 asks for every platform.
 NATIVE_ONLY=${NATIVE_ONLY:-1} cargo run --quiet --release -p xtask -- fmu
-
-setup_venv
 
 mkdir -p out
 (cd fmu-tests && "$venv/bin/python" -m eha_experiments "$experiment" --out "$root/out" "$@")

@@ -4,7 +4,9 @@
 #   setup_system [cross] [test]  Debian packages, installed with apt-get when missing (as
 #                                root; otherwise prints the exact command and stops);
 #   setup_venv                   the Python venv ($VENV, default .venv) with the pinned
-#                                fmu-tests/requirements.txt and tuner/requirements.txt;
+#                                fmu-tests/requirements.txt and tuner/requirements.txt, and
+#                                xtask/requirements.txt (cargo-zigbuild and zig, which link
+#                                the Linux binaries against glibc 2.17);
 #   setup_cargo_fuzz             cargo-fuzz (the fuzz smoke of scripts/hardening.sh).
 # mdBook is installed by scripts/docs.sh (pinned, into target/tools).
 
@@ -48,7 +50,7 @@ setup_venv() {
   # Pinned versions (the FMU tests and the main job; the tuner); a no-op when an existing
   # venv already has them.
   "$venv/bin/pip" install --quiet --disable-pip-version-check -r fmu-tests/requirements.txt \
-    -r tuner/requirements.txt
+    -r tuner/requirements.txt -r xtask/requirements.txt
 }
 
 setup_cargo_fuzz() {

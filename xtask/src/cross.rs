@@ -2,9 +2,9 @@
 //!
 //! | platform | FMI 3.0 folder | FMI 2.0 folder | built by |
 //! |---|---|---|---|
-//! | x86_64 Linux | `x86_64-linux` | `linux64` | the host toolchain (`cargo build --release`) |
+//! | x86_64 Linux | `x86_64-linux` | `linux64` | the host toolchain, linked by zig for glibc 2.17 (`zig.rs`) |
 //! | x86_64 Windows | `x86_64-windows` | `win64` | Debian's rustc-web + rust-web-src, mingw-w64 |
-//! | aarch64 Linux | `aarch64-linux` | (none: FMI 2.0 has no name for it) | the same, aarch64-linux-gnu-gcc |
+//! | aarch64 Linux | `aarch64-linux` | (none: FMI 2.0 has no name for it) | the same, linked by zig for glibc 2.17 |
 //!
 //! The cross builds use Debian's compiler (`/usr/bin/cargo` with `RUSTC=/usr/bin/rustc`, both
 //! overridable by `CROSS_CARGO` / `CROSS_RUSTC`) because it ships the std sources that
@@ -18,8 +18,9 @@
 //! cross platforms (quick local work); the archives then carry the native binary only.
 //!
 //! Every cross binary is checked before it goes into an archive: its machine, that it exports
-//! exactly the expected FMI functions, and for Windows that it imports system DLLs only (no
-//! mingw runtime such as libgcc_s or libwinpthread, which a user's machine does not have).
+//! exactly the expected FMI functions, for Windows that it imports system DLLs only (no
+//! mingw runtime such as libgcc_s or libwinpthread, which a user's machine does not have),
+//! for Linux that it needs glibc's libraries only, up to GLIBC_2.17 ([`check_linux_runtime`]).
 
 use std::collections::HashMap;
 use std::fs;
@@ -45,7 +46,8 @@ pub struct Platform {
     pub fmi2: Option<&'static str>,
     /// Rust target triple of a cross build; `None` for the native build.
     pub target: Option<&'static str>,
-    /// The C cross compiler used as linker (and whose headers bindgen reads).
+    /// The C cross compiler: the linker of a Windows target (Linux targets are linked by
+    /// zig, `zig.rs`), and the smoke test's compiler.
     linker: &'static str,
     /// The cross sysroot's include directory for bindgen.
     include: &'static str,
@@ -162,7 +164,7 @@ fn cross_target_dir() -> PathBuf {
 
 /// clang's own include directory (stdbool.h, stddef.h: bindgen needs it for a cross target),
 /// the newest of `/usr/lib/llvm-*/lib/clang/*/include`.
-fn clang_resource_include() -> Result<PathBuf, String> {
+pub fn clang_resource_include() -> Result<PathBuf, String> {
     let mut found: Vec<(Vec<u32>, PathBuf)> = Vec::new();
     let version = |s: &str| -> Vec<u32> { s.split('.').filter_map(|p| p.parse().ok()).collect() };
     for llvm in fs::read_dir("/usr/lib").map_err(|e| format!("/usr/lib: {e}"))? {
@@ -271,22 +273,33 @@ fn run_cross_build(
     );
     let dir = cross_target_dir().join(feature_target_dir(target, feature));
     let start = std::time::Instant::now();
-    let out = Command::new(&cargo)
+    // Linux: Debian's cargo through cargo-zigbuild, linked by zig against glibc 2.17 with
+    // zig's static libunwind (no libgcc_s), as the native binaries (zig.rs); Windows: mingw.
+    let (mut command, target_arg) = if platform.windows {
+        let mut c = Command::new(&cargo);
+        c.env_remove("CARGO").env(
+            format!("CARGO_TARGET_{}_LINKER", target_env.to_uppercase()),
+            platform.linker,
+        );
+        (c, target.to_owned())
+    } else {
+        let mut c = super::zig::cargo_zigbuild(&root())?;
+        c.env("CARGO", &cargo);
+        (c, format!("{target}.2.17"))
+    };
+    let out = command
         .current_dir(root())
         // Settings of the outer (rustup) cargo must not leak into Debian's.
         .env_remove("RUSTUP_TOOLCHAIN")
-        .env_remove("CARGO")
         .env_remove("RUSTC_WRAPPER")
         .env("RUSTC", &rustc)
         .env("RUSTC_BOOTSTRAP", "1")
         .env(
-            format!("CARGO_TARGET_{}_LINKER", target_env.to_uppercase()),
-            platform.linker,
-        )
-        .env(
             format!("BINDGEN_EXTRA_CLANG_ARGS_{target_env}"),
-            bindgen_args,
+            &bindgen_args,
         )
+        // The exact target's variable wins over the one cargo-zigbuild sets (zig.rs).
+        .env(format!("BINDGEN_EXTRA_CLANG_ARGS_{target}"), &bindgen_args)
         .args([
             "rustc",
             "--quiet",
@@ -298,7 +311,7 @@ fn run_cross_build(
         ])
         // The lib as a cdylib only (the crate declares an rlib, see fmus/*/Cargo.toml).
         .args(["--lib", "--crate-type", "cdylib"])
-        .args(["-Zbuild-std=std,panic_unwind", "--target", target])
+        .args(["-Zbuild-std=std,panic_unwind", "--target", &target_arg])
         .arg("--target-dir")
         .arg(&dir)
         .output()
@@ -362,6 +375,9 @@ pub fn check_binary(
             path.display()
         ));
     }
+    if !platform.windows {
+        check_linux_runtime(path)?;
+    }
     if platform.windows {
         let imports = file.imports().map_err(|e| e.to_string())?;
         let mut dlls: Vec<String> = imports
@@ -376,6 +392,97 @@ pub fn check_binary(
                 "{} imports non-system DLLs {foreign:?} (a mingw runtime such as libgcc_s or \
                  libwinpthread must be linked statically); imports: {dlls:?}",
                 path.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The newest glibc symbol version a Linux binary may need: the manylinux2014 baseline
+/// (RHEL/CentOS 7, Ubuntu 14.04 and later; HPC clusters).
+pub const MAX_GLIBC: (u32, u32) = (2, 17);
+
+/// The shared libraries a Linux binary may need: glibc's own (libgcc_s, libstdc++ or any
+/// other runtime must be linked statically: a user's machine may not have it).
+const GLIBC_LIBRARIES: &[&str] = &[
+    "libc.so.6",
+    "libm.so.6",
+    "libdl.so.2",
+    "libpthread.so.0",
+    "librt.so.1",
+    "ld-linux-x86-64.so.2",
+    "ld-linux-aarch64.so.1",
+];
+
+/// What a Linux binary needs from the system.
+pub struct LinuxNeeds {
+    /// The shared libraries (`NEEDED`).
+    pub libraries: Vec<String>,
+    /// The glibc versions of its symbols (`GLIBC_x.y` of its version needs), sorted.
+    pub glibc: Vec<(u32, u32)>,
+}
+
+/// [`LinuxNeeds`] of a binary, as `readelf -d -V` prints them.
+pub fn linux_needs(path: &Path) -> Result<LinuxNeeds, String> {
+    let out = Command::new("readelf")
+        .args(["-d", "-V", "-W"])
+        .arg(path)
+        .output()
+        .map_err(|e| format!("readelf: {e} (binutils)"))?;
+    if !out.status.success() {
+        return Err(format!("readelf failed on {}", path.display()));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut needed = Vec::new();
+    let mut versions = Vec::new();
+    for line in text.lines() {
+        if line.contains("(NEEDED)") {
+            if let Some(lib) = line.split('[').nth(1).and_then(|s| s.split(']').next()) {
+                needed.push(lib.to_owned());
+            }
+        }
+        for word in line.split_whitespace() {
+            if let Some(v) = word.strip_prefix("GLIBC_") {
+                let mut parts = v.split('.').map(|p| p.parse::<u32>());
+                if let (Some(Ok(major)), Some(Ok(minor))) = (parts.next(), parts.next()) {
+                    versions.push((major, minor));
+                }
+            }
+        }
+    }
+    needed.sort();
+    needed.dedup();
+    versions.sort();
+    versions.dedup();
+    Ok(LinuxNeeds {
+        libraries: needed,
+        glibc: versions,
+    })
+}
+
+/// A Linux binary needs glibc's libraries only, at symbol versions up to [`MAX_GLIBC`].
+pub fn check_linux_runtime(path: &Path) -> Result<(), String> {
+    let LinuxNeeds {
+        libraries: needed,
+        glibc: versions,
+    } = linux_needs(path)?;
+    let foreign: Vec<&String> = needed
+        .iter()
+        .filter(|l| !GLIBC_LIBRARIES.contains(&l.as_str()))
+        .collect();
+    if !foreign.is_empty() {
+        return Err(format!(
+            "{} needs {foreign:?}: only glibc's libraries may be dynamic (needs: {needed:?})",
+            path.display()
+        ));
+    }
+    if let Some(&(major, minor)) = versions.iter().max() {
+        if (major, minor) > MAX_GLIBC {
+            return Err(format!(
+                "{} needs GLIBC_{major}.{minor}, above {}.{} (it would not load on RHEL 8,                  Ubuntu 20.04 or most clusters): build with cargo-zigbuild (scripts/setup.sh)",
+                path.display(),
+                MAX_GLIBC.0,
+                MAX_GLIBC.1
             ));
         }
     }

@@ -33,6 +33,7 @@ mod docs;
 mod licenses;
 mod ssp;
 mod tables;
+mod zig;
 
 use fmi_export::model::ModelInfo;
 use fmi_export::{xml, xml2};
@@ -135,7 +136,8 @@ fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
         Version::Fmi3 => workspace_target,
         Version::Fmi2 => workspace_target.join("fmi2"),
     };
-    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+    // Linked by zig against glibc 2.17 (zig.rs).
+    let status = zig::cargo_zigbuild(&root)?
         .current_dir(&root)
         .args([
             "rustc",
@@ -145,16 +147,22 @@ fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
             "--lib",
             "--crate-type",
             "cdylib",
+            "--target",
+            zig::TARGET_GLIBC,
         ])
         .args(["--features", version.feature()])
         .arg("--target-dir")
         .arg(&target)
         .status()
-        .map_err(|e| format!("cargo: {e}"))?;
+        .map_err(|e| format!("cargo-zigbuild: {e}"))?;
     if !status.success() {
         return Err(format!("building {} failed", fmu.package));
     }
-    let lib = target.join("release").join(fmu.lib_file());
+    let lib = target
+        .join(zig::TARGET)
+        .join("release")
+        .join(fmu.lib_file());
+    cross::check_linux_runtime(&lib)?;
     let syms = exported_symbols(&lib)?;
     // Exactly the standard's functions: nothing else (fmi-export's FMI 2.0 front end does
     // not use fmi-sys's `fmi2` feature, whose `callback_log` used to be exported too).
@@ -273,20 +281,25 @@ fn generate(check: bool) -> Result<(), String> {
     }
 }
 
+/// Every FMU of both versions and the SSP into `dist/` (`cargo run -p xtask -- fmu`).
+fn build_all() -> Result<(), String> {
+    [Version::Fmi3, Version::Fmi2]
+        .iter()
+        .flat_map(|&v| FMUS.iter().map(move |f| (f, v)))
+        .try_for_each(|(f, v)| package(f, v).map(|p| println!("wrote {}", p.display())))
+        .and_then(|()| {
+            let tables = [FMUS[0].info, FMUS[1].info, FMUS[2].info];
+            ssp::write(&root().join("dist"), tables, &generation_time())
+        })
+        .map(|p| println!("wrote {}", p.display()))
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("fmu") => {
             cross::set_native_only(args.iter().any(|a| a == "--native-only"));
-            [Version::Fmi3, Version::Fmi2]
-                .iter()
-                .flat_map(|&v| FMUS.iter().map(move |f| (f, v)))
-                .try_for_each(|(f, v)| package(f, v).map(|p| println!("wrote {}", p.display())))
-                .and_then(|()| {
-                    let tables = [FMUS[0].info, FMUS[1].info, FMUS[2].info];
-                    ssp::write(&root().join("dist"), tables, &generation_time())
-                })
-                .map(|p| println!("wrote {}", p.display()))
+            build_all()
         }
         Some("model-description") => {
             let name = args.get(1).map_or("KesoAsmc", String::as_str);
