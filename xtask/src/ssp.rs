@@ -79,7 +79,8 @@ pub fn system_structure(
          xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\"\n  \
          xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\"\n  \
          xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\"\n  \
-         xmlns:osp=\"http://opensimulationplatform.com/SSP/OSPAnnotations\">",
+         xmlns:osp=\"http://opensimulationplatform.com/SSP/OSPAnnotations\"\n  \
+         xmlns:oms=\"https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd\">",
         escape(generation_date_and_time)
     );
     out.push_str(
@@ -161,14 +162,23 @@ pub fn system_structure(
              endElement=\"{b}\" endConnector=\"{bc}\"/>"
         );
     }
+    // OMSimulator needs its annotation naming the system type (a fixed-step co-simulation
+    // master, stepSize = Ts) and refuses the system without it ("[NewSystem] internal
+    // error"); the OSP annotation of the experiment is libcosim's.
     let _ = write!(
         out,
-        "    </ssd:Connections>\n  </ssd:System>\n  \
+        "    </ssd:Connections>\n    <ssd:Annotations>\n      \
+         <ssc:Annotation type=\"org.openmodelica\">\n        <oms:Annotations>\n          \
+         <oms:SimulationInformation>\n            \
+         <oms:FixedStepMaster description=\"oms-ma\" stepSize=\"{}\"/>\n          \
+         </oms:SimulationInformation>\n        </oms:Annotations>\n      </ssc:Annotation>\n    \
+         </ssd:Annotations>\n  </ssd:System>\n  \
          <ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"{}\">\n    <ssd:Annotations>\n      \
          <ssc:Annotation type=\"com.opensimulationplatform\">\n        <osp:Algorithm>\n          \
          <osp:FixedStepAlgorithm baseStepSize=\"{}\"/>\n        </osp:Algorithm>\n      \
          </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n\
          </ssd:SystemStructureDescription>\n",
+        double(step_size),
         double(stop_time),
         double(step_size)
     );
