@@ -20,6 +20,11 @@ setup_venv
 # The experiments load the native binaries only, so the main job skips the Windows and aarch64
 # cross builds (minutes on a fresh machine) unless NATIVE_ONLY=0 asks for every platform.
 NATIVE_ONLY=${NATIVE_ONLY:-1} cargo run --quiet --release -p xtask -- fmu
+if [ "${NATIVE_ONLY:-1}" = 1 ]; then
+  echo "dist/: FMUs with the Linux x86_64 binary only. For Windows and aarch64 Linux too, and a"
+  echo "bundle with checksums and licences (dist/release/): cargo run --release -p xtask -- release"
+  echo "(cross toolchains: . scripts/setup.sh && setup_system cross)"
+fi
 
 mkdir -p out
 (cd fmu-tests && "$venv/bin/python" -m eha_experiments "$experiment" --out "$root/out" "$@")

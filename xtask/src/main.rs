@@ -10,6 +10,9 @@
 //!   (binaries/x86_64-windows, aarch64-linux; FMI 2.0: win64), see `cross.rs`;
 //!   `fmu --native-only` or `NATIVE_ONLY=1` builds the native binary only.
 //!   Then `dist/KesoAsmcLoop.ssp`: the closed loop of the FMI 2.0 FMUs as SSP (`ssp.rs`).
+//! - `cargo run -p xtask -- release`: every platform built as by `fmu`, then
+//!   `dist/release/keso-asmc-<version>/` and its zip: the six FMUs, the SSP, the licence, a
+//!   README and SHA256SUMS (`release.rs`).
 //! - `cargo run -p xtask -- generate [--check]`: write (or check) every generated file: each
 //!   FMU's `fmus/<Name>/README.md` with its variable table (`tables.rs`) and its
 //!   `documentation/index.html`, rendered from the docs book's page of the FMU (`docs.rs`),
@@ -31,6 +34,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 mod cross;
 mod docs;
 mod licenses;
+mod release;
 mod ssp;
 mod tables;
 mod zig;
@@ -294,6 +298,42 @@ fn build_all() -> Result<(), String> {
         .map(|p| println!("wrote {}", p.display()))
 }
 
+/// `cargo run -p xtask -- release`: every platform built, then the bundle (`release.rs`).
+fn release() -> Result<(), String> {
+    if cross::native_only() {
+        return Err("a release carries every platform: unset NATIVE_ONLY".into());
+    }
+    build_all()?;
+    let mut fmus = Vec::new();
+    for f in FMUS {
+        let id = f.info.model_identifier;
+        for (file, version) in [
+            (format!("{id}.fmu"), cross::FmiVersion::V3),
+            (format!("{id}-fmi2.fmu"), cross::FmiVersion::V2),
+        ] {
+            let binaries = cross::PLATFORMS
+                .iter()
+                .filter_map(|p| {
+                    p.folder(version)
+                        .map(|d| format!("binaries/{d}/{}", p.binary_name(id)))
+                })
+                .collect();
+            fmus.push((file, binaries));
+        }
+    }
+    let root = root();
+    let license = fs::read(root.join("fmus/KesoAsmc/LICENSE.txt")).map_err(|e| e.to_string())?;
+    let zip = release::bundle(
+        &root.join("dist"),
+        &root.join("dist/release"),
+        env!("CARGO_PKG_VERSION"),
+        &fmus,
+        &license,
+    )?;
+    println!("wrote {}", zip.display());
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
@@ -301,6 +341,7 @@ fn main() -> ExitCode {
             cross::set_native_only(args.iter().any(|a| a == "--native-only"));
             build_all()
         }
+        Some("release") => release(),
         Some("model-description") => {
             let name = args.get(1).map_or("KesoAsmc", String::as_str);
             match FMUS.iter().find(|f| f.info.model_name == name) {
@@ -319,7 +360,7 @@ fn main() -> ExitCode {
             generate(check)
         }
         _ => Err(
-            "usage: cargo run -p xtask -- fmu [--native-only] | generate [--check] | docs --check-links | model-description [Name]".into(),
+            "usage: cargo run -p xtask -- fmu [--native-only] | release | generate [--check] | docs --check-links | model-description [Name]".into(),
         ),
     };
     match result {
