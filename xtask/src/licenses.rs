@@ -32,20 +32,27 @@ struct Crate {
     texts: Vec<(String, String)>,
 }
 
-/// `cargo metadata` of the workspace (locked: the versions of Cargo.lock).
-fn metadata(root: &Path) -> Result<Value, String> {
+/// The stdout of `cargo <args>` in `root`, or why it failed.
+fn cargo(root: &Path, args: &[&str]) -> Result<Vec<u8>, String> {
+    let what = format!("cargo {}", args.first().unwrap_or(&""));
     let out = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-        .args(["metadata", "--format-version", "1", "--locked"])
+        .args(args)
         .current_dir(root)
         .output()
-        .map_err(|e| format!("cargo metadata: {e}"))?;
+        .map_err(|e| format!("{what}: {e}"))?;
     if !out.status.success() {
         return Err(format!(
-            "cargo metadata failed: {}",
+            "{what} failed: {}",
             String::from_utf8_lossy(&out.stderr)
         ));
     }
-    serde_json::from_slice(&out.stdout).map_err(|e| format!("cargo metadata: {e}"))
+    Ok(out.stdout)
+}
+
+/// `cargo metadata` of the workspace (locked: the versions of Cargo.lock).
+fn metadata(root: &Path) -> Result<Value, String> {
+    let out = cargo(root, &["metadata", "--format-version", "1", "--locked"])?;
+    serde_json::from_slice(&out).map_err(|e| format!("cargo metadata: {e}"))
 }
 
 fn is_licence_file(name: &str) -> bool {
@@ -85,27 +92,26 @@ fn licence_texts(manifest: &Path) -> Vec<(String, String)> {
 fn linked(root: &Path, package: &str) -> Result<BTreeSet<(String, String)>, String> {
     let mut out = BTreeSet::new();
     for feature in ["fmi3", "fmi2"] {
-        let tree = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-            .args([
+        let tree = cargo(
+            root,
+            &[
                 "tree",
                 "--locked",
                 "-e",
                 "normal,no-proc-macro",
                 "--target",
                 "all",
-            ])
-            .args(["--prefix", "none", "--format", "{p}", "-p", package])
-            .args(["--features", feature])
-            .current_dir(root)
-            .output()
-            .map_err(|e| format!("cargo tree: {e}"))?;
-        if !tree.status.success() {
-            return Err(format!(
-                "cargo tree failed: {}",
-                String::from_utf8_lossy(&tree.stderr)
-            ));
-        }
-        for line in String::from_utf8_lossy(&tree.stdout).lines() {
+                "--prefix",
+                "none",
+                "--format",
+                "{p}",
+                "-p",
+                package,
+                "--features",
+                feature,
+            ],
+        )?;
+        for line in String::from_utf8_lossy(&tree).lines() {
             let line = line.trim_end_matches(" (*)");
             let mut words = line.split(' ');
             let (Some(name), Some(version), None) = (words.next(), words.next(), words.next())
