@@ -51,7 +51,7 @@ PHRASES = [
     ("guide/communication-step.md", "holds a t_k (within {} Ts) runs that sample", ("SAMPLE_TOLERANCE",)),
     ("guide/communication-step.md", "A step of at least Ts within {} Ts counts as h >= Ts; intervals within {} of Ts,",
      ("SAMPLE_TOLERANCE", "SAMPLE_TOLERANCE")),
-    ("guide/communication-step.md", "at most {} such warnings per instance in all,", ("STEP_CHANGES_REPORTED",)),
+    ("guide/communication-step.md", "at most {} such messages per instance in all,", ("STEP_CHANGES_REPORTED",)),
 ]
 
 

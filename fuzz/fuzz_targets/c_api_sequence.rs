@@ -9,8 +9,8 @@
 //! says); everything else is fair game.
 //!
 //! Must hold after every call: no fmi3Fatal (a caught panic or an internal error); every
-//! status other than OK comes with a log message; every Float64 output read with OK is not
-//! NaN; after every successful fmi3DoStep the controller's `u` is finite and within ±u_max.
+//! status other than OK comes with a log message (while the status categories are on); every
+//! Float64 output read with OK is not NaN; after every successful fmi3DoStep the controller's `u` is finite and within ±u_max.
 //! At the end every state and instance is freed: the leak checker of the fuzzing build sees
 //! any leak.
 #![no_main]
@@ -19,13 +19,13 @@ use std::cell::RefCell;
 use std::ffi::{c_char, c_void, CStr};
 use std::ptr;
 
+use eha_plant_fmu::EhaPlantModel;
 use fmi_export::fmi3 as f;
 use fmi_export::fmi3::sys::*;
 use fmi_export::model::{Causality, Model, VarType};
-use eha_plant_fmu::EhaPlantModel;
 use keso_asmc_fmu::KesoAsmcModel;
-use trapezoid_reference_fmu::TrapezoidReferenceModel;
 use libfuzzer_sys::fuzz_target;
+use trapezoid_reference_fmu::TrapezoidReferenceModel;
 
 struct Input<'a> {
     data: &'a [u8],
@@ -96,6 +96,10 @@ struct Slot {
     log: Box<Log>,
     states: Vec<fmi3FMUState>,
     time: f64,
+    /// The status categories are on (FMI 3.0 §2.3.1: with them off the FMU must not call
+    /// logMessage): `loggingOn` at instantiation, then fmi3SetDebugLogging for all categories
+    /// (the target names no status category itself).
+    failures_logged: bool,
 }
 
 struct Run<M: Model> {
@@ -140,7 +144,7 @@ impl<M: Model> Run<M> {
             "{call} returned fmi3Fatal: {:?}",
             slot.log.borrow()
         );
-        if s != fmi3Status_fmi3OK {
+        if s != fmi3Status_fmi3OK && slot.failures_logged {
             assert!(
                 slot.log
                     .borrow()
@@ -250,6 +254,7 @@ impl<M: Model> Run<M> {
                 log,
                 states: Vec::new(),
                 time: 0.0,
+                failures_logged: logging_on,
             });
         }
     }
@@ -531,11 +536,13 @@ impl<M: Model> Run<M> {
                 } else {
                     (cats.as_ptr(), n)
                 };
+                let on = inp.bool();
                 // SAFETY: `cp` NULL or an array of n (<= 3) entries.
-                (
-                    unsafe { f::set_debug_logging::<M>(p, inp.bool(), n, cp) },
-                    "fmi3SetDebugLogging",
-                )
+                let s = unsafe { f::set_debug_logging::<M>(p, on, n, cp) };
+                if s == fmi3Status_fmi3OK && n == 0 {
+                    slot.failures_logged = on;
+                }
+                (s, "fmi3SetDebugLogging")
             }
         };
         Self::after(slot, s, call);
