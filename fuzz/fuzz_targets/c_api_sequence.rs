@@ -10,7 +10,8 @@
 //!
 //! Must hold after every call: no fmi3Fatal (a caught panic or an internal error); every
 //! status other than OK comes with a log message (while the status categories are on); every
-//! Float64 output read with OK is not NaN; after every successful fmi3DoStep the controller's `u` is finite and within ±u_max.
+//! Float64 output read with OK is not NaN; after every successful fmi3DoStep the
+//! controller's `u` is finite and within ±u_max.
 //! At the end every state and instance is freed: the leak checker of the fuzzing build sees
 //! any leak.
 #![no_main]
