@@ -4,8 +4,10 @@
 #   setup_system [cross] [test]  Debian packages, installed with apt-get when missing (as
 #                                root; otherwise prints the exact command and stops);
 #   setup_venv                   the Python venv ($VENV, default .venv) with the pinned
-#                                python/requirements.txt and the package keso_asmc (python/,
-#                                installed editable: `pip install -e python`);
+#                                python/requirements.txt, the package keso_asmc (python/,
+#                                installed editable: `pip install -e python`), and
+#                                xtask/requirements.txt (cargo-zigbuild and zig, which link
+#                                the Linux binaries against glibc 2.17);
 #   setup_cargo_fuzz             cargo-fuzz (the fuzz smoke of scripts/hardening.sh).
 # mdBook is installed by scripts/docs.sh (pinned, into target/tools).
 
@@ -46,9 +48,10 @@ setup_venv() {
   if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
   fi
-  # Pinned versions (the FMU tests, the main job, the tuner); a no-op when an existing venv
-  # already has them.
-  "$venv/bin/pip" install --quiet --disable-pip-version-check -r python/requirements.txt
+  # Pinned versions (the FMU tests, the main job, the tuner; cargo-zigbuild and zig for the
+  # glibc 2.17 Linux builds); a no-op when an existing venv already has them.
+  "$venv/bin/pip" install --quiet --disable-pip-version-check -r python/requirements.txt \
+    -r xtask/requirements.txt
   # The package itself, editable (the checkout's python/keso_asmc is what runs); installed
   # again only when the venv has none or another checkout's.
   local here

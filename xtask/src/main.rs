@@ -2,17 +2,22 @@
 //!
 //! - `cargo run -p xtask -- fmu`: build every FMU binary (release: LTO, stripped) and write
 //!   `dist/<Name>.fmu` for each FMU of [`FMUS`] (modelDescription.xml,
-//!   binaries/x86_64-linux/<Name>.so, documentation/, licenses/), checking that each library
-//!   exports exactly the fmi3 functions it should and nothing else. FMI 2.0 FMUs go to
+//!   binaries/x86_64-linux/<Name>.so, documentation/ with documentation/licenses/), checking
+//!   that each library exports exactly the fmi3 functions it should and nothing else. FMI 2.0 FMUs go to
 //!   `dist/<Name>-fmi2.fmu` (binaries/linux64/<Name>.so, the 44 fmi2 functions): the same
 //!   crate built with its feature `fmi2` instead of `fmi3`.
 //!   Every archive also carries the cross-built Windows and aarch64 Linux binaries
 //!   (binaries/x86_64-windows, aarch64-linux; FMI 2.0: win64), see `cross.rs`;
 //!   `fmu --native-only` or `NATIVE_ONLY=1` builds the native binary only.
 //!   Then `dist/KesoAsmcLoop.ssp`: the closed loop of the FMI 2.0 FMUs as SSP (`ssp.rs`).
+//! - `cargo run -p xtask -- release`: every platform built as by `fmu`, then
+//!   `dist/release/keso-asmc-<version>/` and its zip: the six FMUs, the SSP, the licence, a
+//!   README and SHA256SUMS (`release.rs`).
 //! - `cargo run -p xtask -- generate [--check]`: write (or check) every generated file: each
 //!   FMU's `fmus/<Name>/README.md` with its variable table (`tables.rs`) and its
-//!   `documentation/index.html`, rendered from the docs book's page of the FMU (`docs.rs`).
+//!   `documentation/index.html`, rendered from the docs book's page of the FMU (`docs.rs`),
+//!   and its `documentation/licenses/third-party.txt`, the licences of the crates linked
+//!   into its binaries from Cargo's metadata (`licenses.rs`).
 //! - `cargo run -p xtask -- docs --check-links`: every relative link and anchor of README.md
 //!   and the docs book resolves (`docs.rs`), and every file and function that the architecture
 //!   page names exists (`names.rs`); `scripts/docs.sh` runs it, then mdBook.
@@ -30,9 +35,12 @@ use std::time::{SystemTime, UNIX_EPOCH};
 mod constants;
 mod cross;
 mod docs;
+mod licenses;
 mod names;
+mod release;
 mod ssp;
 mod tables;
+mod zig;
 
 use fmi_export::model::ModelInfo;
 use fmi_export::{xml, xml2};
@@ -136,7 +144,8 @@ fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
         Version::Fmi3 => workspace_target,
         Version::Fmi2 => workspace_target.join("fmi2"),
     };
-    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+    // Linked by zig against glibc 2.17 (zig.rs).
+    let status = zig::cargo_zigbuild(&root)?
         .current_dir(&root)
         .args([
             "rustc",
@@ -146,16 +155,22 @@ fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
             "--lib",
             "--crate-type",
             "cdylib",
+            "--target",
+            zig::TARGET_GLIBC,
         ])
         .args(["--features", version.feature()])
         .arg("--target-dir")
         .arg(&target)
         .status()
-        .map_err(|e| format!("cargo: {e}"))?;
+        .map_err(|e| format!("cargo-zigbuild: {e}"))?;
     if !status.success() {
         return Err(format!("building {} failed", fmu.package));
     }
-    let lib = target.join("release").join(fmu.lib_file());
+    let lib = target
+        .join(zig::TARGET)
+        .join("release")
+        .join(fmu.lib_file());
+    cross::check_linux_runtime(&lib)?;
     let syms = exported_symbols(&lib)?;
     // Exactly the standard's functions: nothing else (fmi-export's FMI 2.0 front end does
     // not use fmi-sys's `fmi2` feature, whose `callback_log` used to be exported too).
@@ -211,8 +226,13 @@ fn package(fmu: &Fmu, version: Version) -> Result<PathBuf, String> {
         "documentation/index.html",
         &read("documentation/index.html")?,
     )?;
-    let license = read("LICENSE.txt")?;
-    add("licenses/LICENSE.txt", &license)?;
+    // FMI 3.0 §2.4.1 / FMI 2.0 §2.3: documentation/licenses/ with the entry point
+    // license.{txt|html|spdx}; the third-party licences of what is linked (licenses.rs).
+    add("documentation/licenses/license.txt", &read("LICENSE.txt")?)?;
+    add(
+        "documentation/licenses/third-party.txt",
+        &read(licenses::THIRD_PARTY)?,
+    )?;
     // The icon (fmus/<Name>/icon.png, drawn by scripts/make_icons.py): FMI 3.0 §2.4.1
     // terminalsAndIcons/icon.png, FMI 2.0 §2.3 model.png at the archive root.
     let icon = read("icon.png")?;
@@ -248,6 +268,17 @@ fn generate(check: bool) -> Result<(), String> {
         let page = docs::fmu_documentation(&root(), f.info.model_name)?;
         update(f.folder().join("documentation/index.html"), page)?;
     }
+    let fmus: Vec<(&str, &str)> = FMUS
+        .iter()
+        .map(|f| (f.info.model_name, f.package))
+        .collect();
+    for (name, text) in licenses::third_party(&root(), &fmus)? {
+        let path = root().join("fmus").join(name).join(licenses::THIRD_PARTY);
+        if !check {
+            fs::create_dir_all(path.parent().unwrap()).map_err(|e| e.to_string())?;
+        }
+        update(path, text)?;
+    }
     if stale.is_empty() {
         Ok(())
     } else {
@@ -258,21 +289,63 @@ fn generate(check: bool) -> Result<(), String> {
     }
 }
 
+/// Every FMU of both versions and the SSP into `dist/` (`cargo run -p xtask -- fmu`).
+fn build_all() -> Result<(), String> {
+    [Version::Fmi3, Version::Fmi2]
+        .iter()
+        .flat_map(|&v| FMUS.iter().map(move |f| (f, v)))
+        .try_for_each(|(f, v)| package(f, v).map(|p| println!("wrote {}", p.display())))
+        .and_then(|()| {
+            let tables: Vec<&ModelInfo> = FMUS.iter().map(|f| f.info).collect();
+            ssp::write(&root().join("dist"), &tables, &generation_time())
+        })
+        .map(|p| println!("wrote {}", p.display()))
+}
+
+/// `cargo run -p xtask -- release`: every platform built, then the bundle (`release.rs`).
+fn release() -> Result<(), String> {
+    if cross::native_only() {
+        return Err("a release carries every platform: unset NATIVE_ONLY".into());
+    }
+    build_all()?;
+    let mut fmus = Vec::new();
+    for f in FMUS {
+        let id = f.info.model_identifier;
+        for (file, version) in [
+            (format!("{id}.fmu"), cross::FmiVersion::V3),
+            (format!("{id}-fmi2.fmu"), cross::FmiVersion::V2),
+        ] {
+            let binaries = cross::PLATFORMS
+                .iter()
+                .filter_map(|p| {
+                    p.folder(version)
+                        .map(|d| format!("binaries/{d}/{}", p.binary_name(id)))
+                })
+                .collect();
+            fmus.push((file, binaries));
+        }
+    }
+    let root = root();
+    let license = fs::read(root.join("fmus/KesoAsmc/LICENSE.txt")).map_err(|e| e.to_string())?;
+    let zip = release::bundle(
+        &root.join("dist"),
+        &root.join("dist/release"),
+        env!("CARGO_PKG_VERSION"),
+        &fmus,
+        &license,
+    )?;
+    println!("wrote {}", zip.display());
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("fmu") => {
             cross::set_native_only(args.iter().any(|a| a == "--native-only"));
-            [Version::Fmi3, Version::Fmi2]
-                .iter()
-                .flat_map(|&v| FMUS.iter().map(move |f| (f, v)))
-                .try_for_each(|(f, v)| package(f, v).map(|p| println!("wrote {}", p.display())))
-                .and_then(|()| {
-                    let tables: Vec<&ModelInfo> = FMUS.iter().map(|f| f.info).collect();
-                    ssp::write(&root().join("dist"), &tables, &generation_time())
-                })
-                .map(|p| println!("wrote {}", p.display()))
+            build_all()
         }
+        Some("release") => release(),
         Some("model-description") => {
             let name = args.get(1).map_or("KesoAsmc", String::as_str);
             match FMUS.iter().find(|f| f.info.model_name == name) {
@@ -295,7 +368,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         _ => Err(
-            "usage: cargo run -p xtask -- fmu [--native-only] | generate [--check] | docs --check-links | model-description [Name]".into(),
+            "usage: cargo run -p xtask -- fmu [--native-only] | release | generate [--check] | docs --check-links | model-description [Name]".into(),
         ),
     };
     match result {

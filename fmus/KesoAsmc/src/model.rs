@@ -264,7 +264,7 @@ impl Model for KesoAsmcModel {
         let Some(c) = self.controller.as_deref_mut() else {
             return Err(Failure::error("the controller is not initialized"));
         };
-        let report = sampling::step(
+        let (handled, report) = sampling::step(
             c,
             &mut self.clock,
             &mut self.timing,
@@ -273,10 +273,12 @@ impl Model for KesoAsmcModel {
             t,
             h,
         )?;
-        if report.is_empty() {
-            OK
-        } else {
-            Ok(Success::Warning(report.into()))
+        match (handled, report.is_empty()) {
+            (None, true) => OK,
+            (Some(m), true) => Ok(Success::Handled(m.into())),
+            // A warning carries the handled messages along (one message, as before).
+            (Some(m), false) => Ok(Success::Warning(format!("{m}\n{report}").into())),
+            (None, false) => Ok(Success::Warning(report.into())),
         }
     }
 

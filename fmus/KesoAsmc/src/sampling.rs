@@ -128,7 +128,7 @@ fn step_message(h: f64, ts: f64) -> String {
         "To sample at Ts, give the FMU a communication step of Ts = {ts} s (Simulink FMU Import \
          block: sample time; Amesim FMI import: communication interval; OMSimulator: step size; \
          fmpy: output_interval / step_size); to run at this step instead, set Ts = {h} s, or \
-         Ts = 0 to follow the communication step; either silences this warning"
+         Ts = 0 to follow the communication step; either silences this message"
     );
     let ratio = h / ts;
     if (h - ts).abs() <= SAMPLE_TOLERANCE * ts {
@@ -186,8 +186,9 @@ fn bandwidth_message(name: &str, configured: f64, used: f64, dt: f64) -> String 
 /// One doStep from `t` over `h` on the running controller `c`: refuses a step too long to
 /// run or to discretize for (nothing changed), re-discretizes the controller for the
 /// interval its sample closes, runs that sample (at most one) with the inputs in `values`,
-/// writes the outputs and lets the advisor look at it. Returns the warnings to log, one per
-/// line (empty: none).
+/// writes the outputs and lets the advisor look at it. Returns the handled conditions' message
+/// (a step other than Ts, a bandwidth lowered for it: done as documented, logged at OK) and
+/// the warnings to log, one per line (empty: none).
 pub(crate) fn step(
     c: &mut Controller,
     clock: &mut SampleClock,
@@ -196,7 +197,7 @@ pub(crate) fn step(
     values: &mut Values,
     t: f64,
     h: f64,
-) -> Result<String, Failure> {
+) -> Result<(Option<String>, String), Failure> {
     let end = t + h;
     let measurement = Measurement {
         y: values[Y],
@@ -243,6 +244,11 @@ pub(crate) fn step(
         }
     }
 
+    // Handled conditions: a step other than Ts, and a bandwidth lowered for it, are done
+    // exactly as the communication-step page documents, so their messages are logged at OK
+    // (`logHandledConditions`); the advisor's findings and a fault stay warnings.
+    let mut handled = timing.report_step(h);
+    let counted = handled.is_some();
     let mut report = String::new();
     let mut say = |m: String| {
         if !report.is_empty() {
@@ -250,13 +256,13 @@ pub(crate) fn step(
         }
         report.push_str(&m);
     };
-    let reported = timing.report_step(h);
-    let counted = reported.is_some();
-    if let Some(m) = reported {
-        say(m);
-    }
     if rediscretized {
-        report_bandwidths(c, timing, counted, &mut say);
+        if let Some(m) = report_bandwidths(c, timing, counted) {
+            handled = Some(match handled {
+                Some(step) => format!("{step}\n{m}"),
+                None => m,
+            });
+        }
         write_calculated(values, c);
     }
     let mut fault_began = false;
@@ -282,7 +288,7 @@ pub(crate) fn step(
         // Once per fault episode (the flag's rising edge), not at every bad sample.
         say(advice::fault_message(values));
     }
-    Ok(report)
+    Ok((handled, report))
 }
 
 /// The step refused as too long to run: the Discard's message.
@@ -307,16 +313,11 @@ fn undiscretizable_step(h: f64, dt: f64, e: &keso_control::ConfigError) -> Failu
     ))
 }
 
-/// After a re-discretization: the warning about the bandwidths now in use, when they changed
-/// (with the step's own warning, or counted as one: bounded under jitter), through `say`.
+/// After a re-discretization: the message about the bandwidths now in use, when they changed
+/// (with the step's own message, or counted as one: bounded under jitter).
 #[cold]
 #[inline(never)]
-fn report_bandwidths(
-    c: &Controller,
-    timing: &mut Timing,
-    counted: bool,
-    say: &mut impl FnMut(String),
-) {
+fn report_bandwidths(c: &Controller, timing: &mut Timing, counted: bool) -> Option<String> {
     let dt = c.period();
     let used = c.bandwidths();
     let config = c.config();
@@ -337,7 +338,9 @@ fn report_bandwidths(
             }
         }
         m.push_str(suffix);
-        say(m);
+        timing.bandwidths = used;
+        return Some(m);
     }
     timing.bandwidths = used;
+    None
 }

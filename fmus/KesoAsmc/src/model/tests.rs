@@ -583,7 +583,7 @@ fn stepped(ts: f64, h: impl Fn(usize) -> f64, n: usize) -> (Vec<u64>, Vec<String
     for k in 0..n {
         let (xr, y) = (0.01 * (t * 5.0).sin(), 0.009 * (t * 5.0).sin());
         i.set_float64(&[vr::X_REF, vr::Y], &[xr, y]).unwrap();
-        if let Success::Warning(m) = i.do_step(t, h(k)).unwrap() {
+        if let Success::Warning(m) | Success::Handled(m) = i.do_step(t, h(k)).unwrap() {
             warnings.push(m.into_owned());
         }
         t += h(k);
@@ -681,14 +681,14 @@ fn a_differentiator_bandwidth_too_high_for_ts_is_refused_with_its_fmu_name() {
     i.enter_initialization_mode(None, 0.0, None).unwrap();
     let e = i.exit_initialization_mode().unwrap_err();
     assert!(e.message.contains("w_ref"), "{}", e.message);
-    // With Ts = 0 it is accepted, and lowered at a step too long for it.
+    // With Ts = 0 it is accepted, and lowered at a step too long for it (handled: OK).
     let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
     i.set_float64(&[vr::W_REF, vr::TS], &[5000.0, 0.0]).unwrap();
     i.enter_initialization_mode(None, 0.0, None).unwrap();
     i.exit_initialization_mode().unwrap();
     match i.do_step(0.0, 1e-3).unwrap() {
-        Success::Warning(m) => assert!(m.contains("lowered to 2000"), "{m}"),
-        Success::Ok => panic!("no warning"),
+        Success::Handled(m) => assert!(m.contains("lowered to 2000"), "{m}"),
+        other => panic!("not handled: {other:?}"),
     }
 }
 
