@@ -46,7 +46,7 @@ PHRASES = [
     ("guide/connect-your-plant.md", "| `m_p` | moving mass | kg | {} |", ((K, "m_p", 1),)),
     ("guide/connect-your-plant.md", "| `beta_e` | effective bulk modulus | Pa | {} (", ((K, "beta_e", 1),)),
     ("guide/connect-your-plant.md", "| `C_t` | total leakage coefficient | m³/(s·Pa) | {} |", ((K, "C_t", 1),)),
-    ("guide/connect-your-plant.md", "| `V_c` | chamber volume | m³ | {} (0.5 A_p", ((K, "V_c", 1),)),
+    ("guide/connect-your-plant.md", "| `V_c` | effective chamber volume | m³ | {} (0.5 A_p", ((K, "V_c", 1),)),
     ("guide/connect-your-plant.md", "| `K_a` | motor speed-loop gain | rad/(s·V) | {} |", ((K, "K_a", 1),)),
     ("guide/connect-your-plant.md", "| `Ts` | the sample period ({} ms);", ((K, "Ts", MS),)),
     ("guide/connect-your-plant.md", "the command limit, V ({} by default)", ((K, "u_max", 1),)),

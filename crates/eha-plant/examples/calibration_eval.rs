@@ -1,6 +1,6 @@
-//! One evaluation of the plant calibration (`python -m eha_experiments calibrate`) in plain Rust:
+//! One evaluation of the plant calibration (`python -m keso_asmc.paper calibrate`) in plain Rust:
 //! the runs of Section IV whose numbers the paper reports, on a plant with the given parameters,
-//! printed as one JSON object. The same loops as the co-simulation of `fmu-tests/eha_experiments`
+//! printed as one JSON object. The same loops as the co-simulation of `keso_asmc.paper`
 //! (controller first at t_k, then the plant over [t_k, t_k + Ts]), without the FMU layer:
 //!
 //! - IV.C: known state, no noise, KESO (K1) for d_hat; SMC k_s = 200, 500 and ASMC over four

@@ -1,5 +1,5 @@
 //! The adaptive integrator against the 10 us RK4 reference over the closed loops of the main
-//! experiment job (`python -m eha_experiments all`), in plain Rust: for each run the largest
+//! experiment job (`python -m keso_asmc.paper all`), in plain Rust: for each run the largest
 //! deviation in x, p_A and p_B at the 1 ms communication points, the time spent in the plant
 //! and the integrator's work.
 //!

@@ -61,7 +61,7 @@
 //!
 //! **Why the chambers swap.** The load pressure `p_L` changes sign wherever
 //! the net force on the piston does. In the default plant (calibrated to the
-//! paper's numbers, `python -m eha_experiments calibrate` in `fmu-tests/`) the
+//! paper's numbers, `python -m keso_asmc.paper calibrate`) the
 //! 500 kg carriage counterweights most of the 800 kg load, and at the bottom
 //! the load rests partly on a soft spring buffer: the net force changes sign at
 //! the start of the rise (about 0.58 s of each 5 s cycle, load lifted off the

@@ -66,7 +66,7 @@ pub struct PlantParameters {
     /// Dead volume of each side (cylinder end, ports, hoses, pump port) [m^3].
     /// Chamber volumes are `V_A = V0 + A_p (stroke/2 + x - x_mid)` and
     /// `V_B = V0 + A_p (stroke/2 - x + x_mid)`. Default 3.8e-3 m^3 (0.484 A_p,
-    /// calibrated: `python -m eha_experiments calibrate`): 3.8 L of cylinder end,
+    /// calibrated: `python -m keso_asmc.paper calibrate`): 3.8 L of cylinder end,
     /// ports and a few metres of hose per side. With `0.4 A_p` (the long-rope
     /// plant, [`PlantParameters::long_rope`]) the series compliance of the two
     /// chambers at mid-stroke, `V_A V_B / (V_A + V_B) = (V0 + A_p stroke/2)/2`,
