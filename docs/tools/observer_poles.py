@@ -25,6 +25,7 @@ import numpy as np
 from keso_asmc import docgen
 from keso_asmc.docgen import Block, Phrase
 from keso_asmc.fmus import FmuArchive, Instance, Workdir
+from keso_asmc.plantcheck import observer_poles as poles
 
 COMMAND = "python docs/tools/observer_poles.py"
 ARGS = [a for a in sys.argv[1:] if "=" not in a and not a.startswith("--")]
@@ -54,15 +55,6 @@ def gains(archive, q, r):
         return dict(zip(names, f.get(names)))
     finally:
         f.free()
-
-
-def poles(g):
-    a_bar = np.array([[0, 1, 0, 0], [0, 0, 1, 0], [0, g["a1"], g["a2"], g["b"]], [0, 0, 0, 0]],
-                     dtype=float)
-    k = np.array([g["L1"], g["L2"], g["L3"], g["L4"]]).reshape(4, 1)
-    c_bar = np.array([[1.0, 0, 0, 0]])
-    p = np.linalg.eigvals(a_bar - k @ c_bar)
-    return p[np.argsort(np.abs(p))]
 
 
 def num(x: float, digits: int = 5) -> str:

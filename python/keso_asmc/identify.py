@@ -27,8 +27,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 
 import numpy as np
+
+from . import options
 
 # ---------------------------------------------------------------------------------------------
 # The experiment
@@ -477,10 +480,8 @@ def physical_parameters(a1: float, a2: float, b: float, known: dict | None = Non
 
 def write_parameter_set(path: str, params: dict, description: str = "") -> str:
     """The KesoAsmc start values as an SSP 1.0 parameter set (.ssv), validated against the XSD."""
-    try:
-        from .tuner.outputs import validate_ssv, write_ssv
-    except ImportError:  # before the package move: the tuner at the repository root
-        from tuner.outputs import validate_ssv, write_ssv
+    from .tuner.outputs import validate_ssv, write_ssv
+
     write_ssv(path, params, name="KesoAsmcIdentified", description=description)
     validate_ssv(path)
     return path
@@ -504,21 +505,6 @@ def report(fit: Fit, params: dict, true: tuple | None = None, h: float = 1e-3) -
             lines.append(f"  {ms:4d} ms {1e3 * fit.step_plant[k]:9.3f} {1e3 * fit.step_model[k]:9.3f}")
     lines.append("KesoAsmc parameters: " + ", ".join(f"{k} = {v:.6g}" for k, v in params.items()))
     return "\n".join(lines)
-
-
-def name_values(items, allowed=None) -> dict:
-    """{NAME: value} from NAME=VALUE arguments (true/false as booleans, the rest as numbers);
-    ValueError for a malformed item or a name outside `allowed`."""
-    out = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        if not sep:
-            raise ValueError(f"{item!r}: expected NAME=VALUE")
-        if allowed and name not in allowed:
-            raise ValueError(f"{name!r} is not one of {', '.join(allowed)}")
-        low = value.lower()
-        out[name] = low == "true" if low in ("true", "false") else float(value)
-    return out
 
 
 def add_plant_arguments(ap):
@@ -552,20 +538,40 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     try:
-        known = name_values(args.known, ("A_p", "D_p", "m_p", "beta_e"))
-        start_values = name_values(args.set)
+        known = options.name_values(args.known, ("A_p", "D_p", "m_p", "beta_e"))
+        start_values = options.name_values(args.set)
     except ValueError as e:
         ap.error(str(e))
     experiment = Experiment(center=args.center, span=args.span, velocity=args.velocity,
                             amplitude=args.amplitude)
-    result = identify(args.fmu, args.command, args.position, experiment,
-                      start_values=start_values, motor_lag=args.motor_lag)
-    params = physical_parameters(result.a1, result.a2, result.b, known)
-    print(report(result, params, h=experiment.step_size))
-    print(f"motor lag: {1e3 * result.motor_lag:.3f} ms ({'given' if args.motor_lag is not None else 'fitted'})")
-    write_parameter_set(args.out, params, f"identified from {args.fmu} (VAF {result.vaf:.2f} %)")
-    print(f"wrote {args.out}")
+    identify_and_write(args.fmu, args.command, args.position, experiment, start_values, known,
+                       args.motor_lag, args.out)
     return 0
+
+
+def identify_and_write(fmu, command, position, experiment, start_values, known, motor_lag, out,
+                       show=print):
+    """The command's work: the fit, its report, the parameter set written to `out`."""
+    result = identify(fmu, command, position, experiment, start_values=start_values, motor_lag=motor_lag)
+    params = physical_parameters(result.a1, result.a2, result.b, known)
+    show(report(result, params, h=experiment.step_size))
+    show(f"motor lag: {1e3 * result.motor_lag:.3f} ms ({'given' if motor_lag is not None else 'fitted'})")
+    write_parameter_set(out, params, f"identified from {os.path.basename(str(fmu))} (VAF {result.vaf:.2f} %)")
+    show(f"wrote {out}")
+    return params
+
+
+def add_experiment_arguments(ap):
+    """The experiment's options (keso_asmc.identify and the tuner's identify)."""
+    ap.add_argument("--center", type=float, required=True, help="mid-stroke position [m]")
+    ap.add_argument("--span", type=float, default=Experiment.span)
+    ap.add_argument("--velocity", type=float, default=Experiment.velocity)
+    ap.add_argument("--amplitude", type=float, default=Experiment.amplitude)
+    ap.add_argument("--motor-lag", type=float, default=None,
+                    help="the drive's speed-loop lag [s] if known (fitted otherwise)")
+    ap.add_argument("--out", default="identified.ssv", help="the parameter set written")
+    ap.add_argument("known", nargs="*", metavar="NAME=VALUE",
+                    help="what you know of A_p, D_p, m_p, beta_e (Table 1 otherwise)")
 
 
 if __name__ == "__main__":

@@ -24,12 +24,11 @@ import argparse
 import math
 import os
 import pathlib
-import shutil
 import sys
 
 import numpy as np
 
-from . import identify
+from . import identify, options
 
 PARAMETERS = ("A_p", "D_p", "m_p", "beta_e", "C_t", "V_c", "K_a")
 
@@ -70,33 +69,29 @@ def speed_per_volt(fmu, command, position, center, volts, start_values, h=1e-3, 
     return float(slope), float(rec["y"][n_move + n_hold])
 
 
-def observer(params: dict, fmu: str | None = None):
-    """(a1, a2, b, gains L1..L4, poles) of KesoAsmc.fmu with `params` set."""
-    from fmpy import extract, read_model_description
-    from fmpy.fmi3 import FMU3Slave
-
-    fmu = fmu or controller_fmu()
-    md = read_model_description(fmu)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    unzip = extract(fmu)
-    inst = FMU3Slave(guid=md.guid, unzipDirectory=unzip,
-                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="check")
-    try:
-        inst.instantiate()
-        inst.enterInitializationMode(startTime=0.0)
-        inst.setFloat64([vr[k] for k in params], [float(v) for v in params.values()])
-        inst.exitInitializationMode()
-        names = ["a1", "a2", "b", "L1", "L2", "L3", "L4"]
-        g = dict(zip(names, inst.getFloat64([vr[n] for n in names])))
-        inst.terminate()
-    finally:
-        inst.freeInstance()
-        shutil.rmtree(unzip, ignore_errors=True)
-    # The error dynamics of the extended system (9): A_bar - K C_bar.
-    a_bar = np.array([[0, 1, 0, 0], [0, 0, 1, 0], [0, g["a1"], g["a2"], g["b"]], [0, 0, 0, 0]])
+def observer_poles(g: dict):
+    """The poles of the observer's error dynamics A_bar - K C_bar of the extended system (9),
+    from the FMU's calculated a1, a2, b and gains L1..L4, sorted by magnitude."""
+    a_bar = np.array([[0, 1, 0, 0], [0, 0, 1, 0], [0, g["a1"], g["a2"], g["b"]], [0, 0, 0, 0]], dtype=float)
     k = np.array([g["L1"], g["L2"], g["L3"], g["L4"]]).reshape(4, 1)
     p = np.linalg.eigvals(a_bar - k @ np.array([[1.0, 0, 0, 0]]))
-    return g, p[np.argsort(np.abs(p))]
+    return p[np.argsort(np.abs(p))]
+
+
+def observer(params: dict, fmu: str | None = None):
+    """(a1, a2, b, gains L1..L4, poles) of KesoAsmc.fmu with `params` set."""
+    from .fmus import FmuArchive, Instance, Workdir
+
+    with Workdir() as workdir:
+        inst = Instance(FmuArchive.load(fmu or controller_fmu(), workdir, "KesoAsmc"), "check")
+        try:
+            inst.set_parameters(params)
+            inst.start(0.0)
+            names = ["a1", "a2", "b", "L1", "L2", "L3", "L4"]
+            g = dict(zip(names, inst.get(names)))
+        finally:
+            inst.free()
+    return g, observer_poles(g)
 
 
 def mode(a1: float, a2: float):
@@ -159,8 +154,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     try:
-        params = identify.name_values(args.parameters, PARAMETERS)
-        start_values = identify.name_values(args.set)
+        params = options.name_values(args.parameters, PARAMETERS)
+        start_values = options.name_values(args.set)
     except ValueError as e:
         ap.error(f"{e} (the controller's model parameters)")
     ok = run(args.fmu, args.command, args.position, args.center, params, start_values,

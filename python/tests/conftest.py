@@ -48,6 +48,16 @@ def small_study(dist, tmp_path):
     return make
 
 
+@pytest.fixture(scope="session")
+def foreign_plant_fmu() -> str:
+    """The foreign plant FMU (FMI 3.0, other names and units than EhaPlant; see
+    foreign/PressCylinder.py), built by pythonfmu3 once per source into
+    <temp>/keso-asmc-foreign-plant/."""
+    from foreign.build import build_foreign_plant
+
+    return build_foreign_plant()
+
+
 @pytest.fixture(scope="module")
 def runner(dist):
     from keso_asmc.tuner.cluster import Runner

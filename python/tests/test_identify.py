@@ -11,8 +11,6 @@ import pytest
 
 from keso_asmc import identify as idf
 
-# The lead moves this fixture into conftest.py.
-from foreign.build import foreign_plant_fmu  # noqa: F401
 
 DIST = pathlib.Path(os.environ.get("KESO_ASMC_DIST",
                                    pathlib.Path(__file__).resolve().parents[2] / "dist"))

@@ -5,8 +5,6 @@ import math
 
 from keso_asmc import plantcheck
 
-# The lead moves this fixture into conftest.py.
-from foreign.build import foreign_plant_fmu  # noqa: F401
 
 AREA, DEAD, CENTER = 5.1e-3, 0.8e-3, 0.6  # PressCylinder.py: bore_area, dead_volume, mid-stroke
 OWN = [f"A_p={AREA}", f"D_p={80e-6 / (2 * math.pi)}", "m_p=900", "beta_e=1.2e9", "C_t=3e-12",

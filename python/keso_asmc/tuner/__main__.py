@@ -1,4 +1,5 @@
-"""python -m keso_asmc.tuner {tune,montecarlo,report,family,bench,map} ...: see docs/src/guide/tuning-tool.md."""
+"""python -m keso_asmc.tuner {tune,montecarlo,report,family,bench,map,identify} ...: see
+docs/src/guide/tuning-tool.md. The plant checks: python -m keso_asmc.plantcheck."""
 from __future__ import annotations
 
 import argparse
@@ -8,13 +9,15 @@ import os
 import sys
 import time
 
+from .. import options
+from ..rundir import RunDir
+
 
 def _common(p):
     p.add_argument("study", nargs="?", help="study TOML (default: the example loop dist/KesoAsmcLoop.ssp)")
     p.add_argument("--ssp", help="the closed loop as an SSP file (replaces the study's loop)")
-    p.add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH",
-                   help="the loop as FMU files (repeat; with the project's coupling unless the study "
-                        "gives loop.connections)")
+    options.add_plant_options(p, fmu_help="the loop as FMU files (repeat; plant=PATH alone: with dist/'s "
+                                          "controller and reference and the project's coupling)")
     p.add_argument("--reference-csv", help="a reference table (time,x_ref[,dx_ref,...]) instead of a reference FMU")
     p.add_argument("--stop-time", type=float, help="simulated seconds per run (default 10)")
     p.add_argument("--engine", choices=["auto", "ecos", "libcosim", "fmpy"])
@@ -26,19 +29,19 @@ def _common(p):
 
 
 def _overrides(a):
-    fmus = {}
-    for item in a.fmu:
-        comp, sep, path = item.partition("=")
-        if not sep:
-            raise SystemExit(f"--fmu takes COMPONENT=PATH, not {item!r}")
-        fmus[comp] = path
+    try:
+        plant = options.plant_options(a)
+    except options.OptionError as e:
+        raise SystemExit(f"error: {e}") from None
     tune = {}
     for item in getattr(a, "param", []) or []:
         name, sep, rng = item.partition("=")
         if not sep:
             raise SystemExit(f"--param takes NAME=LOW:HIGH[:log], not {item!r}")
         tune[name] = rng
-    return {"ssp": a.ssp, "fmus": fmus or None, "reference_csv": a.reference_csv, "stop_time": a.stop_time,
+    return {"ssp": a.ssp, "fmus": plant["fmus"] or None, "signals": plant["signals"],
+            "connections": plant["connections"], "plant_start": plant["plant_start"],
+            "parameters": plant["parameters"], "reference_csv": a.reference_csv, "stop_time": a.stop_time,
             "engine": a.engine, "timeout": a.timeout, "tune": tune or None,
             "trials": getattr(a, "trials", None), "seed": getattr(a, "seed", None),
             "sampler": getattr(a, "sampler", None), "batch": getattr(a, "batch", None)}
@@ -236,6 +239,39 @@ def cmd_map(a):
     return 0
 
 
+def cmd_identify(a):
+    """Fit the nominal model (4) to the plant FMU (keso_asmc.identify) and write the KesoAsmc
+    parameters as an SSP parameter set for --parameters."""
+    from .. import identify
+    from .loop import read_fmu
+
+    try:
+        o = options.plant_options(a)
+        known = options.name_values(a.known, ("A_p", "D_p", "m_p", "beta_e"))
+    except options.OptionError as e:
+        raise SystemExit(f"error: {e}") from None
+    fmu = o["fmus"].get("plant")
+    if fmu is None or set(o["fmus"]) != {"plant"}:
+        raise SystemExit("error: identify takes the plant FMU only: --fmu plant=PATH")
+    with open(fmu, "rb") as f:
+        m = read_fmu("plant", f.read(), fmu)
+    outputs = [v.name for v in m.variables.values() if v.causality == "output"]
+    inputs = [v.name for v in m.variables.values() if v.causality == "input"]
+    command = next((b.split(".", 1)[1] for x, b in o["connections"] if x == "controller.u"), "u")
+    if command not in m.variables:
+        raise SystemExit(f"error: the plant has no command input {command!r}: name it with --connect "
+                         f"controller.u=plant.NAME (the plant's inputs: {', '.join(inputs)})")
+    try:
+        position = o["signals"].get("position") or options.position_signal("plant", m.variables, outputs)
+    except options.OptionError as e:
+        raise SystemExit(f"error: {e}") from None
+    m.require(position.split(".", 1)[1], "--signal position")
+    experiment = identify.Experiment(center=a.center, span=a.span, velocity=a.velocity, amplitude=a.amplitude)
+    identify.identify_and_write(fmu, command, position.split(".", 1)[1], experiment, o["plant_start"], known,
+                                a.motor_lag, a.out)
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m keso_asmc.tuner", description=__doc__)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -290,12 +326,20 @@ def main(argv=None):
     p.add_argument("--check", action="store_true", help="only check the guide's block against its JSON")
     p.add_argument("--render", action="store_true", help="only rewrite the guide's block from its JSON")
     p.set_defaults(fn=cmd_map)
+    p = sub.add_parser("identify", help="fit the nominal model (4) to the plant and write the parameter set")
+    options.add_plant_options(p, fmu_help="your plant FMU: plant=PATH", required_fmu=True)
+    from ..identify import add_experiment_arguments
+
+    add_experiment_arguments(p)
+    p.set_defaults(fn=cmd_identify)
     a = ap.parse_args(argv)
+    from .loop import LoopError
     from .study import StudyError
 
     try:
-        rc = a.fn(a)
-    except StudyError as e:
+        with RunDir(keep=getattr(a, "keep_temp", False)):
+            rc = a.fn(a)
+    except (StudyError, LoopError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     return rc or 0

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from lxml import etree
 
 from ..cosim import CONNECTIONS
+from ..options import did_you_mean
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
@@ -51,8 +52,7 @@ class Model:
 
     def require(self, name: str, what: str):
         if name not in self.variables:
-            close = [v for v in self.variables if v.lower() == name.lower()]
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            hint = did_you_mean(name, self.variables)
             raise LoopError(f"{what}: component {self.name!r} has no variable {name!r}{hint}")
         return self.variables[name]
 

@@ -34,9 +34,19 @@ COMMAND = "python -m keso_asmc.tuner map"
 # around the default 40 1/s.
 DEFAULT_QR = [1.72e5, 1.72e6, 1.72e7, 1.72e8, 1.72e9, 1.72e10]
 DEFAULT_LAMBDA = [10.0, 20.0, 40.0, 80.0, 160.0]
-# The map is measured with the plant's measurement noise on (Section IV.D): without noise a
-# larger Q/R is always better and there is no trade to show.
-PLANT_START = {"noiseEnabled": True}
+# On EhaPlant the map is measured with the plant's measurement noise on (Section IV.D): without
+# noise a larger Q/R is always better and there is no trade to show. Only a default: another
+# plant's noise switch is set with --plant-start (it overrides this one too).
+EHA_PLANT_START = {"noiseEnabled": True}
+
+
+def plant_start(cfg) -> dict:
+    """The plant's start values at every map point: EhaPlant's noise switch when the plant has
+    it, then the study's and --plant-start's values."""
+    m = cfg.loop.models[cfg.plant]
+    out = {k: v for k, v in EHA_PLANT_START.items() if k in m.variables}
+    out.update(cfg.start.get(cfg.plant, {}))
+    return out
 
 
 def cpu_model() -> str:
@@ -52,7 +62,7 @@ def cpu_model() -> str:
 
 def point_task(cfg, qr: float, lam: float, r: float) -> Task:
     params = {"Q": qr * r, "lambda": lam}
-    return Task(key=f"map-q{qr:g}-l{lam:g}", engine=cfg.engine, starts=cfg.start_for(params, PLANT_START),
+    return Task(key=f"map-q{qr:g}-l{lam:g}", engine=cfg.engine, starts=cfg.start_for(params, plant_start(cfg)),
                 stop_time=cfg.stop_time, signals=cfg.signals, limits=limits_for(cfg, params),
                 reference=cfg.reference)
 
@@ -88,7 +98,7 @@ def measure(cfg, runner, qrs=None, lambdas=None, progress=True) -> dict:
     return {"measured": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
             "cpu": cpu_model(), "loop": os.path.relpath(cfg.loop.source, ROOT) if getattr(cfg.loop, "source", None)
             else "the example loop", "engine": cfg.engine, "stop_time": cfg.stop_time, "R": r,
-            "plant_start": PLANT_START, "qr": qrs, "lambda": lambdas, "points": points}
+            "plant_start": plant_start(cfg), "qr": qrs, "lambda": lambdas, "points": points}
 
 
 def _cell(p: dict | None, key: str, fmt: str) -> str:
@@ -104,6 +114,13 @@ def _best(d: dict):
     return min(ok, key=lambda p: p["MAE"]) if ok else None
 
 
+def _plant_text(d: dict) -> str:
+    start = d.get("plant_start") or {}
+    if start == EHA_PLANT_START:
+        return "plant measurement noise on"
+    return "plant start values " + (", ".join(f"{k} = {v}" for k, v in start.items()) or "as the plant's")
+
+
 def render(d: dict) -> str:
     at = {(p["qr"], p["lambda"]): p for p in d["points"]}
     head = "| λ [1/s] \\ Q/R | " + " | ".join(f"{q:.3g}" for q in d["qr"]) + " |"
@@ -117,7 +134,7 @@ def render(d: dict) -> str:
 
     best = _best(d)
     out = [f"Measured {d['measured']} on {d['cpu']} by `python -m keso_asmc.tuner map --docs` ({d['engine']}, "
-           f"{d['stop_time']:g} s of the trapezoid reference per point, plant measurement noise on, "
+           f"{d['stop_time']:g} s of the trapezoid reference per point, {_plant_text(d)}, "
            f"Q = (Q/R) × R with R = {d['R']:g}; the numbers do not depend on the machine). "
            "† marks a point that breaks a constraint of the tuner's cost (end stop, u saturated "
            "more than 5 % of the samples, k_s pinned at k_max).", "",
@@ -159,7 +176,7 @@ def figure(d: dict, path: str):
                     ax.text(j, i, f"{p[key]:.3g}" + ("†" if p["violations"] else ""), ha="center", va="center",
                             fontsize=7, color="white")
         fig.colorbar(im, ax=ax, label="log10")
-    fig.suptitle(f"KESO-ASMC tuning map ({d['stop_time']:g} s, noise on), measured {d['measured']}")
+    fig.suptitle(f"KESO-ASMC tuning map ({d['stop_time']:g} s, {_plant_text(d)}), measured {d['measured']}")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)

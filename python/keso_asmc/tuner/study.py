@@ -6,11 +6,14 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import tomllib
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import ROOT as _ROOT
+from .. import options
 from . import loop as L
 from .engines import choose_engine, read_reference_csv
 
@@ -124,10 +127,62 @@ def parse_range(name: str, spec) -> Range:
     return r
 
 
+def _has(loop, dotted: str) -> bool:
+    comp, _, name = dotted.partition(".")
+    return comp in loop.models and name in loop.models[comp].variables
+
+
+def _outputs(model) -> list:
+    return [v.name for v in model.variables.values() if v.causality == "output"]
+
+
+def _inputs(model) -> list:
+    return [v.name for v in model.variables.values() if v.causality == "input"]
+
+
+def _default_fmus(fmus: dict, controller: str, plant: str, dist: str, reference_csv: bool):
+    """--fmu plant=PATH alone: the controller and the reference are the project's FMUs from
+    dist/ (of the plant's FMI version, so an FMI 2.0 loop stays one for libcosim)."""
+    if plant not in fmus:
+        return
+    suffix = ""
+    if controller not in fmus or ("reference" not in fmus and not reference_csv):
+        with open(fmus[plant], "rb") as f:
+            suffix = "-fmi2" if L.read_fmu(plant, f.read(), fmus[plant]).fmi_version == 2 else ""
+    wanted = {controller: f"KesoAsmc{suffix}.fmu"}
+    if not reference_csv:
+        wanted["reference"] = f"TrapezoidReference{suffix}.fmu"
+    for comp, name in wanted.items():
+        if comp not in fmus:
+            path = os.path.join(dist, name)
+            if not os.path.exists(path):
+                raise StudyError(f"the loop has no component {comp!r} and {path} is missing: give it with "
+                                 f"--fmu {comp}=PATH, or build dist/ with `cargo run --release -p xtask -- fmu`")
+            fmus[comp] = path
+
+
+def _check_fed(loop, controller: str, plant: str):
+    """The controller's measurement and the plant's command are connected (else a run would
+    control nothing)."""
+    if controller not in loop.models or plant not in loop.models:
+        return
+    ends = {b for _a, b in loop.connections}
+    cm, pm = loop.models[controller], loop.models[plant]
+    if "y" in cm.variables and f"{controller}.y" not in ends:
+        raise StudyError(f"nothing feeds {controller}.y (the measured position): connect the plant's measured "
+                         f"output with --connect {plant}.NAME={controller}.y (the plant's outputs: "
+                         f"{', '.join(_outputs(pm))})")
+    if "u" in cm.variables and not any(a == f"{controller}.u" and b.startswith(plant + ".") for a, b in loop.connections):
+        raise StudyError(f"{controller}.u (the command) reaches no input of {plant!r}: connect it with "
+                         f"--connect {controller}.u={plant}.NAME (the plant's inputs: {', '.join(_inputs(pm))})")
+
+
 def load_study(path: str | None, overrides: dict | None = None) -> Study:
     """Reads the study TOML (or none: the example loop dist/KesoAsmcLoop.ssp) and applies the
     command-line overrides: ssp, fmus, reference_csv, tune {name: 'low:high[:log]'},
-    stop_time, engine, trials, seed, sampler, timeout, batch."""
+    stop_time, engine, trials, seed, sampler, timeout, batch, and the plant options of
+    keso_asmc.options: signals {role: dotted}, connections [(from, to)], plant_start {name:
+    value}, parameters {name: value} (the controller's)."""
     o = overrides or {}
     cfg = load_toml(path) if path else {}
     base = os.path.dirname(os.path.abspath(path)) if path else os.getcwd()
@@ -140,17 +195,36 @@ def load_study(path: str | None, overrides: dict | None = None) -> Study:
         lc["fmus"] = {k: os.path.abspath(v) for k, v in o["fmus"].items()}
     if o.get("reference_csv"):
         lc["reference_csv"] = os.path.abspath(o["reference_csv"])
+    default = os.environ.get("KESO_ASMC_DIST", os.path.join(str(_ROOT), "dist"))
     if "ssp" not in lc and "fmus" not in lc:
-        default = os.environ.get("KESO_ASMC_DIST", os.path.join(os.path.dirname(__file__), "..", "dist"))
         lc["ssp"] = os.path.normpath(os.path.join(default, "KesoAsmcLoop.ssp"))
+    controller = lc.get("controller", "controller")
+    plant = lc.get("plant", "plant")
+    given = [tuple(c) for c in o.get("connections") or []]
     try:
         if "ssp" in lc:
+            if given:
+                raise StudyError("--connect changes the wiring of FMU files (--fmu); an SSP brings its own "
+                                 "connections (edit them in the SSP, or give the FMUs with --fmu)")
             loop = L.from_ssp(_resolve(base, lc["ssp"]))
         else:
             fmus = {k: _resolve(base, v) for k, v in lc["fmus"].items()}
-            conns = lc.get("connections", L.DEFAULT_CONNECTIONS)
-            conns = [tuple(c) for c in conns if (c[0].split(".")[0] in fmus and c[1].split(".")[0] in fmus)]
-            loop = L.from_fmus(fmus, conns, float(lc.get("step_size", 1e-3)))
+            _default_fmus(fmus, controller, plant, default, bool(lc.get("reference_csv")))
+            loop = L.from_fmus(fmus, [], float(lc.get("step_size", 1e-3)))
+            if "connections" in lc:  # the study's own wiring replaces the project's
+                given = [tuple(c) for c in lc["connections"]] + given
+                defaults = []
+            else:
+                defaults = L.DEFAULT_CONNECTIONS
+            loop.connections, dropped = options.wiring(defaults, given, lambda d: _has(loop, d))
+            for a, b in loop.connections:
+                loop.variable(a, "connection")
+                loop.variable(b, "connection")
+            if dropped:
+                print("the default wiring dropped " + ", ".join(f"{a} -> {b}" for a, b in dropped)
+                      + " (an end is missing in the loop's FMUs; add a connection with --connect FROM=TO)",
+                      file=sys.stderr)
+            _check_fed(loop, controller, plant)
     except L.LoopError as e:
         raise StudyError(str(e)) from None
     reference = None
@@ -159,19 +233,24 @@ def load_study(path: str | None, overrides: dict | None = None) -> Study:
             reference = read_reference_csv(_resolve(base, lc["reference_csv"]))
         except L.LoopError as e:
             raise StudyError(str(e)) from None
-    controller = lc.get("controller", "controller")
-    plant = lc.get("plant", "plant")
     for comp in (controller, plant):
         if comp not in loop.models:
+            how = ("give it with --fmu " + comp + "=PATH" if "fmus" in lc else
+                   "name the loop's components with loop.controller / loop.plant in the study file")
             raise StudyError(f"the loop has no component {comp!r} (components: {', '.join(sorted(loop.models))}); "
-                             "name them with loop.controller / loop.plant")
-    sig = {"position": f"{plant}.x", "reference": "reference.x_ref", "command": f"{controller}.u",
+                             + how)
+    sig = {"reference": "reference.x_ref", "command": f"{controller}.u",
            "switching_gain": f"{controller}.k_s"}
     if reference is not None or "reference" not in loop.models:
         sig["reference"] = f"{controller}.x_ref"
     sig.update(cfg.get("signals", {}))
-    if sig["position"] == f"{plant}.x" and "x" not in loop.models[plant].variables:
-        sig["position"] = f"{plant}.y"
+    sig.update(o.get("signals") or {})
+    if "position" not in sig:
+        pm = loop.models[plant]
+        try:
+            sig["position"] = options.position_signal(plant, pm.variables, _outputs(pm))
+        except options.OptionError as e:
+            raise StudyError(str(e)) from None
     if sig.get("switching_gain") and sig["switching_gain"].split(".", 1)[1] not in loop.models[controller].variables:
         sig["switching_gain"] = ""
     for role, dotted in sig.items():
@@ -196,12 +275,19 @@ def load_study(path: str | None, overrides: dict | None = None) -> Study:
             raise StudyError(f"tuned parameter {r.name!r}: {controller}.{r.name} is a {var.causality} "
                              f"{var.type}, not a Real parameter")
     start = {c: dict(v) for c, v in cfg.get("start", {}).items()}
+    if o.get("parameters"):
+        start.setdefault(controller, {}).update(o["parameters"])
+    if o.get("plant_start"):
+        start.setdefault(plant, {}).update(o["plant_start"])
     for comp, values in start.items():
-        for name in values:
+        for name, value in values.items():
             try:
-                loop.variable(f"{comp}.{name}", "start value")
+                _m, var = loop.variable(f"{comp}.{name}", "start value")
+                L.coerce(var, value)
             except L.LoopError as e:
                 raise StudyError(str(e)) from None
+            except ValueError:
+                raise StudyError(f"start value {comp}.{name} = {value!r}: not a {var.declared or var.type}") from None
     cc = cfg.get("cost", {})
     cost = Cost(**{k: (tuple(v) if k == "position_limits" else v) for k, v in cc.items()})
     if cost.robust not in ("mean_std", "worst"):

@@ -5,7 +5,7 @@ rebuilds it and an unchanged one is reused across test sessions.
 
     python python/tests/foreign/build.py      # prints the path of PressCylinder.fmu
 
-`foreign_plant_fmu` is the pytest fixture (session scope) for conftest.py.
+`foreign_plant_fmu` in conftest.py is the pytest fixture (session scope).
 """
 from __future__ import annotations
 
@@ -14,8 +14,6 @@ import os
 import subprocess
 import sys
 import tempfile
-
-import pytest
 
 SOURCE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "PressCylinder.py")
 MODEL = "PressCylinder"
@@ -53,12 +51,6 @@ def build_foreign_plant() -> str:
     os.replace(built, fmu)
     os.rmdir(staging)
     return fmu
-
-
-@pytest.fixture(scope="session")
-def foreign_plant_fmu() -> str:
-    """The foreign plant FMU (FMI 3.0, other names and units than EhaPlant; see PressCylinder.py)."""
-    return build_foreign_plant()
 
 
 if __name__ == "__main__":
