@@ -119,64 +119,31 @@ def run_plant_loop(fmu: str, command: str, position: str, x_ref, excitation, gai
     position}. y_k is the plant's `position` output (times position_gain, to metres) before the
     step; the plant sees command_gain u.
 
-    A small fmpy master of its own until the package's co-simulation master takes it over.
+    The package's loader (keso_asmc.fmus: typed start values, batched float reads and writes);
+    not its co-simulation master, which couples FMUs: the P controller here is Python.
     """
-    import shutil
+    from .fmus import FmuArchive, Instance, Workdir
 
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
-    from fmpy.fmi3 import FMU3Slave
-
-    md = read_model_description(fmu)
-    variables = {v.name: v for v in md.modelVariables}
-    for name in (command, position):
-        if name not in variables:
-            raise KeyError(f"the plant has no variable {name!r}")
-    unzip = extract(fmu)
-    fmi3 = md.fmiVersion.startswith("3")
-    cls = FMU3Slave if fmi3 else FMU2Slave
-    inst = cls(guid=md.guid, unzipDirectory=unzip,
-               modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
-    try:
-        inst.instantiate()
-        if fmi3:
-            inst.enterInitializationMode(startTime=0.0)
-        else:
-            inst.setupExperiment(startTime=0.0)
-            inst.enterInitializationMode()
-        for name, value in (start_values or {}).items():
-            if name not in variables:
-                raise KeyError(f"the plant has no variable {name!r}")
-            var = variables[name]
-            setter = {"Float64": "setFloat64", "Float32": "setFloat32", "Real": "setReal",
-                      "Int32": "setInt32", "Int64": "setInt64", "Integer": "setInteger",
-                      "Boolean": "setBoolean"}.get(var.type)
-            if setter is None:
-                raise TypeError(f"start value of {name!r}: its type {var.type} is not one this "
-                                f"loop sets (Float32/64, Int32/64, Integer, Boolean)")
-            if var.type == "Boolean":
-                value = bool(value)
-            elif var.type.startswith("Int"):
-                value = int(value)
-            getattr(inst, setter)([var.valueReference], [value])
-        inst.exitInitializationMode()
-        vr_u, vr_y = variables[command].valueReference, variables[position].valueReference
-        get = inst.getFloat64 if fmi3 else inst.getReal
-        put = inst.setFloat64 if fmi3 else inst.setReal
-        n = len(x_ref)
-        gains = np.broadcast_to(np.asarray(gain, dtype=float), (n,))
-        y, u = np.empty(n), np.empty(n)
-        t = 0.0
-        for k in range(n):
-            y[k] = get([vr_y])[0] * position_gain
-            u[k] = gains[k] * (x_ref[k] - y[k]) + excitation[k]
-            put([vr_u], [command_gain * u[k]])
-            inst.doStep(currentCommunicationPoint=t, communicationStepSize=step_size)
-            t = (k + 1) * step_size
-        inst.terminate()
-    finally:
-        inst.freeInstance()
-        shutil.rmtree(unzip, ignore_errors=True)
+    with Workdir() as workdir:
+        archive = FmuArchive.load(fmu, workdir, "plant")
+        for name in (command, position, *(start_values or {})):
+            if name not in archive.variables:
+                raise KeyError(f"the plant has no variable {name!r}{options.did_you_mean(name, archive.variables)}")
+        inst = Instance(archive, "plant")
+        try:
+            inst.set_parameters(start_values or {})
+            inst.start(0.0)
+            read, write, step = inst.float_reader([position]), inst.float_writer([command]), inst.stepper()
+            n = len(x_ref)
+            gains = np.broadcast_to(np.asarray(gain, dtype=float), (n,))
+            y, u = np.empty(n), np.empty(n)
+            for k in range(n):
+                y[k] = read()[0] * position_gain
+                u[k] = gains[k] * (x_ref[k] - y[k]) + excitation[k]
+                write((command_gain * u[k],))
+                step(k * step_size, step_size)
+        finally:
+            inst.free()
     return {"y": y, "u": u, "y0": float(y[0])}
 
 
@@ -509,69 +476,71 @@ def report(fit: Fit, params: dict, true: tuple | None = None, h: float = 1e-3) -
 
 def add_plant_arguments(ap):
     """The options that name the plant FMU, its signals and its start values (identify and
-    plantcheck)."""
-    ap.add_argument("--fmu", required=True, help="your plant FMU (FMI 3.0 or 2.0)")
-    ap.add_argument("--command", default="u", help="the plant's pump-speed command input [V]")
-    ap.add_argument("--position", default="y", help="the plant's position output [m]")
+    plantcheck): keso_asmc.options's, as in the quickstart and the tuner, and the experiment's
+    centre and motor lag."""
+    options.add_plant_options(ap, fmu_help="your plant FMU (FMI 3.0 or 2.0): plant=PATH", required_fmu=True,
+                              keep_temp=False)
     ap.add_argument("--center", type=float, required=True, help="mid-stroke position [m]")
-    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                    help="a start value of the plant (repeatable)")
     ap.add_argument("--motor-lag", type=float, default=None,
                     help="the drive's speed-loop lag [s] if known (fitted otherwise)")
 
 
+def plant_arguments(args) -> tuple:
+    """(fmu, command, position, plant start values, the options as a dict) of parsed
+    add_plant_arguments; OptionError for a bad or missing name."""
+    from .tuner.loop import read_fmu
+
+    o = options.plant_options(args)
+    fmu = options.plant_fmu(o)
+    try:
+        with open(fmu, "rb") as f:
+            model = read_fmu("plant", f.read(), fmu)
+    except OSError as e:
+        raise options.OptionError(f"--fmu plant={fmu}: {e.strerror}") from None
+    command, position = options.plant_fmu_names(o, model.variables)
+    return fmu, command, position, o["plant_start"], o
+
+
+def add_arguments(ap):
+    """All options of the identification (python -m keso_asmc.identify, tuner identify)."""
+    add_plant_arguments(ap)
+    ap.add_argument("--span", type=float, default=Experiment.span)
+    ap.add_argument("--velocity", type=float, default=Experiment.velocity)
+    ap.add_argument("--amplitude", type=float, default=Experiment.amplitude)
+    ap.add_argument("--out", default="identified.ssv", help="the parameter set written (for --parameters)")
+    ap.add_argument("known", nargs="*", metavar="NAME=VALUE",
+                    help="what you know of A_p, D_p, m_p, beta_e (Table 1 otherwise)")
+
+
+def run_arguments(args) -> int:
+    """The identification of parsed add_arguments: the fit, its report, the parameter set."""
+    try:
+        fmu, command, position, start_values, _o = plant_arguments(args)
+        known = options.name_values(args.known, ("A_p", "D_p", "m_p", "beta_e"))
+    except options.OptionError as e:
+        raise SystemExit(f"error: {e}") from None
+    experiment = Experiment(center=args.center, span=args.span, velocity=args.velocity,
+                            amplitude=args.amplitude)
+    result = identify(fmu, command, position, experiment, start_values=start_values, motor_lag=args.motor_lag)
+    params = physical_parameters(result.a1, result.a2, result.b, known)
+    print(report(result, params, h=experiment.step_size))
+    print(f"motor lag: {1e3 * result.motor_lag:.3f} ms ({'given' if args.motor_lag is not None else 'fitted'})")
+    write_parameter_set(args.out, params, f"identified from {os.path.basename(str(fmu))} (VAF {result.vaf:.2f} %)")
+    print(f"wrote {args.out}")
+    return 0
+
+
 def main(argv=None) -> int:
-    """python -m keso_asmc.identify --fmu PLANT.fmu --command NAME --position NAME --center X
-    [--set NAME=VALUE ...] [--motor-lag S] [--out FILE.ssv] [A_p=... D_p=... m_p=... beta_e=...]"""
+    """python -m keso_asmc.identify --fmu plant=PLANT.fmu [--connect controller.u=plant.NAME]
+    [--signal position=plant.NAME] --center X [--plant-start NAME=VALUE ...] [--motor-lag S]
+    [--out FILE.ssv] [A_p=... D_p=... m_p=... beta_e=...] (also python -m keso_asmc.tuner identify)"""
     import argparse
 
     ap = argparse.ArgumentParser(prog="keso_asmc.identify",
                                  description="Fit the nominal model (4) to a plant FMU and write "
                                              "the KesoAsmc parameters as an SSP parameter set")
-    add_plant_arguments(ap)
-    ap.add_argument("--span", type=float, default=Experiment.span)
-    ap.add_argument("--velocity", type=float, default=Experiment.velocity)
-    ap.add_argument("--amplitude", type=float, default=Experiment.amplitude)
-    ap.add_argument("--out", default="identified.ssv", help="the parameter set written")
-    ap.add_argument("known", nargs="*", metavar="NAME=VALUE",
-                    help="what you know of A_p, D_p, m_p, beta_e (Table 1 otherwise)")
-    args = ap.parse_args(argv)
-
-    try:
-        known = options.name_values(args.known, ("A_p", "D_p", "m_p", "beta_e"))
-        start_values = options.name_values(args.set)
-    except ValueError as e:
-        ap.error(str(e))
-    experiment = Experiment(center=args.center, span=args.span, velocity=args.velocity,
-                            amplitude=args.amplitude)
-    identify_and_write(args.fmu, args.command, args.position, experiment, start_values, known,
-                       args.motor_lag, args.out)
-    return 0
-
-
-def identify_and_write(fmu, command, position, experiment, start_values, known, motor_lag, out,
-                       show=print):
-    """The command's work: the fit, its report, the parameter set written to `out`."""
-    result = identify(fmu, command, position, experiment, start_values=start_values, motor_lag=motor_lag)
-    params = physical_parameters(result.a1, result.a2, result.b, known)
-    show(report(result, params, h=experiment.step_size))
-    show(f"motor lag: {1e3 * result.motor_lag:.3f} ms ({'given' if motor_lag is not None else 'fitted'})")
-    write_parameter_set(out, params, f"identified from {os.path.basename(str(fmu))} (VAF {result.vaf:.2f} %)")
-    show(f"wrote {out}")
-    return params
-
-
-def add_experiment_arguments(ap):
-    """The experiment's options (keso_asmc.identify and the tuner's identify)."""
-    ap.add_argument("--center", type=float, required=True, help="mid-stroke position [m]")
-    ap.add_argument("--span", type=float, default=Experiment.span)
-    ap.add_argument("--velocity", type=float, default=Experiment.velocity)
-    ap.add_argument("--amplitude", type=float, default=Experiment.amplitude)
-    ap.add_argument("--motor-lag", type=float, default=None,
-                    help="the drive's speed-loop lag [s] if known (fitted otherwise)")
-    ap.add_argument("--out", default="identified.ssv", help="the parameter set written")
-    ap.add_argument("known", nargs="*", metavar="NAME=VALUE",
-                    help="what you know of A_p, D_p, m_p, beta_e (Table 1 otherwise)")
+    add_arguments(ap)
+    return run_arguments(ap.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -52,9 +52,11 @@ def name_values(items, allowed=None, option: str = "NAME=VALUE") -> dict:
 
 
 def component_paths(items, option: str = "--fmu") -> dict:
-    """{component: path} from COMPONENT=PATH items."""
+    """{component: path} from COMPONENT=PATH items (a bare path ending in .fmu: the plant)."""
     out = {}
     for item in items or []:
+        if "=" not in item and item.endswith(".fmu"):
+            item = f"plant={item}"
         comp, sep, path = item.partition("=")
         if not sep or not comp or not path:
             raise OptionError(f"{option} takes COMPONENT=PATH (e.g. plant=my_plant.fmu), not {item!r}")
@@ -148,7 +150,7 @@ def read_parameter_set(path: str) -> dict:
 
 
 def add_plant_options(ap, fmu_help: str = "the loop as FMU files (repeat: plant=PATH, controller=, reference=)",
-                      required_fmu: bool = False):
+                      required_fmu: bool = False, keep_temp: bool = True):
     """The options of the module docstring, on an argparse parser."""
     ap.add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH", help=fmu_help,
                     required=required_fmu)
@@ -161,8 +163,9 @@ def add_plant_options(ap, fmu_help: str = "the loop as FMU files (repeat: plant=
                     help="a start value of the plant (repeat; typed by the plant's declaration)")
     ap.add_argument("--parameters", metavar="FILE.ssv",
                     help="the controller's start values as an SSP parameter set (from tuner identify or tune)")
-    ap.add_argument("--keep-temp", action="store_true",
-                    help="keep the run's temporary copies of the FMUs (removed at exit otherwise)")
+    if keep_temp:
+        ap.add_argument("--keep-temp", action="store_true",
+                        help="keep the run's temporary copies of the FMUs (removed at exit otherwise)")
 
 
 def plant_options(a) -> dict:
@@ -171,4 +174,31 @@ def plant_options(a) -> dict:
     return {"fmus": component_paths(a.fmu), "signals": signals(a.signal), "connections": connections(a.connect),
             "plant_start": name_values(a.plant_start, option="--plant-start"),
             "parameters": read_parameter_set(a.parameters) if a.parameters else {},
-            "keep_temp": bool(a.keep_temp)}
+            "keep_temp": bool(getattr(a, "keep_temp", False))}
+
+
+def plant_fmu_names(o: dict, variables: dict) -> tuple[str, str]:
+    """(command input, true position) of a plant run alone (identification, plant checks):
+    the command from --connect controller.u=plant.NAME (default u), the position from --signal
+    position=plant.NAME (default x, refused when the plant has none); OptionError with the
+    plant's inputs or outputs when a name is not there."""
+    inputs = [n for n, v in variables.items() if getattr(v, "causality", "") == "input"]
+    outputs = [n for n, v in variables.items() if getattr(v, "causality", "") == "output"]
+    command = next((b.split(".", 1)[1] for a, b in o["connections"] if a == "controller.u"), "u")
+    if command not in variables:
+        raise OptionError(f"the plant has no command input {command!r}{did_you_mean(command, variables)}: name it "
+                          f"with --connect controller.u=plant.NAME (the plant's inputs: {', '.join(inputs)})")
+    position = o["signals"].get("position") or position_signal("plant", variables, outputs)
+    name = position.split(".", 1)[1]
+    if name not in variables:
+        raise OptionError(f"--signal position={position}: the plant has no {name!r}{did_you_mean(name, variables)} "
+                          f"(its outputs: {', '.join(outputs)})")
+    return command, name
+
+
+def plant_fmu(o: dict) -> str:
+    """The one FMU of --fmu plant=PATH (a bare PATH is taken as the plant)."""
+    fmus = o["fmus"]
+    if set(fmus) != {"plant"}:
+        raise OptionError("give the plant FMU only: --fmu plant=PATH")
+    return fmus["plant"]

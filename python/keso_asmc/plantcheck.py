@@ -1,10 +1,13 @@
 """The three plant checks of the guide (docs/src/guide/connect-your-plant.md) on your plant FMU:
 
-    python -m keso_asmc.plantcheck --fmu my_plant.fmu --command pump_cmd --position rod_pos \\
-        [--center 0.6] [--set NAME=VALUE ...] [A_p=... D_p=... m_p=... beta_e=... C_t=... V_c=... K_a=...]
+    python -m keso_asmc.plantcheck --fmu plant=my_plant.fmu --connect controller.u=plant.pump_cmd \\
+        --signal position=plant.rod_pos --center 0.6 [--plant-start NAME=VALUE ...]
+        [--parameters identified.ssv] [A_p=... D_p=... m_p=... beta_e=... C_t=... V_c=... K_a=...]
 
-The NAME=VALUE pairs without --set are the controller's model parameters as you would set them
-on KesoAsmc.fmu (Table 1 where not given); --set sets a start value of your plant.
+The plant's names are the options of the quickstart and the tuner (keso_asmc.options). The
+NAME=VALUE pairs are the controller's model parameters as you would set them on KesoAsmc.fmu
+(over those of --parameters, Table 1 where neither gives one); --plant-start sets a start value
+of your plant.
 
 1. Speed per volt: at the centre (reached in a P loop), open loop at +-volts/3 and +-volts,
    the steady speeds from the position's slope, their slope against u (friction's share
@@ -149,17 +152,21 @@ def main(argv=None) -> int:
     identify.add_plant_arguments(ap)
     ap.add_argument("--volts", type=float, default=3.0, help="the largest command of check 1 [V]")
     ap.add_argument("--tolerance", type=float, default=0.1)
-    ap.add_argument("parameters", nargs="*", metavar="NAME=VALUE",
-                    help="the controller's model parameters (" + ", ".join(PARAMETERS) + ")")
+    ap.add_argument("parameters_", nargs="*", metavar="NAME=VALUE",
+                    help="the controller's model parameters (" + ", ".join(PARAMETERS) + "), over --parameters FILE.ssv")
     args = ap.parse_args(argv)
 
     try:
-        params = options.name_values(args.parameters, PARAMETERS)
-        start_values = options.name_values(args.set)
+        params = options.name_values(args.parameters_, PARAMETERS)
     except ValueError as e:
         ap.error(f"{e} (the controller's model parameters)")
-    ok = run(args.fmu, args.command, args.position, args.center, params, start_values,
-             args.volts, args.tolerance, args.motor_lag)
+    try:
+        fmu, command, position, start_values, o = identify.plant_arguments(args)
+    except options.OptionError as e:
+        ap.error(str(e))
+    params = {**{k: v for k, v in o["parameters"].items() if k in PARAMETERS}, **params}
+    ok = run(fmu, command, position, args.center, params, start_values, args.volts, args.tolerance,
+             args.motor_lag)
     return 0 if ok else 1
 
 

@@ -134,6 +134,28 @@ def test_tuner_montecarlo_and_family_run_on_the_foreign_plant(dist, foreign_plan
     assert math.isfinite(verdict["current_mean_MAE_mm"]) and math.isfinite(verdict["tuned_mean_MAE_mm"]), p.stdout
 
 
+def test_tuner_identify_writes_a_parameter_set_the_quickstart_takes(dist, quickstart, foreign_plant_fmu, tmp_path,
+                                                                    capsys):
+    out = tmp_path / "identified.ssv"
+    p = tuner("identify", "--fmu", f"plant={foreign_plant_fmu}", "--connect", "controller.u=plant.pump_command",
+              "--signal", "position=plant.rod_position", "--center", str(CENTER), f"A_p={AREA}",
+              f"D_p={OWN['D_p']}", "m_p=900", "beta_e=1.2e9", "--out", str(out))
+    assert f"wrote {out}" in p.stdout
+    from keso_asmc.options import read_parameter_set
+
+    identified = read_parameter_set(str(out))
+    # The oil column's stiffness A_p^2 beta_e / (m_p V_c) is what the fit sets V_c from.
+    assert abs(identified["V_c"] / OWN["V_c"] - 1) < 0.15, identified
+    err = quickstart.main(["--fmu", f"plant={foreign_plant_fmu}", *NAMES, "--parameters", str(out), "--png", ""])
+    assert 0 < err < 5e-3
+
+
+def test_tuner_identify_refuses_a_plant_without_x_until_the_position_is_named(dist, foreign_plant_fmu, tmp_path):
+    p = tuner("identify", "--fmu", f"plant={foreign_plant_fmu}", "--connect", "controller.u=plant.pump_command",
+              "--center", str(CENTER), "--out", str(tmp_path / "x.ssv"), check=False)
+    assert p.returncode != 0 and "--signal position=plant.NAME" in p.stderr and "rod_position" in p.stderr
+
+
 def _plant_copies(tmp):
     """What of a plant FMU is in the temp directory: run directories, FMU copies, unzipped
     PressCylinder trees (the foreign plant's build cache is the test's own, excluded)."""

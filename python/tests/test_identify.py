@@ -165,8 +165,8 @@ def test_a_fit_that_is_not_an_eha_is_refused():
 def test_the_command_writes_the_parameter_set_of_its_fit(tmp_path, capsys):
     out = tmp_path / "identified.ssv"
     fmu = DIST / "EhaPlant.fmu"
-    assert idf.main(["--fmu", str(fmu), "--command", "u", "--position", "y", "--center", "0.5",
-                     "--set", "carriageMass=1300", "--set", "loadMass=0", "--out", str(out)]) == 0
+    assert idf.main(["--fmu", f"plant={fmu}", "--center", "0.5", "--plant-start", "carriageMass=1300",
+                     "--plant-start", "loadMass=0", "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "variance accounted for" in text and f"wrote {out}" in text
     from lxml import etree

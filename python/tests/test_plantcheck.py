@@ -13,8 +13,9 @@ HIGH_CHAMBER = DEAD + AREA * CENTER
 
 
 def check(fmu, v_c, capsys):
-    status = plantcheck.main(["--fmu", fmu, "--command", "pump_command", "--position",
-                              "position_sensor", "--center", str(CENTER), *OWN, f"V_c={v_c}"])
+    status = plantcheck.main(["--fmu", f"plant={fmu}", "--connect", "controller.u=plant.pump_command",
+                              "--signal", "position=plant.rod_position", "--center", str(CENTER), *OWN,
+                              f"V_c={v_c}"])
     lines = capsys.readouterr().out.splitlines()
     return status, {line[:2]: line for line in lines if line[:2] in ("1.", "2.", "3.")}
 
@@ -38,5 +39,5 @@ def test_a_parameter_that_is_not_the_controllers_is_refused(capsys):
     import pytest
 
     with pytest.raises(SystemExit):
-        plantcheck.main(["--fmu", "x.fmu", "--center", "0.5", "V_A=1"])
+        plantcheck.main(["--fmu", "plant=x.fmu", "--center", "0.5", "V_A=1"])
     assert "'V_A' is not one of A_p, D_p" in capsys.readouterr().err

@@ -239,39 +239,6 @@ def cmd_map(a):
     return 0
 
 
-def cmd_identify(a):
-    """Fit the nominal model (4) to the plant FMU (keso_asmc.identify) and write the KesoAsmc
-    parameters as an SSP parameter set for --parameters."""
-    from .. import identify
-    from .loop import read_fmu
-
-    try:
-        o = options.plant_options(a)
-        known = options.name_values(a.known, ("A_p", "D_p", "m_p", "beta_e"))
-    except options.OptionError as e:
-        raise SystemExit(f"error: {e}") from None
-    fmu = o["fmus"].get("plant")
-    if fmu is None or set(o["fmus"]) != {"plant"}:
-        raise SystemExit("error: identify takes the plant FMU only: --fmu plant=PATH")
-    with open(fmu, "rb") as f:
-        m = read_fmu("plant", f.read(), fmu)
-    outputs = [v.name for v in m.variables.values() if v.causality == "output"]
-    inputs = [v.name for v in m.variables.values() if v.causality == "input"]
-    command = next((b.split(".", 1)[1] for x, b in o["connections"] if x == "controller.u"), "u")
-    if command not in m.variables:
-        raise SystemExit(f"error: the plant has no command input {command!r}: name it with --connect "
-                         f"controller.u=plant.NAME (the plant's inputs: {', '.join(inputs)})")
-    try:
-        position = o["signals"].get("position") or options.position_signal("plant", m.variables, outputs)
-    except options.OptionError as e:
-        raise SystemExit(f"error: {e}") from None
-    m.require(position.split(".", 1)[1], "--signal position")
-    experiment = identify.Experiment(center=a.center, span=a.span, velocity=a.velocity, amplitude=a.amplitude)
-    identify.identify_and_write(fmu, command, position.split(".", 1)[1], experiment, o["plant_start"], known,
-                                a.motor_lag, a.out)
-    return 0
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m keso_asmc.tuner", description=__doc__)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -326,12 +293,12 @@ def main(argv=None):
     p.add_argument("--check", action="store_true", help="only check the guide's block against its JSON")
     p.add_argument("--render", action="store_true", help="only rewrite the guide's block from its JSON")
     p.set_defaults(fn=cmd_map)
-    p = sub.add_parser("identify", help="fit the nominal model (4) to the plant and write the parameter set")
-    options.add_plant_options(p, fmu_help="your plant FMU: plant=PATH", required_fmu=True)
-    from ..identify import add_experiment_arguments
+    from .. import identify
 
-    add_experiment_arguments(p)
-    p.set_defaults(fn=cmd_identify)
+    p = sub.add_parser("identify", help="fit the nominal model (4) to the plant and write the parameter set "
+                                        "(python -m keso_asmc.identify)")
+    identify.add_arguments(p)
+    p.set_defaults(fn=identify.run_arguments)
     a = ap.parse_args(argv)
     from .loop import LoopError
     from .study import StudyError

@@ -37,6 +37,7 @@ class Variable:
     variability: str
     start: object = None
     declared: str = ""  # the declared type as the model description spells it (FMI 3: Int32, ...)
+    unit: str = ""  # the unit the model description gives (for the reports' tables)
 
 
 @dataclass
@@ -142,7 +143,7 @@ def read_fmu(name: str, data: bytes, source: str) -> Model:
             start = t.get("start") if t is not None else None
             variables[sv.get("name")] = Variable(sv.get("name"), int(sv.get("valueReference")), ty,
                                                  sv.get("causality", "local"), sv.get("variability", "continuous"),
-                                                 start, ty)
+                                                 start, ty, (t.get("unit") or "") if t is not None else "")
         fmi = 2
     elif version.startswith("3"):
         cs = md.find("CoSimulation")
@@ -157,7 +158,7 @@ def read_fmu(name: str, data: bytes, source: str) -> Model:
             ty = _FMI3_TYPES.get(declared, declared)
             variables[v.get("name")] = Variable(v.get("name"), int(v.get("valueReference")), ty,
                                                 v.get("causality", "local"), v.get("variability", "continuous"),
-                                                v.get("start"), declared)
+                                                v.get("start"), declared, v.get("unit") or "")
         fmi = 3
     else:
         raise LoopError(f"{source}: unknown fmiVersion {version!r}")

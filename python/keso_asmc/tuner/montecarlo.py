@@ -15,6 +15,10 @@ from .evaluate import Task, run_cost, violations
 from .tune import limits_for
 
 
+#: Below this many runs the report warns that its statistics are chance-dominated.
+SMALL_SAMPLE = 20
+
+
 def load_params(path: str | None, controller: str) -> dict:
     if not path:
         return {}
@@ -200,8 +204,11 @@ def write_report(results, summary, worst, study_cfg, params, out_dir):
              f"- runs: {summary['runs']}, errors: {summary['errors']}, failures (error or a violated constraint): "
              f"{summary['failures']} = {100 * summary['failure_rate']:.1f} %", "",
              "| metric | mean | std | p95 | min | max |", "|---|---|---|---|---|---|"]
+    from .outputs import METRIC_UNITS
+
     for k, s in summary["metrics"].items():
-        lines.append(f"| {k} | {s['mean']:.4g} | {s['std']:.3g} | {s['p95']:.4g} | {s['min']:.4g} | {s['max']:.4g} |")
+        unit = METRIC_UNITS.get(k, "")
+        lines.append(f"| {k}{f' [{unit}]' if unit else ''} | {s['mean']:.4g} | {s['std']:.3g} | {s['p95']:.4g} | {s['min']:.4g} | {s['max']:.4g} |")
     imp = {k: v for k, v in summary.get("importances", {}).items() if not k.startswith("_")}
     if imp:
         lines += ["", "## Which plant factors matter (for MAE)", "", "| factor | PED-ANOVA importance | Spearman ρ |",
@@ -211,8 +218,12 @@ def write_report(results, summary, worst, study_cfg, params, out_dir):
             lines.append(f"| {k} | {'–' if pa is None else f'{pa:.3f}'} | {v['spearman']:+.3f} |")
         if "_note" in summary["importances"]:
             lines += ["", summary["importances"]["_note"]]
+        if summary["runs"] < SMALL_SAMPLE:
+            lines += ["", f"Caution: {summary['runs']} runs. Below {SMALL_SAMPLE} runs a rank correlation and an "
+                          "importance are mostly chance (with 4 runs a factor that does nothing shows ρ = ±1 once "
+                          "in twelve); run more (-n) before you read the factors' order from this table."]
     lines += ["", "![histograms](histograms.png)", "", "![worst case](worst_case.png)", "",
-              "## Runs", "", "| run | cost | MAE [mm] | max abs e [mm] | max abs u [V] | violations / error |",
+              "## Runs", "", "| run | cost [mm s] | MAE [mm] | max abs e [mm] | max abs u [V] | violations / error |",
               "|---|---|---|---|---|---|"]
     for r in results:
         if "metrics" in r:

@@ -69,6 +69,35 @@ def _plt():
     return plt
 
 
+#: The units of the evaluation's metrics (keso_asmc.tuner.evaluate).
+METRIC_UNITS = {"IAE": "mm s", "MAE": "mm", "MAAE": "mm", "max_u": "V", "activity": "V/s", "saturated": "fraction",
+                "pinned": "fraction", "cost": "mm s"}
+
+
+def unit_of(study_cfg, name: str) -> str:
+    """The controller parameter's unit from its model description ('' when it gives none)."""
+    var = study_cfg.loop.models[study_cfg.controller].variables.get(name)
+    return var.unit if var is not None else ""
+
+
+def _with_unit(name: str, unit: str) -> str:
+    return f"{name} [{unit}]" if unit else name
+
+
+def at_edge(study_cfg, name: str, value: float, fraction: float = 0.02) -> str:
+    """'low' or 'high' when the value lies within `fraction` of its range's width (in log
+    space for a log range) of an edge, else ''."""
+    r = next((r for r in study_cfg.tune if r.name == name), None)
+    if r is None:
+        return ""
+    lo, hi, x = (math.log(r.low), math.log(r.high), math.log(value)) if r.log else (r.low, r.high, value)
+    if x <= lo + fraction * (hi - lo):
+        return "low"
+    if x >= hi - fraction * (hi - lo):
+        return "high"
+    return ""
+
+
 def report(st, study_cfg, out_dir: str) -> str:
     """Writes report.md and its figures into out_dir; returns the Markdown path."""
     from .tune import best_trial
@@ -88,13 +117,34 @@ def report(st, study_cfg, out_dir: str) -> str:
     if best is not None:
         m = best.user_attrs.get("metrics", {})
         lines += ["## Best feasible trial" if best.user_attrs.get("feasible") else "## Best trial (NOT feasible)", "",
-                  f"trial {best.number}, cost {best.value:.5g}", "",
-                  "| parameter | value |", "|---|---|"]
-        lines += [f"| `{k}` | {v:.6g} |" for k, v in best.params.items()]
+                  f"trial {best.number}, cost {best.value:.5g} mm s", "",
+                  "| parameter | value | range | note |", "|---|---|---|---|"]
+        for k, v in best.params.items():
+            r = next((r for r in study_cfg.tune if r.name == k), None)
+            edge = at_edge(study_cfg, k, v)
+            note = f"at the {edge} edge of its range: widen the range and tune again" if edge else ""
+            rng = f"{r.low:.4g} … {r.high:.4g}" + (" (log)" if r.log else "") if r else ""
+            lines.append(f"| `{_with_unit(k, unit_of(study_cfg, k))}` | {v:.6g} | {rng} | {note} |")
         lines += ["", "| metric | value |", "|---|---|"]
-        lines += [f"| {k} | {v:.5g} |" for k, v in m.items()]
+        lines += [f"| {_with_unit(k, METRIC_UNITS.get(k, ''))} | {v:.5g} |" for k, v in m.items()]
         if best.user_attrs.get("violations"):
             lines += ["", "violations: " + ", ".join(best.user_attrs["violations"])]
+        lines.append("")
+    base = st.user_attrs.get("baseline")
+    if base:
+        bm = base.get("metrics", {})
+        lines += ["## Baseline: the loop's current values", "",
+                  "The controller's parameters as the loop (and --parameters, [start]) sets them, before any tuning:", "",
+                  "| cost [mm s] | feasible | MAE [mm] | MAAE [mm] | activity [V/s] | max_u [V] | why infeasible |",
+                  "|---|---|---|---|---|---|---|"]
+        if base.get("error"):
+            lines.append(f"| – | – | – | – | – | – | {base['error']} |")
+        else:
+            lines.append(f"| {base['cost']:.5g} | {'yes' if not base['violations'] else 'no'} | {bm['MAE']:.4g} | "
+                         f"{bm['MAAE']:.4g} | {bm['activity']:.4g} | {bm['max_u']:.3g} | "
+                         f"{', '.join(base['violations'])} |")
+        if best is not None and base.get("cost") is not None:
+            lines += ["", f"The best trial's cost is {best.value / base['cost']:.3g} × the baseline's."]
         lines.append("")
     if failed:
         lines += ["## Failed trials", "", "| trial | why |", "|---|---|"]
@@ -156,13 +206,16 @@ def report(st, study_cfg, out_dir: str) -> str:
             plt.close(fig)
         lines += ["## Figures", "", "![convergence](convergence.png)", "", "![parameters vs cost](params_vs_cost.png)",
                   "", "![tuning map Q/R x lambda](tuning_map.png)", ""]
-        lines += ["## Trials", "", "| trial | cost | feasible | " + " | ".join(names) + " | MAE [mm] | s |",
-                  "|---" * (len(names) + 5) + "|"]
+        lines += ["## Trials", "", "| trial | cost [mm s] | feasible | "
+                  + " | ".join(_with_unit(n, unit_of(study_cfg, n)) for n in names)
+                  + " | MAE [mm] | wall time [s] | why infeasible |",
+                  "|---" * (len(names) + 6) + "|"]
         for t in done:
             m = t.user_attrs.get("metrics", {})
             lines.append(f"| {t.number} | {t.value:.5g} | {'yes' if t.user_attrs.get('feasible') else 'no'} | "
                          + " | ".join(f"{t.params[n]:.4g}" for n in names)
-                         + f" | {m.get('MAE', float('nan')):.4g} | {t.user_attrs.get('seconds', 0):.2f} |")
+                         + f" | {m.get('MAE', float('nan')):.4g} | {t.user_attrs.get('seconds', 0):.2f} | "
+                         + ", ".join(t.user_attrs.get("violations", [])) + " |")
     path = os.path.join(out_dir, "report.md")
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")

@@ -106,6 +106,8 @@ def tune(study_cfg, runner, storage: str | None, name: str, variations=None, pro
     def finished():
         return len(st.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.FAIL)))
 
+    if "baseline" not in st.user_attrs:
+        st.set_user_attr("baseline", baseline(study_cfg, runner, variations))
     bar = None
     if progress:
         from tqdm import tqdm
@@ -145,6 +147,25 @@ def tune(study_cfg, runner, storage: str | None, name: str, variations=None, pro
         if bar is not None:
             bar.close()
     return st
+
+
+def baseline(study_cfg, runner, variations) -> dict:
+    """The loop at its current values (no tuned parameter set), over the same variations as
+    the trials: {"cost", "violations", "metrics"} or {"error"}, for the report's baseline row."""
+    tasks = tasks_for(study_cfg, -1, {}, variations)
+    for t in tasks:
+        t.key = "baseline-" + t.key
+    results = runner.run(tasks, timeout=study_cfg.timeout)
+    bad = [r for _t, r in results if isinstance(r, Exception)]
+    if bad:
+        return {"error": f"{type(bad[0]).__name__}: {bad[0]}"}
+    ms = [r["metrics"] for _t, r in results]
+    costs = [run_cost(m, study_cfg.cost) for m in ms]
+    viol = sorted({v for m in ms for v in violations(m, study_cfg.cost)})
+    mean = {k: float(sum(m[k] for m in ms) / len(ms)) for k in ("IAE", "MAE", "MAAE", "max_u", "activity",
+                                                                "saturated", "pinned")}
+    value = aggregate(costs, study_cfg.cost)
+    return {"cost": value if math.isfinite(value) else 1e12, "violations": viol, "metrics": mean}
 
 
 def _best_value(st):
