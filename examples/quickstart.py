@@ -45,7 +45,7 @@ TS = 1e-3  # the controller's sample period Ts (KesoAsmc.toml default), used as 
 # ---------------------------------------------------------------------------------------
 
 
-def run_ssp(ssp=DIST / "KesoAsmcLoop.ssp", stop_time=5.0, position="plant.x"):
+def run_ssp(ssp=DIST / "KesoAsmcLoop.ssp", stop_time=10.0, position="plant.x"):
     """Simulate the SSP with fmpy. fmpy ignores the SSD's step size and parameter values
     (it uses the FMUs' start values, which the shipped SSD repeats) and steps all FMUs from
     t_k before passing outputs on (Jacobi: u reaches the plant one step later)."""
@@ -93,7 +93,7 @@ def _check_names(archive, u_name, y_name, x_name):
 
 # ANCHOR: master
 def run_master(plant_fmu, u_name="u", y_name="y", plant_parameters=None,
-               controller_parameters=None, stop_time=5.0, u_gain=1.0, y_gain=1.0, x_name=None):
+               controller_parameters=None, stop_time=10.0, u_gain=1.0, y_gain=1.0, x_name=None):
     """KesoAsmc.fmu + TrapezoidReference.fmu + your plant, in the sequential order of
     docs/src/coupling.md (keso_asmc.cosim.sequential, the main job's loop): at each t_k the
     controller samples y(t_k), its u is applied by the plant over [t_k, t_k + Ts). u_gain
@@ -126,7 +126,7 @@ def run_master(plant_fmu, u_name="u", y_name="y", plant_parameters=None,
         finally:
             for s in (ref, ctl, plant):
                 s.free()
-    out = {"t": np.arange(n + 1) * TS, "x": x, "x_ref": x_ref}
+    out = {"t": np.arange(n + 1) * TS, "x": x, "x_ref": x_ref, "position": x_name}
     for name in ("u", "k_s", "d_hat", "s_hat"):  # the controller's outputs, held at t_n
         column = rec.controller[:, CONTROLLER_OUTPUTS.index(name)]
         out[name] = np.append(column, column[-1])
@@ -254,7 +254,8 @@ def main(argv=None):
     p.add_argument("--y-gain", type=float, default=1.0, help="metres per unit of the plant's y (1e-3 for mm)")
     p.add_argument("--set", action="append", default=[], metavar="plant.NAME=VALUE",
                    help="a start value of plant. or controller. (repeat)")
-    p.add_argument("--stop-time", type=float, default=5.0)
+    p.add_argument("--stop-time", type=float, default=10.0,
+                   help="simulated seconds (default 10: two cycles of the reference, as the tuner and its map)")
     p.add_argument("--png", default="out/quickstart.png")
     a = p.parse_args(argv)
     try:
@@ -288,7 +289,7 @@ def main(argv=None):
     else:
         x_name = x_name or "x"
         r = run_ssp(stop_time=a.stop_time, position=f"plant.{x_name}")
-    return summarize(r, a.png or None, x_name)
+    return summarize(r, a.png or None, r.get("position") or x_name)
 
 
 if __name__ == "__main__":

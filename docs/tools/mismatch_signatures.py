@@ -46,7 +46,7 @@ RATIO_TIMES = (0.5, 1.0, 3.0, 4.0)
 def measure() -> list:
     rows = []
     for label, kw, ctl in CASES:
-        r = q.run_master(q.DIST / "EhaPlant.fmu", controller_parameters=ctl, **kw)
+        r = q.run_master(q.DIST / "EhaPlant.fmu", controller_parameters=ctl, stop_time=5.0, **kw)
         err = np.abs(r["x"] - r["x_ref"])
         u, ks, d = r["u"][:-1], r["k_s"][:-1], r["d_hat"][:-1]
         rows.append({

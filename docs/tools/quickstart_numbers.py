@@ -4,7 +4,8 @@
 
 Runs the shipped SSP in fmpy's simulate_ssp (Jacobi), the fmpy master with dist/EhaPlant.fmu
 and with dist/EhaPlant-fmi2.fmu (sequential), and the SSP with EhaPlant-fmi2.fmu swapped in,
-all with the FMUs' defaults (one 5 s cycle, Ts = 1 ms, plant noise off: deterministic), and
+all with the FMUs' defaults (the quickstart's default 10 s: two 5 s cycles, Ts = 1 ms, plant noise
+off: deterministic), and
 prints per run max |x - x_ref|, its time, the maximum over the last second and max |u|.
 `--docs` writes the table and the numbers quoted in the prose into fmpy.md and README.md,
 `--check` fails when they differ (python/keso_asmc/docgen/blocks.py; python/tests/test_docs_numbers.py

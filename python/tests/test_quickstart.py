@@ -2,7 +2,7 @@
 forms: the shipped SSP in fmpy's simulate_ssp, a plant FMU in the example's fmpy master
 (FMI 3.0 and FMI 2.0 plant), and a plant swapped into the SSP.
 
-The bound, 6 mm on max |x - x_ref| over the 5 s cycle, was set on the long-rope plant (the
+The bound, 6 mm on max |x - x_ref| over a 5 s cycle (the default run is two of them, 10 s), was set on the long-rope plant (the
 default until issue 13), where the four forms gave 4.98 to 5.03 mm: 20 % over the worst. On the
 calibrated default plant they give about 1.9 mm (the table of docs/src/guide/fmpy.md, generated
 by docs/tools/quickstart_numbers.py and checked by python/tests/test_docs_numbers.py), so 6 mm is
@@ -38,10 +38,10 @@ def quickstart():
 
 def assert_tracks(r):
     t, err = r["t"], np.abs(r["x"] - r["x_ref"])
-    assert t[-1] == pytest.approx(5.0) and len(t) >= 5000
+    assert t[-1] == pytest.approx(10.0, abs=2e-3) and len(t) >= 10000  # the default 10 s: two cycles
     assert np.all(np.isfinite(err))
     assert err.max() < BOUND, f"max |x - x_ref| = {err.max() * 1e3:.3f} mm"
-    assert err[t >= 4.0].max() < LAST_SECOND_BOUND
+    assert err[t >= t[-1] - 1.0].max() < LAST_SECOND_BOUND
     # It moved the full stroke (not a trivially satisfied bound) with a command inside u_max.
     assert r["x"].max() > 0.99
     assert 10.0 < np.abs(r["u"]).max() < 15.0

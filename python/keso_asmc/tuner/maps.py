@@ -146,8 +146,26 @@ def render(d: dict) -> str:
         out.append(f"Smallest MAE without a broken constraint: {best['MAE']:.3f} mm at Q/R = {best['qr']:.3g}, "
                    f"λ = {best['lambda']:g} 1/s (command activity {best['activity']:.1f} V/s).")
         out.append("")
+    weighed = weighed_points(d)
+    if weighed:
+        out += ["The point the tuner's cost IAE + w × activity picks on this grid, for a few activity weights w "
+                "(`[cost] activity_weight`, the default is 0.1):", "",
+                "| w [mm s per V/s] | Q/R | λ [1/s] | IAE [mm s] | MAE [mm] | activity [V/s] |", "|---|---|---|---|---|---|"]
+        out += [f"| {w:g} | {p['qr']:.3g} | {p['lambda']:g} | {p['IAE']:.3f} | {p['MAE']:.3f} | {p['activity']:.1f} |"
+                for w, p in weighed]
+        out.append("")
     out.append("![The tuning map: MAE and command activity over Q/R and λ](tuning-map.png)")
     return "\n".join(out)
+
+
+#: The activity weights the map's render shows the choice of.
+WEIGHTS = (0.0, 0.003, 0.01, 0.1, 1.0)
+
+
+def weighed_points(d: dict) -> list:
+    """[(w, the feasible point of smallest IAE + w activity)] for each of WEIGHTS."""
+    ok = [p for p in d["points"] if "error" not in p and not p["violations"] and "IAE" in p]
+    return [(w, min(ok, key=lambda p: p["IAE"] + w * p["activity"])) for w in WEIGHTS] if ok else []
 
 
 def figure(d: dict, path: str):
