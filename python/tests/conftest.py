@@ -49,6 +49,17 @@ def small_study(dist, tmp_path):
 
 
 @pytest.fixture(scope="session")
+def quickstart():
+    """examples/quickstart.py as a module (it is a script, not part of the package)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("quickstart", ROOT / "examples" / "quickstart.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="session")
 def foreign_plant_fmu() -> str:
     """The foreign plant FMU (FMI 3.0, other names and units than EhaPlant; see
     foreign/PressCylinder.py), built by pythonfmu3 once per source into

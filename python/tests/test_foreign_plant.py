@@ -5,7 +5,6 @@ keso_asmc.options. Short runs (1 s, 2 trials) keep the module fast; what is asse
 command runs on the plant's names, measures on its TRUE position and refuses a plant whose
 position it would have to guess. After a tuner run, finished or interrupted, nothing of the
 plant FMU is left in the temp directory."""
-import importlib.util
 import json
 import math
 import os
@@ -33,14 +32,6 @@ NAMES = ["--signal", "position=plant.rod_position", "--connect", "plant.position
 @pytest.fixture(scope="module")
 def own_parameters(tmp_path_factory):
     return write_ssv(str(tmp_path_factory.mktemp("ssv") / "own.ssv"), OWN, name="PressCylinderOwn")
-
-
-@pytest.fixture(scope="module")
-def quickstart():
-    spec = importlib.util.spec_from_file_location("quickstart", ROOT / "examples" / "quickstart.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_the_quickstart_refuses_a_plant_without_x_until_the_position_is_named(dist, quickstart, foreign_plant_fmu,

@@ -10,7 +10,6 @@ loose; the open loop the README used to show (u at 15 V or y held at 0) misses b
 stroke. The last second (fall and rest) must stay within 3 mm and the command inside
 u_max = 15 V without sitting on it. README's quoted error is compared exactly (below).
 """
-import importlib.util
 import pathlib
 import re
 
@@ -26,14 +25,6 @@ LAST_SECOND_BOUND = 3e-3  # m
 
 missing = [n for n in NEEDED if not (DIST / n).exists()]
 pytestmark = pytest.mark.skipif(bool(missing), reason=f"dist/ lacks {missing}: cargo run -p xtask -- fmu")
-
-
-@pytest.fixture(scope="module")
-def quickstart():
-    spec = importlib.util.spec_from_file_location("quickstart", ROOT / "examples" / "quickstart.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def assert_tracks(r):

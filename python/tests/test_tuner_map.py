@@ -17,7 +17,8 @@ def test_the_guide_block_is_what_its_json_renders_to():
         d = json.load(f)
     # Every grid point is in the guide's MAE table, failed or not.
     assert len(d["points"]) == len(d["qr"]) * len(d["lambda"]) >= 25
-    assert page.count("| 160 |") == 3, "one row per table for the largest lambda"
+    rows = [line for line in page.splitlines() if line.startswith("| 160 |")]
+    assert len(rows) == 3, "one row per table for the largest lambda"
 
 
 def test_a_changed_json_fails_the_check(tmp_path, monkeypatch):
@@ -56,3 +57,15 @@ def test_the_map_command_measures_a_grid_on_the_cluster(dist, runner, tmp_path):
     text = (tmp_path / "map.md").read_text()
     assert "| 40 |" in text and "1.72e+06" in text and (tmp_path / "map.png").stat().st_size > 1000
     assert len(paths) == 3
+
+
+def test_a_larger_activity_weight_picks_a_quieter_point_of_the_map():
+    with open(maps.DOCS_JSON) as f:
+        d = json.load(f)
+    picked = maps.weighed_points(d)
+    ok = [p for p in d["points"] if "error" not in p and not p["violations"]]
+    # w = 0: the smallest IAE; then the activity never rises and the IAE never falls with w.
+    assert picked[0][1]["IAE"] == min(p["IAE"] for p in ok)
+    for (_w, a), (_v, b) in zip(picked, picked[1:]):
+        assert b["activity"] <= a["activity"] and b["IAE"] >= a["IAE"]
+    assert picked[-1][1]["activity"] < picked[0][1]["activity"] / 5

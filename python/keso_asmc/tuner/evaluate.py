@@ -1,7 +1,8 @@
 """One evaluation (runs on a dask worker): a co-simulation and its metrics, a small dict back.
 
-Metrics (e = position - reference, the plant's TRUE position x where it has one; Table 3's
-MAAE/MAE/IAE and the activity from keso_asmc.metrics, as the main job computes them):
+Metrics (e = position - reference, with the plant's TRUE position: plant.x or what --signal
+position= names; Table 3's MAAE/MAE/IAE and the activity from keso_asmc.metrics, as the main job
+computes them):
   IAE [mm s], MAE [mm], MAAE = max |e| [mm], max_u [V], activity = mean |du/dt| [V/s],
   saturated = fraction of samples with |u| >= u_max, pinned = fraction with k_s >= k_max,
   endstop = the position left the end-stop limits.
