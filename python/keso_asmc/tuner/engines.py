@@ -233,8 +233,15 @@ def run_libcosim(loop: Loop, paths: dict, starts: dict, stop_time: float, signal
     return out
 
 
+#: The key of run()'s result under which the fmpy engine returns the FMUs' warnings of a loop of
+#: FMI 3.0 FMUs (the log messages of status Warning or worse, "component: message"); ecos and
+#: libcosim give no access to the FMUs' log, so their results lack it (and an FMI 2.0 loop's is None).
+WARNINGS = "__warnings__"
+
+
 def run_fmpy(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: list, reference=None):
-    """The fallback: keso_asmc.cosim.jacobi in fmpy (Jacobi like the engines, float time t_k = k h)."""
+    """The fallback: keso_asmc.cosim.jacobi in fmpy (Jacobi like the engines, float time t_k = k h);
+    FMI 3.0 FMUs log, and their warnings come back under WARNINGS."""
     from ..cosim import jacobi
     from ..fmus import FmuArchive, Instance, Workdir
 
@@ -242,10 +249,19 @@ def run_fmpy(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: l
     h = loop.step_size
     ssp_values = loop.ssp_parameters if paths["__ssp__"] is not None else {}
     instances = {}
+    warnings = []
+
+    def logger(comp):
+        def log(_env, status, _category, message):
+            if status >= 1:  # fmi3Warning and worse
+                warnings.append(f"{comp}: {message.decode(errors='replace') if message else ''}")
+        return log
+
     with Workdir() as tmp:
         try:
             for comp, m in loop.models.items():
-                inst = Instance(FmuArchive.load(paths[comp], tmp, comp), comp)
+                archive = FmuArchive.load(paths[comp], tmp, comp)
+                inst = Instance(archive, comp, log=logger(comp) if archive.fmi_version == 3 else None)
                 instances[comp] = inst
                 values = {**ssp_values.get(comp, {}), **starts.get(comp, {})}
                 for name, value in values.items():
@@ -255,7 +271,10 @@ def run_fmpy(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: l
             if reference is not None:
                 controller = "controller" if "controller" in loop.models else list(loop.models)[0]
                 inputs = _reference_values(reference, controller, n, h)
-            return jacobi(instances, loop.connections, n, h, signals, inputs)
+            rec = jacobi(instances, loop.connections, n, h, signals, inputs)
+            # fmpy takes a log callback of FMI 3.0 FMUs only: an FMI 2.0 FMU's warnings are not counted
+            rec[WARNINGS] = warnings if all(m.fmi_version == 3 for m in loop.models.values()) else None
+            return rec
         finally:
             for inst in instances.values():
                 try:

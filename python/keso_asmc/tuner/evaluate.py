@@ -69,8 +69,11 @@ def run_task(loop, task: Task) -> dict:
     t0 = time.perf_counter()
     names = [d for d in dict.fromkeys(task.signals.values()) if d]
     rec = engines.run(loop, task.engine, task.starts, task.stop_time, names, task.reference)
+    warnings = rec.pop(engines.WARNINGS, None)
     m = metrics(rec, task.signals, task.limits, loop.step_size)
-    out = {"key": task.key, "metrics": m, "seconds": time.perf_counter() - t0}
+    out = {"key": task.key, "metrics": m, "seconds": time.perf_counter() - t0,
+           # None: the engine gives no access to the FMUs' log (ecos, libcosim)
+           "warnings": None if warnings is None else {"count": len(warnings), "first": warnings[0] if warnings else ""}}
     if task.traces:
         step = max(1, len(rec[names[0]]) // 4000)
         out["traces"] = {"t": (np.arange(len(rec[names[0]])) * loop.step_size)[::step].tolist(),

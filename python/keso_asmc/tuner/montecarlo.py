@@ -209,6 +209,11 @@ def write_report(results, summary, worst, study_cfg, params, out_dir):
     for k, s in summary["metrics"].items():
         unit = METRIC_UNITS.get(k, "")
         lines.append(f"| {k}{f' [{unit}]' if unit else ''} | {s['mean']:.4g} | {s['std']:.3g} | {s['p95']:.4g} | {s['min']:.4g} | {s['max']:.4g} |")
+    if summary["runs"] < SMALL_SAMPLE:
+        lines += ["", f"Caution: {summary['runs']} runs. Below {SMALL_SAMPLE} runs the spread, the p95 and the "
+                      "failure rate are rough, and a rank correlation or an importance is mostly chance (with 4 "
+                      "runs a factor that does nothing shows ρ = ±1 once in twelve); run more (-n) before you read "
+                      "the factors' order from the table below."]
     imp = {k: v for k, v in summary.get("importances", {}).items() if not k.startswith("_")}
     if imp:
         lines += ["", "## Which plant factors matter (for MAE)", "", "| factor | PED-ANOVA importance | Spearman ρ |",
@@ -218,10 +223,7 @@ def write_report(results, summary, worst, study_cfg, params, out_dir):
             lines.append(f"| {k} | {'–' if pa is None else f'{pa:.3f}'} | {v['spearman']:+.3f} |")
         if "_note" in summary["importances"]:
             lines += ["", summary["importances"]["_note"]]
-        if summary["runs"] < SMALL_SAMPLE:
-            lines += ["", f"Caution: {summary['runs']} runs. Below {SMALL_SAMPLE} runs a rank correlation and an "
-                          "importance are mostly chance (with 4 runs a factor that does nothing shows ρ = ±1 once "
-                          "in twelve); run more (-n) before you read the factors' order from this table."]
+
     lines += ["", "![histograms](histograms.png)", "", "![worst case](worst_case.png)", "",
               "## Runs", "", "| run | cost [mm s] | MAE [mm] | max abs e [mm] | max abs u [V] | violations / error |",
               "|---|---|---|---|---|---|"]

@@ -206,16 +206,26 @@ def report(st, study_cfg, out_dir: str) -> str:
             plt.close(fig)
         lines += ["## Figures", "", "![convergence](convergence.png)", "", "![parameters vs cost](params_vs_cost.png)",
                   "", "![tuning map Q/R x lambda](tuning_map.png)", ""]
-        lines += ["## Trials", "", "| trial | cost [mm s] | feasible | "
+        logged = any("fmu_warnings" in t.user_attrs for t in done)
+        lines += ["## Trials", ""]
+        if not logged:
+            lines += [f"The FMUs' warnings are not counted: only the fmpy engine on FMI 3.0 FMUs reads their log "
+                      f"(this study: {study_cfg.engine}, FMI {study_cfg.loop.fmi_version or 'mixed'}; run FMI 3.0 "
+                      "FMUs with --engine fmpy to count them).", ""]
+        lines += ["| trial | cost [mm s] | feasible | "
                   + " | ".join(_with_unit(n, unit_of(study_cfg, n)) for n in names)
-                  + " | MAE [mm] | wall time [s] | why infeasible |",
-                  "|---" * (len(names) + 6) + "|"]
+                  + " | MAE [mm] | wall time [s] | why infeasible |" + (" FMU warnings | first warning |" if logged else ""),
+                  "|---" * (len(names) + 6 + 2 * logged) + "|"]
         for t in done:
             m = t.user_attrs.get("metrics", {})
-            lines.append(f"| {t.number} | {t.value:.5g} | {'yes' if t.user_attrs.get('feasible') else 'no'} | "
-                         + " | ".join(f"{t.params[n]:.4g}" for n in names)
-                         + f" | {m.get('MAE', float('nan')):.4g} | {t.user_attrs.get('seconds', 0):.2f} | "
-                         + ", ".join(t.user_attrs.get("violations", [])) + " |")
+            row = (f"| {t.number} | {t.value:.5g} | {'yes' if t.user_attrs.get('feasible') else 'no'} | "
+                   + " | ".join(f"{t.params[n]:.4g}" for n in names)
+                   + f" | {m.get('MAE', float('nan')):.4g} | {t.user_attrs.get('seconds', 0):.2f} | "
+                   + ", ".join(t.user_attrs.get("violations", [])) + " |")
+            if logged:
+                first = t.user_attrs.get("first_fmu_warning", "").replace("|", "\\|")
+                row += f" {t.user_attrs.get('fmu_warnings', '–')} | {first} |"
+            lines.append(row)
     path = os.path.join(out_dir, "report.md")
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")

@@ -197,6 +197,10 @@ def _tell(st, p, study_cfg, variations):
     trial.set_user_attr("feasible", not viol)
     trial.set_user_attr("violations", sorted(set(viol)))
     trial.set_user_attr("seconds", float(sum(r["seconds"] for r in runs)))
+    logged = [r.get("warnings") for r in runs]
+    if all(w is not None for w in logged):
+        trial.set_user_attr("fmu_warnings", sum(w["count"] for w in logged))
+        trial.set_user_attr("first_fmu_warning", next((w["first"] for w in logged if w["first"]), ""))
     if len(per) > 1:
         trial.set_user_attr("variations", json.loads(json.dumps(per)))
     st.tell(trial, value if math.isfinite(value) else 1e12)
