@@ -200,7 +200,9 @@ def write_report(results, summary, worst, study_cfg, params, out_dir):
         plt.close(fig)
     lines = ["# Monte-Carlo analysis", "",
              f"- loop: `{study_cfg.loop.source}` ({study_cfg.engine}), {study_cfg.stop_time:g} s per run",
-             "- controller parameters: " + (", ".join(f"`{k}` = {v:.6g}" for k, v in params.items()) or "the loop's own"),
+             "- controller parameters: " + (", ".join(f"`{k}` = {v:.6g}" for k, v in params.items()) or "the loop's own")
+             + "".join(f"; start value `{k}` = {v}" for k, v in study_cfg.start.get(study_cfg.controller, {}).items()
+                       if k not in params),
              f"- runs: {summary['runs']}, errors: {summary['errors']}, failures (error or a violated constraint): "
              f"{summary['failures']} = {100 * summary['failure_rate']:.1f} %", "",
              "| metric | mean | std | p95 | min | max |", "|---|---|---|---|---|---|"]

@@ -406,21 +406,24 @@ def load_variations(path: str, study: Study) -> Variations:
         targets = list(spec["scale"]) if scale else [spec.get("parameter", name)]
         for t in targets:
             if t not in pm.variables:
-                raise StudyError(f"{path}: vary.{name}: the plant {study.plant!r} has no parameter {t!r}")
+                raise StudyError(f"{path}: vary.{name}: the plant {study.plant!r} has no parameter {t!r}"
+                                 f"{options.did_you_mean(t, pm.variables)}")
             if scale and study.value_of(study.plant, t) is None:
                 raise StudyError(f"{path}: vary.{name}: {t!r} has no start value to scale")
         factors.append(Factor(name, dist, args, targets, scale))
     fixed = dict(cfg.get("plant", {}))
     for t in fixed:
         if t not in pm.variables:
-            raise StudyError(f"{path}: plant.{t}: the plant {study.plant!r} has no parameter {t!r}")
+            raise StudyError(f"{path}: plant.{t}: the plant {study.plant!r} has no parameter {t!r}"
+                             f"{options.did_you_mean(t, pm.variables)}")
     members = {}
     for name, values in cfg.get("members", {}).items():
         if not isinstance(values, dict):
             raise StudyError(f"{path}: members.{name} is a table of plant parameters")
         for t in values:
             if t not in pm.variables:
-                raise StudyError(f"{path}: members.{name}.{t}: the plant {study.plant!r} has no parameter {t!r}")
+                raise StudyError(f"{path}: members.{name}.{t}: the plant {study.plant!r} has no parameter {t!r}"
+                                 f"{options.did_you_mean(t, pm.variables)}")
         members[name] = dict(values)
     return Variations(factors, seed=int(cfg.get("seed", 1)), samples=int(cfg.get("samples", 8)), fixed=fixed,
                       members=members)
