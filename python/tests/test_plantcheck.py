@@ -5,8 +5,6 @@ import math
 
 from keso_asmc import plantcheck
 
-# The lead moves this fixture into conftest.py.
-from foreign.build import foreign_plant_fmu  # noqa: F401
 
 AREA, DEAD, CENTER = 5.1e-3, 0.8e-3, 0.6  # PressCylinder.py: bore_area, dead_volume, mid-stroke
 OWN = [f"A_p={AREA}", f"D_p={80e-6 / (2 * math.pi)}", "m_p=900", "beta_e=1.2e9", "C_t=3e-12",
@@ -15,8 +13,9 @@ HIGH_CHAMBER = DEAD + AREA * CENTER
 
 
 def check(fmu, v_c, capsys):
-    status = plantcheck.main(["--fmu", fmu, "--command", "pump_command", "--position",
-                              "position_sensor", "--center", str(CENTER), *OWN, f"V_c={v_c}"])
+    status = plantcheck.main(["--fmu", f"plant={fmu}", "--connect", "controller.u=plant.pump_command",
+                              "--signal", "position=plant.rod_position", "--center", str(CENTER), *OWN,
+                              f"V_c={v_c}"])
     lines = capsys.readouterr().out.splitlines()
     return status, {line[:2]: line for line in lines if line[:2] in ("1.", "2.", "3.")}
 
@@ -40,5 +39,5 @@ def test_a_parameter_that_is_not_the_controllers_is_refused(capsys):
     import pytest
 
     with pytest.raises(SystemExit):
-        plantcheck.main(["--fmu", "x.fmu", "--center", "0.5", "V_A=1"])
+        plantcheck.main(["--fmu", "plant=x.fmu", "--center", "0.5", "V_A=1"])
     assert "'V_A' is not one of A_p, D_p" in capsys.readouterr().err

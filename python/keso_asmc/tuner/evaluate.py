@@ -1,7 +1,8 @@
 """One evaluation (runs on a dask worker): a co-simulation and its metrics, a small dict back.
 
-Metrics (e = position - reference, the plant's TRUE position x where it has one; Table 3's
-MAAE/MAE/IAE and the activity from keso_asmc.metrics, as the main job computes them):
+Metrics (e = position - reference, with the plant's TRUE position: plant.x or what --signal
+position= names; Table 3's MAAE/MAE/IAE and the activity from keso_asmc.metrics, as the main job
+computes them):
   IAE [mm s], MAE [mm], MAAE = max |e| [mm], max_u [V], activity = mean |du/dt| [V/s],
   saturated = fraction of samples with |u| >= u_max, pinned = fraction with k_s >= k_max,
   endstop = the position left the end-stop limits.
@@ -68,8 +69,11 @@ def run_task(loop, task: Task) -> dict:
     t0 = time.perf_counter()
     names = [d for d in dict.fromkeys(task.signals.values()) if d]
     rec = engines.run(loop, task.engine, task.starts, task.stop_time, names, task.reference)
+    warnings = rec.pop(engines.WARNINGS, None)
     m = metrics(rec, task.signals, task.limits, loop.step_size)
-    out = {"key": task.key, "metrics": m, "seconds": time.perf_counter() - t0}
+    out = {"key": task.key, "metrics": m, "seconds": time.perf_counter() - t0,
+           # None: the engine gives no access to the FMUs' log (ecos, libcosim)
+           "warnings": None if warnings is None else {"count": len(warnings), "first": warnings[0] if warnings else ""}}
     if task.traces:
         step = max(1, len(rec[names[0]]) // 4000)
         out["traces"] = {"t": (np.arange(len(rec[names[0]])) * loop.step_size)[::step].tolist(),

@@ -15,6 +15,10 @@ from .evaluate import Task, run_cost, violations
 from .tune import limits_for
 
 
+#: Below this many runs the report warns that its statistics are chance-dominated.
+SMALL_SAMPLE = 20
+
+
 def load_params(path: str | None, controller: str) -> dict:
     if not path:
         return {}
@@ -196,12 +200,22 @@ def write_report(results, summary, worst, study_cfg, params, out_dir):
         plt.close(fig)
     lines = ["# Monte-Carlo analysis", "",
              f"- loop: `{study_cfg.loop.source}` ({study_cfg.engine}), {study_cfg.stop_time:g} s per run",
-             "- controller parameters: " + (", ".join(f"`{k}` = {v:.6g}" for k, v in params.items()) or "the loop's own"),
+             "- controller parameters: " + (", ".join(f"`{k}` = {v:.6g}" for k, v in params.items()) or "the loop's own")
+             + "".join(f"; start value `{k}` = {v}" for k, v in study_cfg.start.get(study_cfg.controller, {}).items()
+                       if k not in params),
              f"- runs: {summary['runs']}, errors: {summary['errors']}, failures (error or a violated constraint): "
              f"{summary['failures']} = {100 * summary['failure_rate']:.1f} %", "",
              "| metric | mean | std | p95 | min | max |", "|---|---|---|---|---|---|"]
+    from .outputs import METRIC_UNITS
+
     for k, s in summary["metrics"].items():
-        lines.append(f"| {k} | {s['mean']:.4g} | {s['std']:.3g} | {s['p95']:.4g} | {s['min']:.4g} | {s['max']:.4g} |")
+        unit = METRIC_UNITS.get(k, "")
+        lines.append(f"| {k}{f' [{unit}]' if unit else ''} | {s['mean']:.4g} | {s['std']:.3g} | {s['p95']:.4g} | {s['min']:.4g} | {s['max']:.4g} |")
+    if summary["runs"] < SMALL_SAMPLE:
+        lines += ["", f"Caution: {summary['runs']} runs. Below {SMALL_SAMPLE} runs the spread, the p95 and the "
+                      "failure rate are rough, and a rank correlation or an importance is mostly chance (with 4 "
+                      "runs a factor that does nothing shows ρ = ±1 once in twelve); run more (-n) before you read "
+                      "the factors' order from the table below."]
     imp = {k: v for k, v in summary.get("importances", {}).items() if not k.startswith("_")}
     if imp:
         lines += ["", "## Which plant factors matter (for MAE)", "", "| factor | PED-ANOVA importance | Spearman ρ |",
@@ -211,8 +225,9 @@ def write_report(results, summary, worst, study_cfg, params, out_dir):
             lines.append(f"| {k} | {'–' if pa is None else f'{pa:.3f}'} | {v['spearman']:+.3f} |")
         if "_note" in summary["importances"]:
             lines += ["", summary["importances"]["_note"]]
+
     lines += ["", "![histograms](histograms.png)", "", "![worst case](worst_case.png)", "",
-              "## Runs", "", "| run | cost | MAE [mm] | max abs e [mm] | max abs u [V] | violations / error |",
+              "## Runs", "", "| run | cost [mm s] | MAE [mm] | max abs e [mm] | max abs u [V] | violations / error |",
               "|---|---|---|---|---|---|"]
     for r in results:
         if "metrics" in r:
