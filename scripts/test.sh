@@ -12,6 +12,8 @@ cd "$(dirname "$0")/.."
 if [ "${NATIVE_ONLY:-0}" = 1 ]; then setup_system test; else setup_system test cross; fi
 
 cargo test --workspace --all-targets
+# The Rust examples of the README and the user pages (--all-targets runs no doc tests).
+cargo test --doc -p page-examples
 
 ./scripts/docs.sh
 

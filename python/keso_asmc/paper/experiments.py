@@ -28,7 +28,10 @@ LESO_MODEL = {"observerKind": "LESO_model", "w0": 100.0, "f_c": 0.0}
 
 
 def lpf_leso(f_c):
-    return {**LESO, "f_c": f_c}
+    # The low-pass filter's lag keeps x1_hat behind y by design (the paper's point against
+    # LPF + LESO), so the advisor's observer-error warning would fire on a healthy run: off here
+    # (it only observes: the outputs are the same with it off).
+    return {**LESO, "f_c": f_c, "advisorEnabled": False}
 
 
 # --------------------------------------------------------------------------------------

@@ -18,6 +18,6 @@ def block(summary) -> Block:
 
     card = scorecard.table({DEFAULT: summary})
     text = (f"### Scorecard of the paper's findings (plant scenario {DEFAULT})\n{card}\n\n"
-            f"### Issue 13's targets (plant scenario {DEFAULT})\n{targets_table(summary)}\n\n"
+            f"### The calibration's targets (plant scenario {DEFAULT})\n{targets_table(summary)}\n\n"
             f"{tables.all_tables(summary)}")
     return Block.of_script(PAGE, "paper experiments", text.removesuffix("\n"), COMMAND)

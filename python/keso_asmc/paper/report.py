@@ -248,7 +248,7 @@ def key_numbers_table(summaries):
 
 
 def targets_table(summary):
-    """Markdown: issue 13's targets on a plant: measured, target, met / not met."""
+    """Markdown: the calibration's targets on a plant (the paper's numbers within a factor): measured, target, met / not met."""
     rows = ["| target | ours | target | met |", "|---|---|---|---|"]
     ok = lambda b: "met" if b else "**not met**"
     if "switching" in summary:
@@ -304,7 +304,7 @@ def calibration_section(summaries, out):
     ]
     default = plant_scenarios.DEFAULT
     if default in summaries:
-        parts += [f"Issue 13's targets on the default plant ({default}), measured by this co-simulation:", "",
+        parts += [f"The calibration's targets (the paper's numbers within the stated factor) on the default plant ({default}), measured by this co-simulation:", "",
                   targets_table(summaries[default]), ""]
     grid = calibrate.OUT / f"asmc_grid_{default}.md"
     if grid.exists():
