@@ -38,6 +38,7 @@
 #![forbid(unsafe_code)]
 
 pub mod advisor;
+pub mod bandwidth;
 pub mod config;
 pub mod error;
 pub mod filters;
