@@ -183,7 +183,9 @@ def test_a_bad_plant_parameter_is_refused_at_exit_initialization_with_its_name_i
     vr = packaged("EhaPlant").vr
     lines = []
     f = new_slave("EhaPlant", logMessage=collecting_logger(lines))
-    f.setFloat64([vr["carriageMass"]], [-200.0])
+    # 0 is inside carriageMass's declared range (min = 0: a negative mass is refused at the
+    # set already), so the plant's own check refuses it, at exit initialization.
+    f.setFloat64([vr["carriageMass"]], [0.0])
     f.enterInitializationMode(startTime=0.0)
     with pytest.raises(FMICallException):
         f.exitInitializationMode()

@@ -40,15 +40,17 @@ CASES = [
     ("default (Q = 0.172, R = 1e-9)", 0.172, 1e-9),
     ("default × 10 (Q = 1.72, R = 1e-8)", 1.72, 1e-8),
 ] + [("", 1.72 * 10.0 ** (k - 9), 1e-9) for k in (4, 5, 6, 7, 8, 9, 10)]
+# observerBandwidth [rad/s] set on KesoAsmc (R kept at its default): the measured mapping.
+BANDWIDTHS = [10.0, 20.0, 30.0, 50.0, 75.0, 100.0, 150.0]
 # The paper's printed gains (Section IV.B), which the page compares with the FMU's.
 PAPER_K1 = [38.356, 735.60, 325.10, 13115]
 PAPER_K2 = [11.977, 71.726, -3.0109, 1311.5]
 
 
-def gains(archive, q, r):
+def gains(archive, q, r, bandwidth=None):
     f = Instance(archive, "poles")
     try:
-        f.set_parameters({**SETS, "Q": q, "R": r})
+        f.set_parameters({**SETS, "Q": q, "R": r, **({"observerBandwidth": bandwidth} if bandwidth else {})})
         f.start(0.0)
         names = ["a1", "a2", "b", "L1", "L2", "L3", "L4"]
         return dict(zip(names, f.get(names)))
@@ -90,10 +92,32 @@ def measure() -> dict:
             rows.append({"label": label, "q": q, "r": r, "g": g, "p": p,
                          "w_eq": float(np.prod(np.abs(p)) ** 0.25), "slow": abs(p[0]),
                          "zeta": -p[0].real / abs(p[0])})
+        knob = []
+        for w in BANDWIDTHS:
+            g = gains(archive, 0.172, 1e-9, w)
+            p = poles(g)
+            assert np.all(p.real < 0), p
+            assert abs(np.prod(np.abs(p)) ** 0.25 / w - 1.0) < 1e-6, (w, p)  # the definition holds
+            knob.append({"w": w, "g": g, "p": p, "q_over_r": g["L4"] ** 2,
+                         "w_eq": float(np.prod(np.abs(p)) ** 0.25), "slow": abs(p[0]),
+                         "zeta": -p[0].real / abs(p[0])})
     sweep = [r for r in rows if not r["label"]]
     x = np.log10([r["q"] / r["r"] for r in sweep])
     slopes = {name: np.polyfit(x, np.log10([r[name] for r in sweep]), 1)[0] for name in ("w_eq", "slow")}
-    return {"rows": rows, "sweep": sweep, "slopes": slopes}
+    return {"rows": rows, "sweep": sweep, "slopes": slopes, "knob": knob}
+
+
+def bandwidth_table(d) -> str:
+    """observerBandwidth set on the FMU: the Q/R it gives (L4^2, since L4 = sqrt(Q/R)), the
+    measured geometric mean of the four pole magnitudes and the slow pair."""
+    lines = ["| observerBandwidth [rad/s] | Q/R = ω⁸/b² | Q at R = 1e-9 | measured (∏\\|pᵢ\\|)^¼ [rad/s] "
+             "| slow pair: abs, damping | poles [rad/s] (and conjugates) |",
+             "|---|---|---|---|---|---|"]
+    for r in d["knob"]:
+        shown = ", ".join(fmt_pole(z) for z in r["p"] if z.imag >= -1e-9)
+        lines.append(f"| {r['w']:g} | {num(r['q_over_r'], 3)} | {num(r['q_over_r'] * 1e-9, 3)} | {r['w_eq']:.2f} "
+                     f"| {r['slow']:.1f}, {r['zeta']:.2f} | {shown} |")
+    return "\n".join(lines)
 
 
 def table(d) -> str:
@@ -140,6 +164,7 @@ def items(d) -> list:
     tu = "guide/tuning.md"
     return [
         Block.of_script(tu, "observer poles", table(d), COMMAND),
+        Block.of_script(tu, "observer bandwidth", bandwidth_table(d), COMMAND),
         Phrase(tu, "is the FMU's default row (Q = 0.172) within {} (L{}; the others within {}), its K2",
                (pc(dev1[worst]), str(worst + 1), pc(others))),
         Phrase(tu, "the Q/R = 1.72e6 row within {} (Section IV.B;", (pc(max(dev2)),)),
@@ -169,6 +194,8 @@ def main(argv=None) -> int:
         print(f"a1 = {g['a1']:.6g} 1/s2, a2 = {g['a2']:.6g} 1/s, b = {g['b']:.6g} m/(s3 V)")
         print()
         print(table(d))
+        print()
+        print(bandwidth_table(d))
         print()
         for key, name in (("w_eq", "w_eq"), ("slow", "|p_slow|")):
             slope = d["slopes"][key]

@@ -851,6 +851,9 @@ impl<M: Model> Instance<M> {
             let c = &mut self.core;
             if !(param && matches!(c.mode, Mode::StepMode | Mode::EventMode)) {
                 c.values.float64[var.slot] = *x;
+                if param {
+                    M::after_set_float64(&mut c.values, var);
+                }
                 if matches!(c.mode, Mode::Instantiated | Mode::InitializationMode) {
                     c.dirty = true;
                 }
@@ -872,6 +875,9 @@ impl<M: Model> Instance<M> {
             for (&vr, &x) in vrs.iter().zip(values) {
                 if let Some(var) = M::info().variable(vr) {
                     store.float64[var.slot] = x;
+                    if var.causality == Causality::Parameter {
+                        M::after_set_float64(store, var);
+                    }
                 }
             }
         }))

@@ -458,6 +458,12 @@ pub trait Model: Clone + Send + 'static {
     /// set; [`Self::exit_initialization_mode`] then builds the model for good.
     fn update(&mut self, values: &mut Values) -> Outcome;
 
+    /// A Float64 parameter `var` was just stored in `values` (before the run, or in the probe
+    /// of a re-tune while running): a model whose parameters stand for one another keeps them
+    /// consistent here, for example "whichever was set last wins". Does nothing by default.
+    #[inline(always)]
+    fn after_set_float64(_values: &mut Values, _var: &'static Variable) {}
+
     /// The model re-tuned for new tunable parameters: what [`Self::retune`] prepares and
     /// [`Self::apply_retuned`] takes into use (for example the re-tuned controller).
     type Retuned: Send;

@@ -109,6 +109,10 @@ struct VarSpec {
     output_dependencies: Option<Vec<String>>,
     /// Initial unknowns: the knowns this one depends on (absent = all knowns).
     initial_dependencies: Option<Vec<String>>,
+    /// Why a parameter or input has neither `min` nor `max` (no physical or stability bound
+    /// of its own); read by python/tests/test_parameter_ranges.py, not written anywhere.
+    #[allow(dead_code)]
+    range_reason: Option<String>,
 }
 
 const CAUSALITIES: &[(&str, &str)] = &[

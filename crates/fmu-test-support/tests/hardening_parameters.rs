@@ -56,6 +56,7 @@ const KESO_ASMC: &[Case] = &[
     ("Ts", Rule::NonNegative, &[]), // 0 = follow the communication step (issue 11)
     ("Q", Rule::NonNegative, &[]),
     ("R", Rule::Positive, &[]),
+    ("observerBandwidth", Rule::NonNegative, &[]),
     ("w0", Rule::Positive, LESO),
     ("f_c", Rule::Below(500.0), &[]), // 0.5 / Ts at Ts = 1 ms; 0 = no filter
     ("lambda", Rule::Positive, &[]),

@@ -12,10 +12,11 @@
 #![forbid(unsafe_code)]
 
 use fmi_export::clock::SampleClock;
-use fmi_export::model::{Model, ModelInfo, Values};
+use fmi_export::model::{Model, ModelInfo, Values, Variable};
 use fmi_export::state::{StateReader, StateWriter};
 use fmi_export::status::{Failure, Outcome, Success, OK};
 use keso_control::advisor::Advisor;
+use keso_control::bandwidth::kalman_ratio_for_bandwidth;
 use keso_control::{
     ActuatorLimits, AdaptationConfig, Controller, ControllerConfig, ControllerKind, Diagnostics,
     ObserverConfig, ObserverKind, PhysicalParameters, PidConfig, PlantModel, ReferenceDerivatives,
@@ -51,9 +52,29 @@ pub(crate) fn config_failure(e: &keso_control::ConfigError) -> Failure {
     MODEL_INFO.requirement_failure(name, value, requirement, e)
 }
 
-/// The controller configuration the parameters in `values` describe.
+/// The controller configuration the parameters in `values` describe. With `observerBandwidth`
+/// in use (> 0) the KESO's Q is R omega_o^8 / b^2 on the nominal plant, R kept
+/// (keso_control::bandwidth; Theorem 1: only Q/R matters).
 pub fn config_from(values: &Values) -> Result<ControllerConfig, Failure> {
-    Ok(config_of(&Parameters::from_values(values)?))
+    let p = Parameters::from_values(values)?;
+    let mut config = config_of(&p);
+    if p.observer_bandwidth > 0.0 {
+        let ratio = config
+            .plant
+            .nominal()
+            .and_then(|plant| kalman_ratio_for_bandwidth(p.observer_bandwidth, &plant))
+            .map_err(|e| config_failure(&e))?;
+        config.observer.process_noise_variance = ratio * config.observer.measurement_noise_variance;
+    }
+    Ok(config)
+}
+
+/// Whichever of `observerBandwidth` and Q, R was set last wins: a set of Q or R hands the
+/// observer back to them (observerBandwidth reads 0 again).
+pub(crate) fn after_set_float64(values: &mut Values, var: &'static Variable) {
+    if var.slot == Q.0 || var.slot == R.0 {
+        values[OBSERVER_BANDWIDTH] = 0.0;
+    }
 }
 
 /// The controller configuration of the typed parameters `p` (every enumeration item by name:
@@ -209,6 +230,10 @@ pub struct KesoAsmcModel {
 impl Model for KesoAsmcModel {
     fn info() -> &'static ModelInfo {
         &MODEL_INFO
+    }
+
+    fn after_set_float64(values: &mut Values, var: &'static Variable) {
+        after_set_float64(values, var);
     }
 
     fn new(values: &Values) -> Self {

@@ -849,3 +849,58 @@ fn a_persistently_large_observer_error_is_reported_once_naming_y_and_x1_hat() {
         obs[0]
     );
 }
+
+/// The observer gains L1..L4 an instance reports after the sets `sets` (value reference, value),
+/// in Initialization Mode, and what observerBandwidth then reads.
+fn gains_after(sets: &[(u32, f64)]) -> ([f64; 4], f64) {
+    let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+    for &(vr, x) in sets {
+        i.set_float64(&[vr], &[x]).unwrap();
+    }
+    i.enter_initialization_mode(None, 0.0, None).unwrap();
+    let mut g = [0.0; 5];
+    i.get_float64(
+        &[vr::L1, vr::L2, vr::L3, vr::L4, vr::OBSERVER_BANDWIDTH],
+        &mut g,
+    )
+    .unwrap();
+    ([g[0], g[1], g[2], g[3]], g[4])
+}
+
+fn close(a: [f64; 4], b: [f64; 4]) -> bool {
+    a.iter().zip(&b).all(|(x, y)| (x / y - 1.0).abs() < 1e-9)
+}
+
+#[test]
+fn observer_bandwidth_sets_q_over_r_and_whichever_was_set_last_wins() {
+    let plant = ControllerConfig::default().plant.nominal().unwrap();
+    let r = 1e-9;
+    let ratio = keso_control::bandwidth::kalman_ratio_for_bandwidth(30.0, &plant).unwrap();
+    let (by_q, _) = gains_after(&[(vr::Q, ratio * r)]);
+    let (defaults, unset) = gains_after(&[]);
+    assert_eq!(unset, 0.0, "not in use by default: Q and R decide");
+    assert!(!close(by_q, defaults));
+    // The bandwidth set last: it wins over the Q set before it.
+    let (g, w) = gains_after(&[(vr::Q, 5.0), (vr::OBSERVER_BANDWIDTH, 30.0)]);
+    assert!(close(g, by_q), "{g:?} vs {by_q:?}");
+    assert_eq!(w, 30.0);
+    // Q (or R) set last: back to Q/R, and observerBandwidth reads 0.
+    for last in [vr::Q, vr::R] {
+        let x = if last == vr::Q { 0.172 } else { 1e-9 };
+        let (g, w) = gains_after(&[(vr::OBSERVER_BANDWIDTH, 30.0), (last, x)]);
+        assert!(close(g, defaults), "{g:?}");
+        assert_eq!(w, 0.0);
+    }
+    // R kept, Q follows: the same bandwidth with another R gives the same gain (Theorem 1).
+    let (g, _) = gains_after(&[(vr::R, 1e-7), (vr::OBSERVER_BANDWIDTH, 30.0)]);
+    assert!(close(g, by_q), "{g:?}");
+}
+
+#[test]
+fn an_observer_bandwidth_whose_q_over_r_overflows_is_refused_naming_it() {
+    let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+    i.set_float64(&[vr::OBSERVER_BANDWIDTH], &[1e300]).unwrap();
+    i.enter_initialization_mode(None, 0.0, None).unwrap();
+    let e = i.exit_initialization_mode().unwrap_err();
+    assert!(e.message.contains("observerBandwidth"), "{}", e.message);
+}
