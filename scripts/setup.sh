@@ -11,8 +11,9 @@
 
 # libclang-dev: bindgen in fmi-sys; python3-venv: the venv; libtbb12: ecospy's libecosc.so.
 SETUP_BASE="libclang-dev python3-venv libtbb12"
-# libxml2-utils: xmllint for the XSD check; valgrind: memcheck in scripts/hardening.sh.
-SETUP_TEST="libxml2-utils valgrind"
+# libxml2-utils: xmllint for the XSD check; valgrind: memcheck in scripts/hardening.sh; chromium:
+# the headless-browser test of out/report.html (python/tests/test_report_html.py).
+SETUP_TEST="libxml2-utils valgrind chromium"
 # Debian's compiler with its std sources for the -Zbuild-std cross builds of the Windows and
 # aarch64 binaries (xtask/src/cross.rs), their linkers, and wine/qemu for the smoke tests.
 SETUP_CROSS="rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user wine64"

@@ -55,3 +55,17 @@ def runner(dist):
     r = Runner(None, workers=2)
     yield r
     r.close()
+
+
+@pytest.fixture(scope="session")
+def closed_loop_results():
+    """The main job's IV.D closed-loop runs (KESO-ASMC, KESO-SMC, PID), once per session, for
+    the tests of the report's figures and of its HTML version."""
+    from keso_asmc.cosim import run_all
+    from keso_asmc.fmus import MissingFmu
+    from keso_asmc.paper.experiments import specs_for
+
+    try:
+        return run_all(specs_for("closed-loop"), jobs=2, progress=lambda line: None)
+    except MissingFmu as exc:
+        pytest.skip(str(exc))

@@ -4,9 +4,10 @@ from the numbers, not written in advance."""
 from __future__ import annotations
 
 import pathlib
+import re
 
 from . import scenarios as plant_scenarios
-from . import scorecard, tables
+from . import plots, scorecard, tables
 from .experiments import PAPER_SWAPS, PAPER_SWITCHING, PAPER_TABLE3, START_OFFSET
 
 PLANT_NOTE = (
@@ -146,7 +147,8 @@ def body(summary, figures, level=2):
     parts = []
 
     def figs(*keys):
-        return "\n".join(f"![{k}]({figures[k]})" for k in keys if k in figures)
+        # Each figure with its caption (plots.CAPTIONS) in the line below it.
+        return "\n\n".join(f"![{k}]({figures[k]})\n\n*{plots.CAPTIONS[k]}*" for k in keys if k in figures)
 
     if "observers" in summary:
         parts += [
@@ -189,7 +191,7 @@ def body(summary, figures, level=2):
             "",
             closed_loop_text(summary),
             "",
-            figs("fig10", "fig11", "fig12", "fig13", "fig14"),
+            figs("loop", "fig10", "fig11", "fig12", "fig13", "fig14"),
             "",
         ]
     if "startup" in summary:
@@ -351,6 +353,37 @@ def write_scenarios(summaries, figures, out):
         parts += body(summaries[n], figures[n], level)
     path = out / "report.md"
     path.write_text("\n".join(parts))
+    write_html(path)
+    return path
+
+
+HTML_STYLE = """body { font-family: sans-serif; max-width: 60em; margin: 2em auto; padding: 0 1em; line-height: 1.45; }
+table { border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }
+th, td { border: 1px solid #bbb; padding: 0.2em 0.5em; }
+img { max-width: 100%; display: block; margin: 1em 0 0.2em; }
+code { background: #f3f3f3; padding: 0 0.2em; }"""
+
+
+def write_html(markdown_path):
+    """report.html beside report.md: the same text (Python-Markdown with tables), every figure
+    inline as a data URI, so the one file opens anywhere without its PNGs."""
+    import base64
+
+    import markdown
+
+    md = pathlib.Path(markdown_path)
+    body = markdown.markdown(md.read_text(), extensions=["tables"])
+
+    def inline(match):
+        png = (md.parent / match.group(1)).read_bytes()
+        return f'src="data:image/png;base64,{base64.b64encode(png).decode()}"'
+
+    body = re.sub(r'src="([^":]+\.png)"', inline, body)
+    html = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>Section IV of Lao &amp; Chen (2024): report</title><style>{HTML_STYLE}</style></head>"
+            f"<body>\n{body}\n</body></html>\n")
+    path = md.with_suffix(".html")
+    path.write_text(html)
     return path
 
 
