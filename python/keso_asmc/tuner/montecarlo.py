@@ -176,22 +176,29 @@ def write_report(results, summary, worst, study_cfg, params, out_dir):
         tr = worst["traces"]
         sig = study_cfg.signals
         t = np.array(tr["t"])
-        fig, axes = plt.subplots(3, 1, figsize=(8, 6.5), sharex=True)
-        axes[0].plot(t, tr[sig["reference"]], label="reference")
-        axes[0].plot(t, tr[sig["position"]], label="position")
-        axes[0].legend()
-        axes[0].set_ylabel("[m]")
-        axes[1].plot(t, (np.array(tr[sig["position"]]) - np.array(tr[sig["reference"]])) * 1e3)
+        gain = sig.get("switching_gain") if sig.get("switching_gain") in tr else None
+        fig, axes = plt.subplots(4 if gain else 3, 1, figsize=(8, 8.5 if gain else 6.5), sharex=True,
+                                 constrained_layout=True)
+        axes[0].plot(t, tr[sig["reference"]], "k--", lw=0.9, label=f"reference ({sig['reference']})")
+        axes[0].plot(t, tr[sig["position"]], lw=0.8, label=f"position ({sig['position']})")
+        axes[0].legend(fontsize=8)
+        axes[0].set_ylabel("position [m]")
+        axes[1].plot(t, (np.array(tr[sig["position"]]) - np.array(tr[sig["reference"]])) * 1e3, lw=0.8,
+                     label="e = position − reference")
         axes[1].set_ylabel("e [mm]")
-        axes[2].plot(t, tr[sig["command"]], label="u [V]")
-        if sig.get("switching_gain") and sig["switching_gain"] in tr:
-            ax2 = axes[2].twinx()
-            ax2.plot(t, tr[sig["switching_gain"]], "C1", lw=0.8)
-            ax2.set_ylabel("k_s", color="C1")
+        axes[1].legend(fontsize=8)
+        axes[2].plot(t, tr[sig["command"]], lw=0.6, label=f"command ({sig['command']})")
         axes[2].set_ylabel("u [V]")
-        axes[2].set_xlabel("t [s]")
+        axes[2].legend(fontsize=8)
+        if gain:
+            # Its own panel with its own unit: on a twin axis of u its label was cut off.
+            axes[3].plot(t, tr[gain], "C1", lw=0.8, label=f"switching gain ({gain})")
+            axes[3].set_ylabel("k_s [m/s³]")
+            axes[3].legend(fontsize=8)
+        for ax in axes:
+            ax.grid(alpha=0.3)
+        axes[-1].set_xlabel("t [s]")
         fig.suptitle(f"worst case: run {worst['index']}")
-        fig.tight_layout()
         fig.savefig(os.path.join(out_dir, "worst_case.png"), dpi=110)
         plt.close(fig)
     lines = ["# Monte-Carlo analysis", "",

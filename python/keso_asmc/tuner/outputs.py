@@ -117,16 +117,24 @@ def report(st, study_cfg, out_dir: str) -> str:
         fig.savefig(os.path.join(out_dir, "convergence.png"), dpi=110)
         plt.close(fig)
         names = list(done[0].params)
-        fig, axes = plt.subplots(1, len(names), figsize=(3.2 * len(names), 3), squeeze=False)
+        fig, axes = plt.subplots(1, len(names), figsize=(3.6 * len(names) + 1.0, 3.4), squeeze=False,
+                                 constrained_layout=True)
         for ax, n in zip(axes[0], names):
-            ax.scatter([t.params[n] for t in done], vals, s=8, c=nums, cmap="viridis")
+            sc = ax.scatter([t.params[n] for t in done], vals, s=8, c=nums, cmap="viridis")
             r = next(r for r in study_cfg.tune if r.name == n) if any(r.name == n for r in study_cfg.tune) else None
             if r is not None and r.log:
                 ax.set_xscale("log")
+                # Decades only, at most four labels: the minor ticks' labels overlapped.
+                ax.xaxis.set_major_locator(plt.LogLocator(numticks=4))
+                ax.xaxis.set_minor_formatter(plt.NullFormatter())
+            else:
+                ax.xaxis.set_major_locator(plt.MaxNLocator(4))
             ax.set_yscale("log")
-            ax.set_xlabel(n)
+            ax.yaxis.set_minor_formatter(plt.NullFormatter())
+            ax.set_xlabel(n + (" (log scale)" if r is not None and r.log else ""))
+            ax.grid(alpha=0.3)
         axes[0][0].set_ylabel("cost")
-        fig.tight_layout()
+        fig.colorbar(sc, ax=axes[0].tolist(), label="trial number (colour)")
         fig.savefig(os.path.join(out_dir, "params_vs_cost.png"), dpi=110)
         plt.close(fig)
         # the tuning map: Q/R (the KESO's only observer knob, Theorem 1) x lambda, cost as colour
