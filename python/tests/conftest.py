@@ -58,14 +58,14 @@ def runner(dist):
 
 
 @pytest.fixture(scope="session")
-def closed_loop_results():
-    """The main job's IV.D closed-loop runs (KESO-ASMC, KESO-SMC, PID), once per session, for
+def paper_results():
+    """Every run of the main job (`all`: IV.B-IV.D and the start offset), once per session, for
     the tests of the report's figures and of its HTML version."""
     from keso_asmc.cosim import run_all
     from keso_asmc.fmus import MissingFmu
     from keso_asmc.paper.experiments import specs_for
 
     try:
-        return run_all(specs_for("closed-loop"), jobs=2, progress=lambda line: None)
+        return run_all(specs_for("all"), jobs=2, progress=lambda line: None)
     except MissingFmu as exc:
         pytest.skip(str(exc))

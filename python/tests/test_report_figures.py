@@ -1,6 +1,7 @@
-"""The report's figures, as a reader sees them: every figure of out/report.md is a PNG of a
-readable size with a caption under it, and in the closed-loop comparison (Figs. 13-14) the
-difference between KESO-ASMC and KESO-SMC is visible at the figure's scale."""
+"""The report's figures, as a reader sees them: every figure of out/report.md (from a run of
+the main job's `all`) is a PNG of a readable size with a caption under it, and in the
+closed-loop comparison (Figs. 13-14) the difference between KESO-ASMC and KESO-SMC is visible
+at the figure's scale."""
 import re
 import struct
 
@@ -15,8 +16,8 @@ from keso_asmc.paper.report import write_scenarios  # noqa: E402
 
 
 @pytest.fixture(scope="module")
-def results(closed_loop_results):
-    return closed_loop_results
+def results(paper_results):
+    return paper_results
 
 
 def png_size(path):
@@ -28,7 +29,7 @@ def png_size(path):
 def test_every_figure_of_the_report_is_a_png_with_its_caption(results, tmp_path):
     summary = summarize(results)
     figures = plots.all_figures(results, summary, tmp_path)
-    assert {"loop", "fig10", "fig11", "fig12", "fig13", "fig14"} <= set(figures)
+    assert set(figures) == set(plots.CAPTIONS), "a figure without a caption, or a caption without its figure"
     write_scenarios({"calibrated": summary}, {"calibrated": figures}, tmp_path)
     report = (tmp_path / "report.md").read_text()
     shown = re.findall(r"!\[(\w+)\]\(([^)]+)\)\n\n\*([^*]+)\*", report)

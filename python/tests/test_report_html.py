@@ -23,9 +23,9 @@ PROBE = ("<script>window.addEventListener('load', () => { document.title = 'IMAG
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory, closed_loop_results):
+def report(tmp_path_factory, paper_results):
     out = tmp_path_factory.mktemp("report")
-    results = closed_loop_results
+    results = paper_results
     summary = summarize(results)
     figures = plots.all_figures(results, summary, out)
     write_scenarios({"calibrated": summary}, {"calibrated": figures}, out)
