@@ -55,6 +55,8 @@ const NOT_REPOSITORY: &[&str] = &[
     "extra/",
     "modelDescription.xml",
     "model.png",
+    // The archive's licence entry point, written from the FMU folder's LICENSE.txt.
+    "documentation/licenses/license.txt",
 ];
 
 /// File endings that make a span a path.
