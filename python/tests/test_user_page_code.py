@@ -7,7 +7,12 @@ A page's fenced block is, by its language:
 - `rust`: compiled and run by `cargo test --doc -p page-examples` (crates/page-examples includes
   the page); this test checks that every page with a Rust block is included there;
 - `sh`: each line run from the repository root (`python` is this venv's), the stand-in names
-  `your_plant.fmu` / `your_plant-fmi2.fmu` replaced by dist/EhaPlant.fmu / EhaPlant-fmi2.fmu;
+  `your_plant.fmu` / `your_plant-fmi2.fmu` replaced by dist/EhaPlant.fmu / EhaPlant-fmi2.fmu,
+  and `my_plant.fmu`, the pages' plant with its own names (`rod_position`, `pump_command`, ...),
+  by the foreign test plant that has exactly those names (python/tests/foreign); the files the
+  pages pass from one command to the next (`identified.ssv`) live in one directory for the
+  session, a block that reads one before the page that writes it ran gets it written first, and
+  `--trials N` is capped at 4 (the command, not the study, is under test);
 - `toml`: a variation file, loaded by the tuner against the example study and drawn from;
 - `text`: formulas and command synopses in monospace, nothing to run.
 
@@ -33,6 +38,9 @@ LANGUAGES = {"python", "rust", "sh", "toml", "text", "lua"}
 FENCE = re.compile(r"^( *)```(\w*)\s*$")
 SKIP = re.compile(r"<!--\s*skip:(.*?)-->\s*\Z", re.S)
 STAND_INS = {"your_plant-fmi2.fmu": "dist/EhaPlant-fmi2.fmu", "your_plant.fmu": "dist/EhaPlant.fmu"}
+#: Files one command of a page writes and a later one reads (kept in the session's directory).
+PASSED_ON = ("identified.ssv",)
+MAX_TRIALS = 4
 WARNING = re.compile(r"warning", re.I)
 
 
@@ -124,9 +132,56 @@ def test_the_rust_blocks_are_doc_tests_of_page_examples():
 RUNNABLE = [b for b in BLOCKS if b.language in ("python", "sh", "toml") and b.skip is None and not b.generated]
 
 
+@pytest.fixture(scope="session")
+def shared_files(tmp_path_factory):
+    return tmp_path_factory.mktemp("user-page-files")
+
+
+def shell_words(command: str, tmp_path, shared, foreign) -> list[str]:
+    """One command line of a page as it runs here (see the module documentation)."""
+    words = shlex.split(command, comments=True)
+    out = []
+    for w in words:
+        for name, stand_in in STAND_INS.items():
+            w = w.replace(name, stand_in)
+        if "my_plant.fmu" in w:
+            w = w.replace("my_plant.fmu", foreign())
+        for name in PASSED_ON:
+            if w == name or w.endswith("=" + name):
+                w = w[: len(w) - len(name)] + str(shared / name)
+        if w.startswith("out/my_"):
+            w = str(tmp_path / pathlib.Path(w).name)
+        out.append(w)
+    for i, w in enumerate(out[:-1]):
+        if w == "--trials" and out[i + 1].isdigit():
+            out[i + 1] = str(min(int(out[i + 1]), MAX_TRIALS))
+    if out and out[0] in ("python", "python3"):
+        out[0] = sys.executable
+    return out
+
+
+def writer_of(name: str) -> CodeBlock | None:
+    """The sh block that writes `name` (`--out name`)."""
+    return next((b for b in RUNNABLE if b.language == "sh" and f"--out {name}" in b.code), None)
+
+
+def run_shell_block(block, tmp_path, shared, foreign):
+    commands = [c for c in block.code.replace("\\\n", " ").splitlines() if c.split("#")[0].strip()]
+    for command in commands:
+        words = shell_words(command, tmp_path, shared, foreign)
+        for name in PASSED_ON:
+            needed = str(shared / name)
+            if needed in words and words[words.index(needed) - 1] != "--out" and not (shared / name).exists():
+                writer = writer_of(name)
+                assert writer is not None, f"{block.id}: no block of the pages writes {name}"
+                run_shell_block(writer, tmp_path, shared, foreign)
+        r = run(words)
+        assert r.returncode == 0, f"{block.id}: {command}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
+
+
 @needs_dist
 @pytest.mark.parametrize("block", RUNNABLE, ids=[b.id for b in RUNNABLE])
-def test_the_block_runs(block, tmp_path):
+def test_the_block_runs(block, tmp_path, shared_files, request):
     if block.language == "python":
         code = expand_includes(block.code, block.page)
         r = run([sys.executable, "-c", code])
@@ -136,15 +191,7 @@ def test_the_block_runs(block, tmp_path):
         noisy = [line for line in (r.stdout + r.stderr).splitlines() if WARNING.search(line)]
         assert not noisy, f"{block.id} prints warnings: {noisy}"
     elif block.language == "sh":
-        commands = [c for c in block.code.replace("\\\n", " ").splitlines() if c.split("#")[0].strip()]
-        for command in commands:
-            words = shlex.split(command, comments=True)
-            words = [STAND_INS.get(w, w) for w in words]
-            words = [str(tmp_path / pathlib.Path(w).name) if w.startswith("out/my_") else w for w in words]
-            if words[0] in ("python", "python3"):
-                words[0] = sys.executable
-            r = run(words)
-            assert r.returncode == 0, f"{block.id}: {command}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
+        run_shell_block(block, tmp_path, shared_files, lambda: request.getfixturevalue("foreign_plant_fmu"))
     else:
         from keso_asmc.tuner.study import load_study, load_variations
 
