@@ -17,10 +17,11 @@
 
 use eha_plant::reference::ReferenceTrajectory;
 use eha_plant::{Plant, PlantParameters};
-use keso_control::{
-    Controller, ControllerConfig, ControllerKind, Measurement, Reference, ReferenceDerivatives,
-};
+use keso_control::{Controller, ControllerConfig, ControllerKind, ReferenceDerivatives};
 use std::fmt::Write as _;
+
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 const CYCLE: f64 = 5.0;
 
@@ -76,16 +77,7 @@ fn run(
         let t = k as f64 * h;
         let o = plant.outputs();
         let r = reference.sample(t);
-        let u = controller.step(&Measurement {
-            y: o.measured_position,
-            reference: Reference {
-                position: r.position,
-                velocity: r.velocity,
-                acceleration: r.acceleration,
-                jerk: r.jerk,
-            },
-            known_state: known_state.then_some([o.position, o.velocity, o.acceleration]),
-        });
+        let u = controller.step(&common::measurement(&o, &r, known_state));
         let d = controller.diagnostics();
         tr.t.push(t);
         tr.e.push(o.position - r.position);

@@ -22,9 +22,12 @@ use eha_plant::designs::{family, Design, Role};
 use eha_plant::reference::ReferenceTrajectory;
 use eha_plant::Plant;
 use keso_control::{
-    Controller, ControllerConfig, ControllerKind, Measurement, PhysicalParameters, PlantModel,
-    PlantScaling, Reference, ReferenceDerivatives, SwitchingFunction, UncertaintyEstimate,
+    Controller, ControllerConfig, ControllerKind, PhysicalParameters, PlantModel, PlantScaling,
+    ReferenceDerivatives, SwitchingFunction, UncertaintyEstimate,
 };
+
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 /// Settings beyond today's defaults; `None` keeps the default.
 #[derive(Debug, Clone, Copy, Default)]
@@ -253,16 +256,7 @@ fn run(design: &Design, config: &ControllerConfig, known: bool, noise: bool, cyc
         let t = k as f64 * h;
         let o = plant.outputs();
         let r = reference.sample(t);
-        let u = controller.step(&Measurement {
-            y: o.measured_position,
-            reference: Reference {
-                position: r.position,
-                velocity: r.velocity,
-                acceleration: r.acceleration,
-                jerk: r.jerk,
-            },
-            known_state: known.then_some([o.position, o.velocity, o.acceleration]),
-        });
+        let u = controller.step(&common::measurement(&o, &r, known));
         let e = (o.position - r.position).abs();
         if trace && k % 10 == 0 {
             let d = controller.diagnostics();

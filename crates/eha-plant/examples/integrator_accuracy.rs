@@ -7,8 +7,11 @@
 
 use eha_plant::reference::ReferenceTrajectory;
 use eha_plant::{Integrator, Plant, PlantParameters};
-use keso_control::{Controller, ControllerConfig, ControllerKind, Measurement, Reference};
+use keso_control::{Controller, ControllerConfig, ControllerKind};
 use std::time::{Duration, Instant};
+
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 /// The main job's driving loops: (key, controller, known state, noise, seconds).
 const RUNS: [(&str, ControllerKind, f64, bool, bool, f64); 7] = [
@@ -92,16 +95,7 @@ fn run(
         let o = plant.outputs();
         xs.push([o.position, o.pressure_a, o.pressure_b]);
         let r = reference.sample(t);
-        let u = controller.step(&Measurement {
-            y: o.measured_position,
-            reference: Reference {
-                position: r.position,
-                velocity: r.velocity,
-                acceleration: r.acceleration,
-                jerk: r.jerk,
-            },
-            known_state: known.then_some([o.position, o.velocity, o.acceleration]),
-        });
+        let u = controller.step(&common::measurement(&o, &r, known));
         let t0 = Instant::now();
         plant.advance(period, u).unwrap();
         plant_time += t0.elapsed();

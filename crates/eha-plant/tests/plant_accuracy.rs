@@ -7,7 +7,10 @@
 
 use eha_plant::reference::ReferenceTrajectory;
 use eha_plant::{Integrator, Plant, PlantParameters};
-use keso_control::{Controller, ControllerConfig, ControllerKind, Measurement, Reference};
+use keso_control::{Controller, ControllerConfig, ControllerKind};
+
+#[path = "common/mod.rs"]
+mod common;
 
 /// One 5 s closed loop (IV.D: noisy measurement, KESO in the loop; or IV.C: known state,
 /// clean): x, p_A, p_B at every 1 ms sample, the commands u[k] held over [t_k, t_k+1), and
@@ -34,16 +37,7 @@ fn closed_loop(
         let o = plant.outputs();
         out.push([o.position, o.pressure_a, o.pressure_b]);
         let r = reference.sample(k as f64 * 1e-3);
-        let u = controller.step(&Measurement {
-            y: o.measured_position,
-            reference: Reference {
-                position: r.position,
-                velocity: r.velocity,
-                acceleration: r.acceleration,
-                jerk: r.jerk,
-            },
-            known_state: known.then_some([o.position, o.velocity, o.acceleration]),
-        });
+        let u = controller.step(&common::measurement(&o, &r, known));
         plant.advance(1e-3, u).unwrap();
         commands.push(u);
     }
