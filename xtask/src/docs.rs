@@ -638,14 +638,14 @@ fn escape_html(s: &str) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A scratch repository under the system's temp dir, removed on drop.
-    struct Tree(PathBuf);
+    pub(crate) struct Tree(pub(crate) PathBuf);
 
     impl Tree {
-        fn new(name: &str, files: &[(&str, &str)]) -> Self {
+        pub(crate) fn new(name: &str, files: &[(&str, &str)]) -> Self {
             let dir =
                 std::env::temp_dir().join(format!("xtask-docs-{name}-{}", std::process::id()));
             let _ = std::fs::remove_dir_all(&dir);

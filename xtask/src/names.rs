@@ -378,46 +378,29 @@ mod tests {
         assert!(!names.contains(&"not_this".to_string()), "{names:?}");
     }
 
-    /// A scratch repository under the temp dir, removed on drop.
-    struct Tree(PathBuf);
-
-    impl Tree {
-        fn new(files: &[(&str, &str)]) -> Self {
-            let dir = std::env::temp_dir().join(format!("xtask-names-{}", std::process::id()));
-            let _ = fs::remove_dir_all(&dir);
-            for (path, text) in files {
-                let path = dir.join(path);
-                fs::create_dir_all(path.parent().unwrap()).unwrap();
-                fs::write(path, text).unwrap();
-            }
-            Tree(dir)
-        }
-    }
-
-    impl Drop for Tree {
-        fn drop(&mut self) {
-            let _ = fs::remove_dir_all(&self.0);
-        }
-    }
+    use crate::docs::tests::Tree;
 
     #[test]
     fn a_renamed_function_or_moved_file_fails_and_the_current_names_pass() {
         let page =
             "Step 1: `fmi_export::Instance::do_step` in `crates/fmi-export/src/instance.rs`,\n\
                     then `ffi.rs` and `fmus/<Name>/src/model.rs`; `fmi3DoStep` is prose.\n";
-        let tree = Tree::new(&[
-            ("docs/src/developer/architecture.md", page),
-            (
-                "crates/fmi-export/Cargo.toml",
-                "[package]\nname = \"fmi-export\"\n",
-            ),
-            (
-                "crates/fmi-export/src/instance.rs",
-                "impl X { pub fn do_step() {} }",
-            ),
-            ("crates/fmi-export/src/ffi.rs", ""),
-            ("fmus/KesoAsmc/src/model.rs", ""),
-        ]);
+        let tree = Tree::new(
+            "names",
+            &[
+                ("docs/src/developer/architecture.md", page),
+                (
+                    "crates/fmi-export/Cargo.toml",
+                    "[package]\nname = \"fmi-export\"\n",
+                ),
+                (
+                    "crates/fmi-export/src/instance.rs",
+                    "impl X { pub fn do_step() {} }",
+                ),
+                ("crates/fmi-export/src/ffi.rs", ""),
+                ("fmus/KesoAsmc/src/model.rs", ""),
+            ],
+        );
         check_named_code(&tree.0).unwrap();
 
         fs::write(
