@@ -325,8 +325,10 @@ fn report_bandwidths(c: &Controller, timing: &mut Timing, counted: bool) -> Opti
         config.reference_differentiator_bandwidth,
         config.adaptation.differentiator_bandwidth,
     ];
-    // Reported with the step's own warning, or counted as one (jitter: bounded).
-    if used != timing.bandwidths && (counted || timing.step_warnings < STEP_CHANGES_REPORTED) {
+    // Reported with the step's own message, or counted as one (jitter: bounded).
+    let report =
+        used != timing.bandwidths && (counted || timing.step_warnings < STEP_CHANGES_REPORTED);
+    let message = report.then(|| {
         let suffix = if counted { "" } else { timing.count() };
         let mut m = String::new();
         for (i, name) in ["w_ref", "w_s"].into_iter().enumerate() {
@@ -338,9 +340,8 @@ fn report_bandwidths(c: &Controller, timing: &mut Timing, counted: bool) -> Opti
             }
         }
         m.push_str(suffix);
-        timing.bandwidths = used;
-        return Some(m);
-    }
+        m
+    });
     timing.bandwidths = used;
-    None
+    message
 }
