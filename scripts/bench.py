@@ -40,6 +40,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 
 from keso_asmc.docgen import Block, render
+from keso_asmc.docgen.machine import cpu_model
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DIST = pathlib.Path(os.environ.get("KESO_ASMC_DIST", ROOT / "dist"))
@@ -73,13 +74,6 @@ TARGETS = {
 # ------------------------------------------------------------------------------------------
 # Measuring
 # ------------------------------------------------------------------------------------------
-
-
-def cpu_model() -> str:
-    for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return "unknown CPU"
 
 
 def build_c():

@@ -26,7 +26,7 @@ import sys
 import tempfile
 import time
 
-from bench import cpu_model  # scripts/bench.py: the CPU model as the benchmark tables name it
+from keso_asmc.docgen.machine import cpu_model
 
 from keso_asmc.docgen import Block, replace
 

@@ -16,8 +16,6 @@ stroke / 2 anywhere); and the warnings the controller logged (logging on).
 from __future__ import annotations
 
 import datetime
-import platform
-import subprocess
 import sys
 import tempfile
 import time
@@ -26,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from .. import docgen
 from ..cosim import sequential
+from ..docgen.machine import cpu_model
 from ..fmus import FmuArchive, Instance
 
 STOP = 5.0
@@ -117,17 +116,6 @@ def run_cases(cases=CASES, progress=None):
         return out
 
 
-def cpu() -> str:
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name"):
-                return line.split(":", 1)[1].strip()
-    except (OSError, subprocess.CalledProcessError):
-        pass
-    return platform.processor() or "unknown CPU"
-
-
 def table(results) -> str:
     base = next((r for r in results if r.h == r.ts == 1e-3), None)
     lines = ["| h [ms] | Ts [ms] | MAE [mm] | MAE / MAE(h = Ts = 1 ms) | max \\|e\\| [mm] | end-stop contact | messages |",
@@ -170,7 +158,7 @@ def main(argv=None) -> int:
     results = run_cases(progress=lambda line: print(line, flush=True))
     print()
     print(f"closed loop TrapezoidReference -> KesoAsmc -> EhaPlant (FMI 3.0, fmpy FMU3Slave, sequential), "
-          f"{STOP:g} s, no noise, controller defaults; {cpu()}, "
+          f"{STOP:g} s, no noise, controller defaults; {cpu_model()}, "
           f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC")
     print()
     steps = table(results)

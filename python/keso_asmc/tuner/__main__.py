@@ -107,7 +107,7 @@ def cmd_family(a):
     the tuning lowers it by the threshold; it never changes the FMU's defaults."""
     from . import benchdocs, montecarlo, outputs, study, tune
     from .cluster import Runner
-    from .maps import cpu_model
+    from ..docgen.machine import cpu_model
 
     if a.check:
         return benchdocs.check_family()
@@ -161,7 +161,7 @@ def cmd_bench(a):
     from . import benchdocs, study
     from .cluster import Runner
     from .evaluate import run_task
-    from .maps import cpu_model
+    from ..docgen.machine import cpu_model
     from .tune import tasks_for
 
     if a.check:

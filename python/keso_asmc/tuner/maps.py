@@ -17,10 +17,10 @@ import datetime
 import json
 import math
 import os
-import subprocess
 
 from .. import ROOT as _ROOT
 from ..docgen import Block, replace
+from ..docgen.machine import cpu_model
 from .evaluate import Task, violations
 from .tune import limits_for
 
@@ -47,17 +47,6 @@ def plant_start(cfg) -> dict:
     out = {k: v for k, v in EHA_PLANT_START.items() if k in m.variables}
     out.update(cfg.start.get(cfg.plant, {}))
     return out
-
-
-def cpu_model() -> str:
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name:"):
-                return line.split(":", 1)[1].strip()
-    except (OSError, subprocess.CalledProcessError):
-        pass
-    return "unknown CPU"
 
 
 def point_task(cfg, qr: float, lam: float, r: float) -> Task:
