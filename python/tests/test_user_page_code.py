@@ -12,7 +12,8 @@ A page's fenced block is, by its language:
   by the foreign test plant that has exactly those names (python/tests/foreign); the files the
   pages pass from one command to the next (`identified.ssv`) live in one directory for the
   session, a block that reads one before the page that writes it ran gets it written first, and
-  `--trials N` is capped at 4 (the command, not the study, is under test);
+  `--trials N` is capped at 4 (the command, not the study, is under test) and a tuner command
+  without `--out` writes into the block's own temporary directory;
 - `toml`: a variation file, loaded by the tuner against the example study and drawn from;
 - `text`: formulas and command synopses in monospace, nothing to run.
 
@@ -155,6 +156,10 @@ def shell_words(command: str, tmp_path, shared, foreign) -> list[str]:
     for i, w in enumerate(out[:-1]):
         if w == "--trials" and out[i + 1].isdigit():
             out[i + 1] = str(min(int(out[i + 1]), MAX_TRIALS))
+    studies = ("tune", "family", "montecarlo", "map")  # the commands whose --out is a study folder
+    if out[1:3] == ["-m", "keso_asmc.tuner"] and out[3:4] and out[3] in studies and "--out" not in out:
+        # The tuner's default out/tuner* would resume an earlier run's study: each block its own.
+        out += ["--out", str(tmp_path / "tuner")]
     if out and out[0] in ("python", "python3"):
         out[0] = sys.executable
     return out
