@@ -132,7 +132,17 @@ def test_the_same_variables_units_and_defaults_as_the_fmi3_fmu(both, name):
     # FMI 2.0 makes the independent variable optional; ours is left out (libcosim refuses a
     # Real without start, and the independent variable may have none).
     assert [v.name for v in b.md3.modelVariables if v.causality == "independent"] == ["time"]
-    assert list(v2) == list(v3)
+    # After them, each Enumeration's Integer alias (the same variable: same value reference)
+    # for importers that skip FMI 2.0 Enumerations (libcosim, ecos).
+    enums = [n for n, v in v3.items() if v.type == "Enumeration"]
+    assert list(v2) == list(v3) + [f"{n}Integer" for n in enums]
+    for n in enums:
+        a, c = v3[n], v2[f"{n}Integer"]
+        items = [int(i.value) for i in a.declaredType.items]
+        assert (c.type, c.valueReference, c.causality, c.variability, c.start) == (
+            "Integer", a.valueReference, a.causality, a.variability, a.start), n
+        assert (int(c.min), int(c.max)) == (min(items), max(items)), n
+    v2 = {n: v for n, v in v2.items() if n in v3}
     for n, a in v3.items():
         c = v2[n]
         assert (c.valueReference, c.causality, c.variability, c.description) == (

@@ -8,12 +8,20 @@
 //! |---|---|---|
 //! | `Float64` | `Real` | fmi2GetReal / fmi2SetReal |
 //! | `Int64` | `Integer` of the low 32 bits ([`int64_as_fmi2`]: fmi2Integer has 32 bits and e.g. EhaPlant's default `noiseSeed` needs 64; the high 32 bits are the start's; no min and max in the XML, they are still enforced on the 64-bit value when set) | fmi2GetInteger / fmi2SetInteger |
-//! | `Enumeration` (Int64-valued) | `Enumeration` with a `SimpleType` | fmi2GetInteger / fmi2SetInteger |
+//! | `Enumeration` (Int64-valued) | `Enumeration` with a `SimpleType`, plus an `Integer` alias ([`integer_aliases`]) | fmi2GetInteger / fmi2SetInteger |
 //! | `Boolean` | `Boolean` (`fmi2Boolean`, an int: 0 false, any other value true) | fmi2GetBoolean / fmi2SetBoolean |
 //! | `instantiationToken` | `guid` (see [`guid`]) | fmi2Instantiate |
 //!
 //! ModelStructure lists outputs and initial unknowns by their 1-based index in
 //! `ModelVariables` (FMI 2.0) where FMI 3.0 uses value references.
+//!
+//! Each Enumeration variable also gets an `Integer` alias: a second `ScalarVariable`
+//! `<name>Integer` with the same value reference, listed after all the table's variables.
+//! FMI 2.0 makes Integer and Enumeration one base type ("unique for a particular base data
+//! type (Real, Integer/Enumeration, Boolean, String) with exception of [...] alias
+//! variables"), so both names are the one variable. Importers that skip FMI 2.0
+//! Enumerations (libcosim and ecos drop them from the model, and with them every SSP
+//! parameter value naming them) set and read the alias instead.
 //!
 //! The independent variable (`time`) is left out: FMI 2.0 makes it optional, it has no
 //! getter or setter in co-simulation anyway, and importers such as libcosim refuse a Real
@@ -136,6 +144,69 @@ pub fn listed(info: &ModelInfo) -> Vec<&Variable> {
         .iter()
         .filter(|v| v.causality != Causality::Independent)
         .collect()
+}
+
+/// The FMI 2.0 Integer alias of an Enumeration variable (see the module docs): the same
+/// value reference, causality, variability and start, the range of the enumeration's item
+/// values, and a description listing the items.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntegerAlias {
+    pub name: String,
+    pub description: String,
+    /// The Enumeration variable it aliases.
+    pub of: &'static Variable,
+    pub min: i64,
+    pub max: i64,
+}
+
+/// The name of an Enumeration variable's Integer alias: `<name>Integer`.
+pub fn integer_alias_name(v: &Variable) -> String {
+    format!("{}Integer", v.name)
+}
+
+/// The Integer aliases of the model's Enumeration variables, in table order; an error if an
+/// alias's name is taken or a variable's enumeration is not declared.
+pub fn integer_aliases(info: &ModelInfo) -> Result<Vec<IntegerAlias>, String> {
+    let mut out = Vec::new();
+    for v in info
+        .variables
+        .iter()
+        .filter(|v| v.ty == VarType::Enumeration)
+    {
+        let name = integer_alias_name(v);
+        if info.variable_by_name(&name).is_some() {
+            return Err(format!(
+                "`{name}` is taken: it would be the FMI 2.0 Integer alias of `{}`",
+                v.name
+            ));
+        }
+        let e = v
+            .declared_type
+            .and_then(|t| info.enumeration(t))
+            .ok_or_else(|| format!("`{}`: no declared enumeration", v.name))?;
+        let values = e.items.iter().map(|i| i.value);
+        let (Some(min), Some(max)) = (values.clone().min(), values.max()) else {
+            return Err(format!("enumeration {} has no items", e.name));
+        };
+        let items = e
+            .items
+            .iter()
+            .map(|i| format!("{} = {}", i.value, i.name))
+            .collect::<Vec<_>>()
+            .join(", ");
+        out.push(IntegerAlias {
+            description: format!(
+                "{} as an Integer ({items}): an alias of the Enumeration `{}` (the same value \
+                 reference), for importers that skip FMI 2.0 Enumerations",
+                v.description, v.name
+            ),
+            name,
+            of: v,
+            min,
+            max,
+        });
+    }
+    Ok(out)
 }
 
 /// `dependencies` without the independent variable, which FMI 2.0 does not list (see
@@ -287,6 +358,35 @@ pub fn model_description(
         type_element(&mut out, v)?;
         out.push_str("    </ScalarVariable>\n");
     }
+    // After the table's variables, so their indices (ModelStructure's) are unchanged.
+    for (i, a) in integer_aliases(info)?.iter().enumerate() {
+        let v = a.of;
+        let _ = write!(
+            out,
+            "    <!-- index {}: the Integer alias of {} -->\n    <ScalarVariable name=\"{}\" \
+             valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
+            variables.len() + i + 1,
+            escape(v.name),
+            escape(&a.name),
+            v.vr,
+            escape(&a.description),
+            v.causality.as_str(),
+            v.variability.as_str()
+        );
+        if let (Some(ini), false) = (v.initial, v.causality == Causality::Input) {
+            let _ = write!(out, " initial=\"{}\"", ini.as_str());
+        }
+        let _ = write!(
+            out,
+            ">\n      <Integer min=\"{}\" max=\"{}\"",
+            int32(v, "min", a.min as f64)?,
+            int32(v, "max", a.max as f64)?
+        );
+        if let Some(Start::Int64(x)) = v.start {
+            let _ = write!(out, " start=\"{}\"", int32(v, "start", x as f64)?);
+        }
+        out.push_str("/>\n    </ScalarVariable>\n");
+    }
     out.push_str("  </ModelVariables>\n  <ModelStructure>\n");
     let outputs: Vec<&Variable> = variables
         .iter()
@@ -332,4 +432,58 @@ pub fn model_description(
     }
     out.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixture::MODEL_INFO;
+
+    #[test]
+    fn an_enumeration_gets_one_integer_alias_with_its_value_reference_range_and_items() {
+        let aliases = integer_aliases(&MODEL_INFO).unwrap();
+        let sign = MODEL_INFO.variable_by_name("sign").unwrap();
+        assert_eq!(aliases.len(), 1);
+        let a = &aliases[0];
+        assert_eq!(
+            (a.name.as_str(), a.of.vr, a.min, a.max),
+            ("signInteger", sign.vr, 1, 2)
+        );
+        assert!(
+            a.description.contains("1 = positive, 2 = negative"),
+            "{}",
+            a.description
+        );
+        let xml = model_description(&MODEL_INFO, "2024-01-01T00:00:00Z").unwrap();
+        let at = xml.find("name=\"signInteger\"").unwrap();
+        // the last ScalarVariable, the ModelStructure's indices of the table's variables kept
+        assert!(xml[at..].find("<ScalarVariable").is_none());
+        assert!(xml[..at].ends_with(&format!(
+            "<!-- index {}: the Integer alias of sign -->\n    <ScalarVariable ",
+            listed(&MODEL_INFO).len() + 1
+        )));
+        let body = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
+        assert!(
+            body.contains(&format!("valueReference=\"{}\"", sign.vr)),
+            "{body}"
+        );
+        assert!(
+            body.contains("<Integer min=\"1\" max=\"2\" start=\"1\"/>"),
+            "{body}"
+        );
+    }
+
+    #[test]
+    fn an_alias_name_taken_by_a_variable_is_refused() {
+        let mut variables = MODEL_INFO.variables.to_vec();
+        let u = variables.iter_mut().find(|v| v.name == "u").unwrap();
+        u.name = "signInteger";
+        let info = ModelInfo {
+            variables: Box::leak(variables.into_boxed_slice()),
+            ..MODEL_INFO
+        };
+        let err = integer_aliases(&info).unwrap_err();
+        assert!(err.contains("`signInteger` is taken"), "{err}");
+        assert!(model_description(&info, "").is_err());
+    }
 }

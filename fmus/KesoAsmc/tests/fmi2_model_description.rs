@@ -43,3 +43,60 @@ fn every_variable_appears_once_with_its_fmi2_type_and_outputs_by_index() {
     assert!(!xml.contains("Float64") && !xml.contains("Int64"));
     assert!(!xml.contains("fmi3"));
 }
+
+#[test]
+fn every_enumeration_has_an_integer_alias_with_its_value_reference_after_the_table_variables() {
+    use fmi_export::model::{Start, VarType};
+    use fmi_export::xml2::integer_aliases;
+    let xml = model_description(&MODEL_INFO, "2024-01-01T00:00:00Z").unwrap();
+    let aliases = integer_aliases(&MODEL_INFO).unwrap();
+    let table = listed(&MODEL_INFO);
+    let enums: Vec<_> = table
+        .iter()
+        .filter(|v| v.ty == VarType::Enumeration)
+        .collect();
+    assert!(
+        enums.len() >= 3,
+        "observerKind, controllerKind, referenceSource"
+    );
+    assert_eq!(aliases.len(), enums.len());
+    let last_table_variable = xml
+        .find(&format!("<!-- index {} -->", table.len()))
+        .unwrap();
+    for (a, v) in aliases.iter().zip(&enums) {
+        assert_eq!(a.of.vr, v.vr);
+        assert_eq!(a.name, format!("{}Integer", v.name));
+        let items = MODEL_INFO
+            .enumeration(v.declared_type.unwrap())
+            .unwrap()
+            .items;
+        let Some(Start::Int64(start)) = v.start else {
+            panic!("{} has no start", v.name)
+        };
+        let needle = format!(
+            "<ScalarVariable name=\"{}\" valueReference=\"{}\"",
+            a.name, v.vr
+        );
+        assert_eq!(xml.matches(&needle).count(), 1, "{}", a.name);
+        let at = xml.find(&needle).unwrap();
+        assert!(at > last_table_variable, "{} not after the table", a.name);
+        let body = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
+        let (lo, hi) = (
+            items.iter().map(|i| i.value).min().unwrap(),
+            items.iter().map(|i| i.value).max().unwrap(),
+        );
+        assert!(
+            body.contains(&format!(
+                "<Integer min=\"{lo}\" max=\"{hi}\" start=\"{start}\"/>"
+            )),
+            "{body}"
+        );
+        assert!(body.contains("causality=\"parameter\""), "{body}");
+        for i in items {
+            assert!(
+                body.contains(&format!("{} = {}", i.value, i.name)),
+                "{body}"
+            );
+        }
+    }
+}
