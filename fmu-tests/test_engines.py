@@ -155,8 +155,11 @@ def test_the_ssd_has_the_readme_coupling_every_connector_and_every_parameter_def
         assert connectors == {n: (v.causality, type_of[v.type]) for n, v in io.items()}
         params = {p.get("name"): (etree.QName(p[0]).localname, p[0].get("value"))
                   for p in comp.findall(".//ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS)}
+        # an Enumeration is in the set by its Integer alias (test_enumeration_parameters_...)
+        aliased = {v.valueReference for v in md.modelVariables if v.type == "Integer"}
         expected = {v.name: (type_of[v.type], str(v.start).lower() if v.type == "Boolean" else str(v.start))
-                    for v in md.modelVariables if v.causality == "parameter"}
+                    for v in md.modelVariables if v.causality == "parameter"
+                    and not (v.type == "Enumeration" and v.valueReference in aliased)}
         assert params.keys() == expected.keys()
         for n, (ty, text) in params.items():
             assert ty == expected[n][0], n
@@ -177,24 +180,78 @@ def test_libcosim_opens_the_ssp_and_runs_it_bitwise_like_the_jacobi_fmpy_master(
     assert np.array_equal(rows, jacobi2)
 
 
-def test_a_parameter_edited_in_the_ssp_reaches_the_fmu_in_libcosim(cosim, vrs, tmp_path, ssd, jacobi2):
-    """lambda (controller) set to 1.5 x its default in the SSD: libcosim's run equals the Jacobi
-    master given the same value, and differs from the default run."""
+def edited_ssp(path, ssd, edits):
+    """A copy of the SSP at `path` whose SSD's parameter sets give {(component, parameter name):
+    value} instead of the defaults."""
     ssd = copy.deepcopy(ssd)
-    p = ssd.find(".//ssd:Component[@name='controller']//ssv:Parameter[@name='lambda']/ssv:Real", NS)
-    new = 1.5 * float(p.get("value"))
-    p.set("value", repr(new))
-    edited = tmp_path / "edited.ssp"
-    with zipfile.ZipFile(SSP) as src, zipfile.ZipFile(edited, "w") as dst:
+    for (comp, name), value in edits.items():
+        (p,) = ssd.findall(f".//ssd:Component[@name='{comp}']//ssv:Parameter[@name='{name}']", NS)
+        p[0].set("value", repr(value))
+    with zipfile.ZipFile(SSP) as src, zipfile.ZipFile(path, "w") as dst:
         for name in src.namelist():
             data = etree.tostring(ssd, xml_declaration=True, encoding="UTF-8") if name == "SystemStructure.ssd" else src.read(name)
             dst.writestr(name, data)
+    return path
+
+
+def enumeration_entry(ssd, comp, name):
+    """The SSD's parameter-set entry that sets the FMI 2.0 Enumeration `name` of `comp`: one
+    naming a variable of the FMU with the Enumeration's value reference (itself or an alias)."""
+    md = read_model_description(str(fmu_file(COMPONENTS[comp], 2)))
+    (enum,) = [v for v in md.modelVariables if v.name == name and v.type == "Enumeration"]
+    names = {v.name for v in md.modelVariables if v.valueReference == enum.valueReference}
+    entries = [p for p in ssd.findall(f".//ssd:Component[@name='{comp}']//ssv:Parameter", NS)
+               if p.get("name") in names]
+    assert len(entries) == 1, f"{comp}.{name}: {len(entries)} entries in the parameter set"
+    return entries[0].get("name"), {i.name: int(i.value) for i in enum.declaredType.items}
+
+
+#: The SMC baseline (Sec. IV.D) instead of ASMC, set in the SSP by its item's value.
+SMC = ("controller", "controllerKind", "SMC")
+
+
+def test_a_parameter_edited_in_the_ssp_reaches_the_fmu_in_libcosim(cosim, vrs, tmp_path, ssd, jacobi2):
+    """lambda (controller) set to 1.5 x its default in the SSD: libcosim's run equals the Jacobi
+    master given the same value, and differs from the default run."""
+    p = ssd.find(".//ssd:Component[@name='controller']//ssv:Parameter[@name='lambda']/ssv:Real", NS)
+    new = 1.5 * float(p.get("value"))
+    edited = edited_ssp(tmp_path / "edited.ssp", ssd, {("controller", "lambda"): new})
     ex = cosim.CosimExecution.CosimExecution.from_ssp_file(str(edited))
     rows, observer, index = run_libcosim(cosim, ex, vrs[2])
     assert observer.last_real_values(index["controller"], [vrs[2]["controller"]["lambda"]]) == [new]
     expected = jacobi(tmp_path, 2, start_values={"controller": {"lambda": new}})
     assert np.array_equal(rows, expected)
     assert not np.array_equal(rows, jacobi2)
+
+
+def test_enumeration_parameters_are_in_the_ssp_under_a_name_libcosim_sets_as_an_integer(cosim, ssd):
+    """libcosim drops FMI 2.0 Enumeration variables from the model ("FMI 2.0 Enumeration
+    variable type not supported, variable [...] will be ignored") and with them every SSP
+    parameter value naming them; each Enumeration parameter is in the parameter set under
+    its Integer alias, which libcosim lists with the Enumeration's value reference."""
+    ex = cosim.CosimExecution.CosimExecution.from_ssp_file(str(SSP))
+    index = {i.name.decode(): i.index for i in ex.slave_infos()}
+    seen = 0
+    for comp, model in COMPONENTS.items():
+        md = read_model_description(str(fmu_file(model, 2)))
+        listed = {v.name.decode(): (v.reference, v.type) for v in ex.slave_variables(index[comp])}
+        for v in md.modelVariables:
+            if v.type == "Enumeration" and v.causality == "parameter":
+                entry, _ = enumeration_entry(ssd, comp, v.name)
+                assert listed.get(entry) == (v.valueReference, cosim.CosimEnums.CosimVariableType.INTEGER.value), (comp, entry)
+                seen += 1
+    assert seen >= 4  # observerKind, controllerKind, referenceSource, integrator
+
+
+def test_an_enumeration_edited_in_the_ssp_reaches_the_fmu_in_libcosim(cosim, vrs, tmp_path, ssd, jacobi2):
+    """controllerKind = SMC in the SSD: libcosim's run equals the Jacobi master given SMC and
+    differs from the default (ASMC) run."""
+    comp, name, item = SMC
+    entry, items = enumeration_entry(ssd, comp, name)
+    edited = edited_ssp(tmp_path / "smc.ssp", ssd, {(comp, entry): items[item]})
+    rows, _, _ = run_libcosim(cosim, cosim.CosimExecution.CosimExecution.from_ssp_file(str(edited)), vrs[2])
+    assert not np.array_equal(rows, jacobi2)
+    assert np.array_equal(rows, jacobi(tmp_path, 2, start_values={comp: {name: items[item]}}))
 
 
 # ----------------------------------------------------------------------------------------
@@ -223,8 +280,8 @@ def ecos():
     return EcosSimulation, EcosSimulationStructure
 
 
-def run_ecos(sim):
-    assert sim.init()
+def run_ecos(sim, parameter_set=None):
+    assert sim.init(parameter_set=parameter_set)
     rows = []
     for _ in range(N):
         sim.step()
@@ -253,6 +310,36 @@ def test_ecos_opens_the_ssp_and_runs_it_bitwise_like_the_jacobi_fmpy_master(ecos
     EcosSimulation, _ = ecos
     rows = run_ecos(EcosSimulation(ssp_path=str(SSP), step_size=1e-3))
     assert np.array_equal(rows, jacobi(tmp_path, 2, t_of=float_time, h_of=lambda k: 1e-3))
+
+
+def parameter_set_name(ssd):
+    """The one name all the SSD's parameter sets have: ecos applies the sets of the one name
+    it is given at init, across components, and none by default."""
+    names = {s.get("name") for s in ssd.findall(".//ssv:ParameterSet", NS)}
+    assert len(names) == 1, names
+    return names.pop()
+
+
+def test_the_ssp_parameter_set_edited_in_every_component_reaches_the_fmus_in_ecos(ecos, tmp_path, ssd):
+    """Given the parameter set's name, ecos applies every component's values: lambda
+    (controller, a Real), controllerKind = SMC (an Enumeration, by its Integer alias; ecos
+    drops FMI 2.0 Enumeration variables too) and the plant's integrator (an Enumeration:
+    RK4 instead of DormandPrince45), as the Jacobi master given the same values; without the
+    name, ecos applies none."""
+    EcosSimulation, _ = ecos
+    comp, name, item = SMC
+    entry, items = enumeration_entry(ssd, comp, name)
+    integrator, integrators = enumeration_entry(ssd, "plant", "integrator")
+    lam = 1.5 * float(ssd.find(".//ssd:Component[@name='controller']//ssv:Parameter[@name='lambda']/ssv:Real", NS).get("value"))
+    edited = edited_ssp(tmp_path / "edited.ssp", ssd, {(comp, entry): items[item], ("controller", "lambda"): lam,
+                                                       ("plant", integrator): integrators["RK4"]})
+    default = jacobi(tmp_path, 2, t_of=float_time, h_of=lambda k: 1e-3)
+    assert np.array_equal(run_ecos(EcosSimulation(ssp_path=str(edited), step_size=1e-3)), default)
+    rows = run_ecos(EcosSimulation(ssp_path=str(edited), step_size=1e-3), parameter_set=parameter_set_name(ssd))
+    expected = jacobi(tmp_path, 2, t_of=float_time, h_of=lambda k: 1e-3,
+                      start_values={comp: {name: items[item], "lambda": lam}, "plant": {"integrator": integrators["RK4"]}})
+    assert not np.array_equal(rows, default)
+    assert np.array_equal(rows, expected)
 
 
 # ----------------------------------------------------------------------------------------

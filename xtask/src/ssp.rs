@@ -6,7 +6,8 @@
 //! descriptions: one component per FMU (`resources/<Name>-fmi2.fmu`, carried in the archive),
 //! a connector per input and output, the coupling of the docs' "Coupling the three FMUs" as connections, and a parameter
 //! set per component with every parameter's default value, so a user edits values in one
-//! place. The default experiment is 0 .. one reference period with the controller's sample
+//! place (all three sets share one name, [`PARAMETER_SET`]; an Enumeration is set by its FMI
+//! 2.0 Integer alias). The default experiment is 0 .. one reference period with the controller's sample
 //! time as the fixed communication step (libcosim reads it from its `osp:FixedStepAlgorithm`
 //! annotation).
 
@@ -49,10 +50,25 @@ fn ssp_type(v: &Variable) -> &'static str {
         // FMI 2.0 side: the 64-bit integers are Integers of their low 32 bits (see xml2).
         VarType::Int64 => "Integer",
         // SSP 1.0 Enumeration connectors and values are by item name; importers such as
-        // libcosim handle neither, but all set an FMI 2.0 enumeration as an Integer.
+        // libcosim handle neither, and libcosim and ecos skip FMI 2.0 Enumeration variables:
+        // an Enumeration parameter is set through its FMI 2.0 Integer alias (`parameter_name`).
         VarType::Enumeration => "Integer",
     }
 }
+
+/// The name a parameter has in the parameter set: its own, or for an Enumeration its FMI 2.0
+/// Integer alias (`xml2::integer_aliases`), the name every importer here sees as a variable.
+fn parameter_name(v: &Variable) -> String {
+    match v.ty {
+        VarType::Enumeration => xml2::integer_alias_name(v),
+        _ => v.name.to_string(),
+    }
+}
+
+/// The one name of every component's parameter set: ecos applies the sets of one name,
+/// across components, when told that name (`init(parameter_set=...)`, its command line's
+/// parameter-set option), and none by default; libcosim applies each component's set.
+pub const PARAMETER_SET: &str = "Defaults";
 
 fn value(v: &Variable) -> Option<String> {
     Some(match v.start? {
@@ -121,9 +137,8 @@ pub fn system_structure(
                 out,
                 "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            \
                  <ssd:ParameterValues>\n              \
-                 <ssv:ParameterSet version=\"1.0\" name=\"{}Defaults\">\n                \
-                 <ssv:Parameters>",
-                escape(info.model_name)
+                 <ssv:ParameterSet version=\"1.0\" name=\"{PARAMETER_SET}\">\n                \
+                 <ssv:Parameters>"
             );
             for v in params {
                 let text =
@@ -131,7 +146,7 @@ pub fn system_structure(
                 let _ = writeln!(
                     out,
                     "                  <ssv:Parameter name=\"{}\"><ssv:{} value=\"{}\"/></ssv:Parameter>",
-                    escape(v.name),
+                    escape(&parameter_name(v)),
                     ssp_type(v),
                     escape(&text)
                 );

@@ -37,6 +37,8 @@ def jacobi(tmp_path, version, t_of=ns_time, h_of=None, start_values=None, sequen
     """fmpy master stepping like libcosim/ecos: initialization exchanges the connections (once
     per FMU, as libcosim iterates), then each step does every FMU's step from t_k, then passes
     every connection's value. h_k defaults to t_{k+1} - t_k (libcosim's step in seconds).
+    start_values: {component: {variable: value}}, an int set as an Integer (FMI 3.0: Int64), a
+    float as a Real (Float64).
     sequential=True: the docs' order instead (controller, plant, reference, each getting its
     inputs just before its step). Returns the SIGNALS after each step, shape (n, len(SIGNALS))."""
     h_of = h_of or (lambda k: t_of(k + 1) - t_of(k))
@@ -52,13 +54,14 @@ def jacobi(tmp_path, version, t_of=ns_time, h_of=None, start_values=None, sequen
             f.instantiate()
             f.setupExperiment(startTime=0.0)
             for name, value in (start_values or {}).get(c, {}).items():
-                f.setReal([vr[c][name]], [value])
+                # an int is an Integer or Enumeration value, a float a Real
+                (f.setInteger if isinstance(value, int) else f.setReal)([vr[c][name]], [value])
             f.enterInitializationMode()
         else:
             f = FMU3Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=m, instanceName=c)
             f.instantiate()
             for name, value in (start_values or {}).get(c, {}).items():
-                f.setFloat64([vr[c][name]], [value])
+                (f.setInt64 if isinstance(value, int) else f.setFloat64)([vr[c][name]], [value])
             f.enterInitializationMode(startTime=0.0)
         fmus[c] = f
     get = (lambda c, n: fmus[c].getReal([vr[c][n]])[0]) if version == 2 else (lambda c, n: fmus[c].getFloat64([vr[c][n]])[0])
