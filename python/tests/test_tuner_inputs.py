@@ -112,6 +112,40 @@ def test_the_engines_agree_on_the_ssp_loop(dist):
     assert not np.allclose(default, x["libcosim"], atol=1e-9)  # lambda reached the controller
 
 
+def test_every_engine_sets_an_fmi2_enumeration_and_applies_the_ssp_values(dist, tmp_path):
+    """libcosim and ecos drop FMI 2.0 Enumeration variables: controllerKind = SMC reaches the
+    controller through its Integer alias in all three engines. And a value edited in the SSP's
+    parameter set (lambda), which ecos applies only when given the set's name, reaches it in
+    all three, as fmpy's run shows."""
+    import zipfile
+
+    def x(cfg, start):
+        runs = {e: engines.run(cfg.loop, e, cfg.start_for(start), 1.0, ["plant.x"])["plant.x"]
+                for e in ("ecos", "libcosim", "fmpy")}
+        assert np.max(np.abs(runs["libcosim"] - runs["fmpy"])) < 1e-12
+        assert np.max(np.abs(runs["ecos"] - runs["fmpy"])) <= 5.1e-7
+        return runs["fmpy"]
+
+    cfg = study.load_study(None, {"stop_time": 1.0})
+    default = x(cfg, {})
+    assert not np.allclose(x(cfg, {"controllerKind": 2}), default, atol=1e-6)  # SMC = 2 (KesoAsmc.toml)
+    edited = tmp_path / "lambda.ssp"
+    new = 1.5 * float(cfg.loop.ssp_parameters["controller"]["lambda"])
+    with zipfile.ZipFile(dist / "KesoAsmcLoop.ssp") as src, zipfile.ZipFile(edited, "w") as dst:
+        for name in src.namelist():
+            data = src.read(name)
+            if name == "SystemStructure.ssd":
+                ssd = etree.fromstring(data)
+                (p,) = ssd.iterfind(".//ssd:Component[@name='controller']//ssv:Parameter[@name='lambda']/ssv:Real",
+                                    loop.NS)
+                p.set("value", repr(new))
+                data = etree.tostring(ssd, xml_declaration=True, encoding="UTF-8")
+            dst.writestr(name, data)
+    lam = study.load_study(None, {"stop_time": 1.0, "ssp": str(edited)})
+    assert not np.allclose(x(lam, {}), default, atol=1e-6)
+    assert np.array_equal(x(lam, {}), x(cfg, {"lambda": new}))
+
+
 def test_fmi3_fmus_given_as_files_run_in_ecos(dist):
     cfg = study.load_study(None, {"fmus": {"controller": str(dist / "KesoAsmc.fmu"), "plant": str(dist / "EhaPlant.fmu"),
                                            "reference": str(dist / "TrapezoidReference.fmu")}, "stop_time": 1.0})

@@ -116,14 +116,28 @@ class _QuietStdout:
             os.close(self.saved)
 
 
+def integer_alias(m, var):
+    """The Integer variable with an FMI 2.0 Enumeration's value reference (its alias: FMI 2.0
+    makes Integer and Enumeration one base type), or None. libcosim and ecos drop FMI 2.0
+    Enumeration variables from the model, so they set an Enumeration through its alias; the
+    project's FMI 2.0 FMUs declare one per Enumeration (`<name>Integer`)."""
+    if m.fmi_version != 2:
+        return None
+    return next((v for v in m.variables.values() if v.type == "Integer" and v.vr == var.vr), None)
+
+
 def _start_items(loop: Loop, starts: dict, engine: str):
     for comp, values in starts.items():
         for name, value in values.items():
             m, var = loop.variable(f"{comp}.{name}", "start value")
+            value = coerce(var, value)
             if var.type == "Enumeration" and engine in ("ecos", "libcosim"):
-                raise LoopError(f"{comp}.{name} is an Enumeration, which {engine} cannot set; "
-                                "use --engine fmpy or leave it at the loop's value")
-            yield comp, m, var, coerce(var, value)
+                alias = integer_alias(m, var)
+                if alias is None:
+                    raise LoopError(f"{comp}.{name} is an Enumeration without an FMI 2.0 Integer alias, which "
+                                    f"{engine} cannot set; use --engine fmpy or leave it at the loop's value")
+                var = alias
+            yield comp, m, var, value
 
 
 def run_ecos(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: list, reference=None):
@@ -142,6 +156,11 @@ def run_ecos(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: l
             for a, b in loop.connections:
                 ss.make_real_connection(a.replace(".", "::", 1), b.replace(".", "::", 1))
             sim = EcosSimulation(structure=ss, step_size=loop.step_size)
+    if paths["__ssp__"] is not None:
+        # ecos applies an SSP's parameter values only when given a parameter set's name at
+        # init (and then that name's sets only): the SSD's values are set like start values.
+        starts = {c: {**loop.ssp_parameters.get(c, {}), **starts.get(c, {})}
+                  for c in {*loop.ssp_parameters, *starts}}
     try:
         for comp, _m, var, value in _start_items(loop, starts, "ecos"):
             ident = f"{comp}::{var.name}"
