@@ -66,8 +66,8 @@ fn parameter_name(v: &Variable) -> String {
 }
 
 /// The one name of every component's parameter set: ecos applies the sets of one name,
-/// across components, when told that name (`init(parameter_set=...)`, its command line's
-/// parameter-set option), and none by default; libcosim applies each component's set.
+/// across components, when its init is given that name (ecospy's
+/// `init(parameter_set=...)`), and none without; libcosim applies each component's set.
 pub const PARAMETER_SET: &str = "Defaults";
 
 fn value(v: &Variable) -> Option<String> {
