@@ -322,7 +322,7 @@ pub(crate) fn evaluate_with<S: Sides>(
     };
 
     let f_grav = p.carriage_mass * p.gravity * p.carriage_gravity_factor;
-    let load_force = tension - f_grav - f_stop - f_ext;
+    let load_force = tension - f_grav - f_stop - f_ext - p.spring_force(x);
     let acc = (area * pl - load_force - f_fric) / p.carriage_mass;
 
     let mut d = [0.0; NUM_STATES];
@@ -482,7 +482,7 @@ impl Plant {
             (0.0, 0.0)
         };
         let f_grav = p.carriage_mass * g * p.carriage_gravity_factor;
-        let pl0 = (tension - f_grav) / p.piston_area;
+        let pl0 = (tension - f_grav - p.spring_force(x0)) / p.piston_area;
         let low = p.initial_low_pressure;
         let (pa, pb) = if pl0 >= 0.0 {
             (low + pl0, low)

@@ -191,6 +191,12 @@ pub struct PlantParameters {
     pub floor_damping: f64,
     /// Carriage position at `reset` \[m\]. Default 0 (bottom of the reference).
     pub initial_position: f64,
+    /// Stiffness of a linear spring between the carriage and the frame [N/m]: the force
+    /// `-spring_stiffness (x - spring_rest_position)` on the carriage (a return spring, a
+    /// spring-loaded clamp). Default 0: no spring.
+    pub spring_stiffness: f64,
+    /// Carriage position at which the spring is relaxed \[m\]. Default 0.
+    pub spring_rest_position: f64,
 
     // ---- integration ----
     /// The integrator of [`Plant::advance`](crate::Plant::advance). Default
@@ -261,6 +267,8 @@ impl Default for PlantParameters {
             floor_stiffness: 1.33e5,
             floor_damping: 1.1e4,
             initial_position: 0.0,
+            spring_stiffness: 0.0,
+            spring_rest_position: 0.0,
             integrator: Integrator::DormandPrince,
             max_step: 1e-5,
             tolerance: 1e-9,
@@ -339,6 +347,8 @@ impl PlantParameters {
             "rope_pickup_position" => &mut self.rope_pickup_position,
             "floor_stiffness" => &mut self.floor_stiffness,
             "floor_damping" => &mut self.floor_damping,
+            "spring_stiffness" => &mut self.spring_stiffness,
+            "spring_rest_position" => &mut self.spring_rest_position,
             "initial_position" => &mut self.initial_position,
             "max_step" => &mut self.max_step,
             "tolerance" => &mut self.tolerance,
@@ -402,6 +412,17 @@ impl PlantParameters {
             self.mid_stroke_position - half,
             self.mid_stroke_position + half,
         )
+    }
+
+    /// The spring's force on the carriage at position `x` [N, +x]: exactly 0 without a spring
+    /// (so that a plant without one computes bit for bit what it did before the spring).
+    #[inline]
+    pub fn spring_force(&self, x: f64) -> f64 {
+        if self.spring_stiffness == 0.0 {
+            0.0
+        } else {
+            -self.spring_stiffness * (x - self.spring_rest_position)
+        }
     }
 
     /// The nominal model (4) these parameters imply at mid-stroke, with the
@@ -511,6 +532,8 @@ impl PlantParameters {
         finite("rope_pickup_position", self.rope_pickup_position)?;
         positive("floor_stiffness", self.floor_stiffness)?;
         non_negative("floor_damping", self.floor_damping)?;
+        non_negative("spring_stiffness", self.spring_stiffness)?;
+        finite("spring_rest_position", self.spring_rest_position)?;
         let (lo, hi) = self.end_stops();
         in_range("initial_position", self.initial_position, lo, hi)?;
         in_range("max_step", self.max_step, 1e-9, 1e-3)?;

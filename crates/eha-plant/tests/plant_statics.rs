@@ -195,3 +195,66 @@ fn a_flushing_bleed_pulls_the_low_side_onto_charge_pressure() {
     );
     assert!(o.check_flow > 0.0);
 }
+
+/// A horizontal, leak-free carriage with no rope, for the spring's tests.
+fn sprung(stiffness: f64, rest: f64) -> PlantParameters {
+    PlantParameters {
+        leakage_coefficient: 0.0,
+        carriage_gravity_factor: 0.0,
+        load_mass: 0.0,
+        carriage_mass: 800.0,
+        spring_stiffness: stiffness,
+        spring_rest_position: rest,
+        ..PlantParameters::default()
+    }
+}
+
+#[test]
+fn the_spring_is_the_external_force_minus_k_times_x_minus_rest() {
+    // The plant's spring and the same force applied through F_ext give the same derivatives,
+    // at any state (here mid-move, 0.3 m, 0.2 m/s).
+    let with = sprung(2e5, 0.5);
+    let without = sprung(0.0, 0.0);
+    let mut s = *Plant::new(with).unwrap().state();
+    s[idx::X] = 0.3;
+    s[idx::V] = 0.2;
+    let force = -2e5 * (0.3 - 0.5);
+    let (d_with, a_with) = eha_plant::evaluate(&with, &s, 1.0, 0.0);
+    let (d_ext, a_ext) = eha_plant::evaluate(&without, &s, 1.0, force);
+    assert_eq!(d_with, d_ext);
+    assert_eq!(a_with.load_force, a_ext.load_force);
+}
+
+#[test]
+fn at_reset_the_pressures_hold_the_spring_and_a_locked_pump_keeps_it_there() {
+    // Rest position 0.5 m, start at 0: the spring pushes +1e5 N, which the load pressure holds
+    // from t = 0 (p_L = -k (x_rest - x0) / A_p), so nothing moves with the pump at rest.
+    let p = sprung(2e5, 0.5);
+    let mut plant = Plant::new(p).unwrap();
+    let o = plant.outputs();
+    let expected = -2e5 * 0.5 / p.piston_area;
+    assert!(
+        (o.load_pressure - expected).abs() < 1e-6 * expected.abs(),
+        "{}",
+        o.load_pressure
+    );
+    assert!(o.acceleration.abs() < 1e-9, "{}", o.acceleration);
+    run(&mut plant, 0.5, 0.0);
+    assert!(
+        plant.outputs().position.abs() < 1e-6,
+        "{}",
+        plant.outputs().position
+    );
+}
+
+#[test]
+fn with_zero_stiffness_the_rest_position_changes_nothing() {
+    // springStiffness = 0 (the default): the spring's force is exactly 0.0, so a plant with a
+    // rest position set and one without give identical states after a second of motion (the
+    // golden fingerprints check the same against the plant before the spring existed).
+    let mut a = Plant::new(sprung(0.0, 0.7)).unwrap();
+    let mut b = Plant::new(sprung(0.0, 0.0)).unwrap();
+    run(&mut a, 1.0, 2.0);
+    run(&mut b, 1.0, 2.0);
+    assert_eq!(a.state(), b.state());
+}

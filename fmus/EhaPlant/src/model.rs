@@ -93,6 +93,8 @@ pub fn parameters_from(values: &Values) -> PlantParameters {
         floor_stiffness: v[FLOOR_STIFFNESS],
         floor_damping: v[FLOOR_DAMPING],
         initial_position: v[INITIAL_POSITION],
+        spring_stiffness: v[SPRING_STIFFNESS],
+        spring_rest_position: v[SPRING_REST_POSITION],
         max_step: v[MAX_STEP],
         noise: NoiseParameters {
             enabled: v[NOISE_ENABLED],
