@@ -19,8 +19,8 @@ use keso_control::advisor::Advisor;
 use keso_control::bandwidth::kalman_ratio_for_bandwidth;
 use keso_control::{
     ActuatorLimits, AdaptationConfig, Controller, ControllerConfig, ControllerKind, Diagnostics,
-    ObserverConfig, ObserverKind, PhysicalParameters, PidConfig, PlantModel, ReferenceDerivatives,
-    SwitchingFunction, STATE_LEN,
+    ObserverConfig, ObserverKind, PhysicalParameters, PidConfig, PlantModel, PlantScaling,
+    ReferenceDerivatives, SwitchingFunction, UncertaintyEstimate, STATE_LEN,
 };
 
 use crate::sampling::{self, Timing};
@@ -54,10 +54,21 @@ pub(crate) fn config_failure(e: &keso_control::ConfigError) -> Failure {
 
 /// The controller configuration the parameters in `values` describe. With `observerBandwidth`
 /// in use (> 0) the KESO's Q is R omega_o^8 / b^2 on the nominal plant, R kept
-/// (keso_control::bandwidth; Theorem 1: only Q/R matters).
+/// (keso_control::bandwidth; Theorem 1: only Q/R matters). With `lambda` = 0 the sliding
+/// surface follows the nominal model: lambda = surfacePerMode sqrt(-a1)
+/// (`ControllerConfig::scaled_to_plant`).
 pub fn config_from(values: &Values) -> Result<ControllerConfig, Failure> {
     let p = Parameters::from_values(values)?;
     let mut config = config_of(&p);
+    if p.lambda == 0.0 {
+        let rules = PlantScaling {
+            surface_per_mode: p.surface_per_mode,
+            differentiator_per_surface: None,
+        };
+        config = config
+            .scaled_to_plant(&rules)
+            .map_err(|e| config_failure(&e))?;
+    }
     if p.observer_bandwidth > 0.0 {
         let ratio = config
             .plant
@@ -97,6 +108,23 @@ pub fn config_of(p: &Parameters) -> ControllerConfig {
         }
         enums::ReferenceSource::Supplied => ReferenceDerivatives::Supplied,
     };
+    let uncertainty_estimate = match p.uncertainty_estimate {
+        enums::UncertaintyEstimate::SlidingRate => UncertaintyEstimate::SlidingRate,
+        enums::UncertaintyEstimate::DisturbanceLag => UncertaintyEstimate::DisturbanceLag,
+        enums::UncertaintyEstimate::Larger => UncertaintyEstimate::Larger,
+    };
+    // boundaryLayerPeriods > 0 (the scaled layer) takes precedence over boundaryLayer.
+    let switching = if p.boundary_layer_periods > 0.0 {
+        SwitchingFunction::ScaledBoundaryLayer {
+            periods: p.boundary_layer_periods,
+        }
+    } else if p.boundary_layer > 0.0 {
+        SwitchingFunction::BoundaryLayer {
+            width: p.boundary_layer,
+        }
+    } else {
+        SwitchingFunction::Sign
+    };
     let mut config = ControllerConfig {
         plant: PlantModel::Physical(PhysicalParameters {
             piston_area: p.a_p,
@@ -117,13 +145,7 @@ pub fn config_of(p: &Parameters) -> ControllerConfig {
         },
         controller,
         surface_lambda: p.lambda,
-        switching: if p.boundary_layer > 0.0 {
-            SwitchingFunction::BoundaryLayer {
-                width: p.boundary_layer,
-            }
-        } else {
-            SwitchingFunction::Sign
-        },
+        switching,
         fixed_switching_gain: p.k_s_fixed,
         adaptation: AdaptationConfig {
             base_gain: p.k_b,
@@ -133,7 +155,7 @@ pub fn config_of(p: &Parameters) -> ControllerConfig {
             max_gain: p.k_max,
             differentiator_bandwidth: p.w_s,
             literal_desired_gain: p.literal_eq19,
-            ..AdaptationConfig::default()
+            uncertainty_estimate,
         },
         pid: PidConfig {
             proportional: p.k_p,
@@ -193,6 +215,7 @@ pub(crate) fn write_calculated(values: &mut Values, c: &Controller) {
     values[L2] = l2;
     values[L3] = l3;
     values[L4] = l4;
+    values[LAMBDA_IN_USE] = c.config().surface_lambda;
 }
 
 // The real outputs u .. e are consecutive slots of the value store (KesoAsmc.toml declares

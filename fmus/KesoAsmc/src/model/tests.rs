@@ -54,6 +54,11 @@ fn every_enumeration_item_of_the_toml_is_a_generated_variant_mapped_onto_its_own
     assert_eq!(items("ObserverKind"), generated(&observers));
     assert_eq!(items("ControllerKind"), generated(&controllers));
     assert_eq!(items("ReferenceSource"), generated(&sources));
+    let estimates: Vec<_> = enums::UncertaintyEstimate::ITEMS
+        .iter()
+        .map(|k| (k.name(), k.value()))
+        .collect();
+    assert_eq!(items("UncertaintyEstimate"), generated(&estimates));
     let start = Parameters::from_values(&Values::start(&MODEL_INFO)).unwrap();
     let mut kinds = Vec::new();
     for &k in enums::ObserverKind::ITEMS {
@@ -78,6 +83,19 @@ fn every_enumeration_item_of_the_toml_is_a_generated_variant_mapped_onto_its_own
     }
     laws.dedup();
     assert_eq!(laws.len(), enums::ControllerKind::ITEMS.len());
+    let mut estimates = Vec::new();
+    for &k in enums::UncertaintyEstimate::ITEMS {
+        estimates.push(
+            config_of(&Parameters {
+                uncertainty_estimate: k,
+                ..start.clone()
+            })
+            .adaptation
+            .uncertainty_estimate,
+        );
+    }
+    estimates.dedup();
+    assert_eq!(estimates.len(), enums::UncertaintyEstimate::ITEMS.len());
 }
 
 /// Every parameter of KesoAsmc.toml with a `field` reaches the controller configuration: a
@@ -93,6 +111,13 @@ fn every_mapped_parameter_of_the_toml_changes_the_controller_configuration() {
             continue;
         }
         let mut values = start.clone();
+        // surfacePerMode is used only with lambda = 0 (lambda from the nominal model).
+        let base = if v.name == "surfacePerMode" {
+            values[LAMBDA] = 0.0;
+            config_from(&values).unwrap()
+        } else {
+            base
+        };
         let var = F64Var(v.slot);
         values[var] = 1.5 * values[var] + 0.25;
         assert_ne!(
@@ -130,6 +155,82 @@ fn an_inconsistent_parameter_is_reported_with_its_fmu_name() {
     i.enter_initialization_mode(None, 0.0, None).unwrap();
     let e = i.exit_initialization_mode().unwrap_err();
     assert!(e.message.contains("k_max"), "{}", e.message);
+}
+
+#[test]
+fn lambda_zero_takes_the_surface_from_the_nominal_model_and_lambda_in_use_shows_it() {
+    let mut values = Values::start(&MODEL_INFO);
+    values[LAMBDA] = 0.0;
+    values[SURFACE_PER_MODE] = 0.7;
+    let config = config_from(&values).unwrap();
+    // Table 1: a1 = -10874 1/s^2, sqrt(-a1) = 104.3 rad/s.
+    let a1 = config.plant.nominal().unwrap().a1;
+    assert_eq!(config.surface_lambda, 0.7 * (-a1).sqrt());
+    assert!(
+        (config.surface_lambda - 73.0).abs() < 0.1,
+        "{}",
+        config.surface_lambda
+    );
+    let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+    i.set_float64(&[vr::LAMBDA, vr::SURFACE_PER_MODE], &[0.0, 0.7])
+        .unwrap();
+    i.enter_initialization_mode(None, 0.0, None).unwrap();
+    i.exit_initialization_mode().unwrap();
+    let mut used = [0.0];
+    i.get_float64(&[vr::LAMBDA_IN_USE], &mut used).unwrap();
+    assert_eq!(used[0], config.surface_lambda);
+    // An explicit lambda is used as it is.
+    values[LAMBDA] = 55.0;
+    assert_eq!(config_from(&values).unwrap().surface_lambda, 55.0);
+}
+
+#[test]
+fn lambda_zero_with_a_zero_surface_per_mode_is_refused_naming_it() {
+    let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+    i.set_float64(&[vr::LAMBDA, vr::SURFACE_PER_MODE], &[0.0, 0.0])
+        .unwrap();
+    i.enter_initialization_mode(None, 0.0, None).unwrap();
+    let e = i.exit_initialization_mode().unwrap_err();
+    assert!(e.message.contains("surfacePerMode"), "{}", e.message);
+}
+
+#[test]
+fn boundary_layer_periods_selects_the_scaled_layer_over_the_fixed_width() {
+    let mut values = Values::start(&MODEL_INFO);
+    values[BOUNDARY_LAYER] = 0.5;
+    values[BOUNDARY_LAYER_PERIODS] = 2.0;
+    assert_eq!(
+        config_from(&values).unwrap().switching,
+        SwitchingFunction::ScaledBoundaryLayer { periods: 2.0 }
+    );
+    values[BOUNDARY_LAYER_PERIODS] = 0.0;
+    assert_eq!(
+        config_from(&values).unwrap().switching,
+        SwitchingFunction::BoundaryLayer { width: 0.5 }
+    );
+}
+
+#[test]
+fn the_uncertainty_estimate_is_set_by_name_through_the_fmi_layer() {
+    let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
+    i.set_int64(
+        &[vr::UNCERTAINTY_ESTIMATE],
+        &[enums::UncertaintyEstimate::DisturbanceLag.value()],
+    )
+    .unwrap();
+    i.enter_initialization_mode(None, 0.0, None).unwrap();
+    i.exit_initialization_mode().unwrap();
+    let mut values = Values::start(&MODEL_INFO);
+    values[UNCERTAINTY_ESTIMATE] = enums::UncertaintyEstimate::DisturbanceLag.value();
+    assert_eq!(
+        config_from(&values)
+            .unwrap()
+            .adaptation
+            .uncertainty_estimate,
+        UncertaintyEstimate::DisturbanceLag
+    );
+    // An item that is not in the enumeration is refused at the set.
+    assert!(i.set_int64(&[vr::UNCERTAINTY_ESTIMATE], &[9]).is_err());
 }
 
 #[test]
