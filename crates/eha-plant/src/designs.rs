@@ -4,9 +4,12 @@
 //! 1-5 ms, leakage 0.2-5x, bulk modulus 0.5-1.5x and measurement noise 0.3-10x.
 //!
 //! Each [`Design`] is a plant ([`PlantParameters`]), a reference ([`ReferenceParameters`]) and
-//! an optional spring load (the plant has no spring element: a closed loop applies
-//! `-spring_stiffness (x - spring_rest_position)` as the external force each sample, see
-//! [`Design::spring_force`]). [`Design::nominal`] gives the seven numbers a user enters
+//! an optional spring load. The design study's loop (`examples/design_study.rs`) applies the
+//! spring as the external force `-spring_stiffness (x - spring_rest_position)` held over each
+//! sample ([`Design::spring_force`]), as it did before the plant had a spring; the FMU loop of
+//! the tuner's `family --designs` sets the plant's own spring
+//! ([`PlantParameters::spring_stiffness`], continuous, held at reset) from the same two numbers
+//! (the exported family file, `examples/design_export.rs`). [`Design::nominal`] gives the seven numbers a user enters
 //! following `docs/src/guide/connect-your-plant.md` plus `u_max`, and the a1, a2, b they imply.
 //!
 //! [`family`] fixes which designs are for tuning ([`Role::Training`]) and which are kept out of

@@ -9,7 +9,7 @@ import os
 import sys
 import time
 
-from .. import options
+from .. import ROOT, options
 from ..rundir import RunDir
 
 
@@ -20,7 +20,7 @@ def _common(p):
                                           "controller and reference and the project's coupling)")
     p.add_argument("--reference-csv", help="a reference table (time,x_ref[,dx_ref,...]) instead of a reference FMU")
     p.add_argument("--stop-time", type=float, help="simulated seconds per run (default 10)")
-    p.add_argument("--engine", choices=["auto", "ecos", "libcosim", "fmpy"])
+    p.add_argument("--engine", choices=["auto", "ecos", "libcosim", "fmpy", "sequential"])
     p.add_argument("--scheduler", help="address of an existing dask scheduler (default: a LocalCluster here)")
     p.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
     p.add_argument("--timeout", type=float, help="seconds per evaluation before it is cancelled (default 120)")
@@ -101,14 +101,104 @@ def cmd_montecarlo(a):
     print(f"report: {os.path.join(a.out, 'report.md')}")
 
 
+def cmd_designs(a):
+    """The design family (--designs FILE): every member with the old and the new defaults on the
+    FMU loop, the defaults' criteria on the held-out members, a JSON and the experiments page's
+    table."""
+    from . import family, study
+    from .cluster import Runner
+    from ..docgen.machine import cpu_model
+
+    if a.check:
+        return family.check_docs(a.identify)
+    if a.render:
+        family.render_docs(a.identify)
+        return 0
+    t0 = time.perf_counter()
+    try:
+        members = family.load_designs(a.designs)
+    except family.FamilyError as e:
+        raise SystemExit(f"error: {e}") from None
+    if a.members:
+        wanted = [x.strip() for x in a.members.split(",") if x.strip()]
+        unknown = [x for x in wanted if x not in {m.name for m in members}]
+        if unknown:
+            raise SystemExit(f"error: --members: no design {unknown[0]!r} in {a.designs}"
+                             f"{options.did_you_mean(unknown[0], [m.name for m in members])}")
+        members = [m for m in members if m.name in wanted]
+    elif a.quick:  # one training and one held-out member, the spring designs (the plant's spring in use)
+        members = [m for m in members if m.name in ("spring", "heavy-spring")] or members[:2]
+    o = _overrides(a)
+    dist = os.environ.get("KESO_ASMC_DIST", os.path.join(str(ROOT), "dist"))
+    fmus = {"controller": os.path.join(dist, "KesoAsmc.fmu"), "plant": os.path.join(dist, "EhaPlant.fmu"),
+            "reference": os.path.join(dist, "TrapezoidReference.fmu")}
+    fmus.update(o["fmus"] or {})
+    o.update(fmus=fmus, ssp=None, engine="sequential")
+    cfg = study.load_study(None, o)
+    sets = family.default_sets(cfg.loop.models[cfg.controller].variables)
+    for which, given in (("old", a.old), ("new", a.new)):
+        if given:
+            extra = dict(_name_value(x, f"--{which}") for x in given)
+            label, values = sets[which]
+            sets[which] = (label + " with " + ", ".join(f"{k} = {v}" for k, v in extra.items()), {**values, **extra})
+    for _label, values in sets.values():
+        for name in values:
+            cfg.loop.variable(f"{cfg.controller}.{name}", "--old/--new")
+    cycles = a.cycles or (0.5 if a.quick else 1.0)
+    k_max = float(cfg.value_of(cfg.controller, "k_max") or 8000.0)
+    progress = None if a.no_progress else (lambda m: print(m, file=sys.stderr))
+    with Runner(a.scheduler, a.workers) as runner:
+        runner.set_loop(cfg.loop)
+        if a.identify:
+            d = family.identification(members, fmus["plant"], sets["new"], runner, cfg.engine, k_max, cycles,
+                                      timeout=cfg.timeout * 5, progress=progress)
+            runs = len(members) * 2
+        else:
+            d = family.run(members, sets, runner, cfg.engine, k_max, cycles, timeout=cfg.timeout * 5,
+                           progress=progress)
+            runs = len(members) * len(sets) * len(family.RUNS)
+    args = [x for x in sys.argv[2:] if x not in ("--record", "--no-progress")]
+    if "--out" in args:
+        i = args.index("--out")
+        del args[i:i + 2]
+    d.update({"command": " ".join(["python -m keso_asmc.tuner family"] + args), "engine": cfg.engine,
+              "measured": f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M}", "cpu": cpu_model(),
+              "cores": os.cpu_count(), "load": os.getloadavg()[0], "minutes": (time.perf_counter() - t0) / 60,
+              "runs": runs})
+    os.makedirs(a.out, exist_ok=True)
+    path = os.path.join(a.out, "identify-family.json" if a.identify else "design-family.json")
+    with open(path, "w") as f:
+        f.write(family.dump(d))
+    print(family.render_identification(d) if a.identify else family.render(d))
+    print(f"\nwrote {path}", file=sys.stderr)
+    if a.record:
+        page, js, _make = family._page(a.identify)
+        js.write_text(family.dump(d))
+        family.render_docs(a.identify)
+        print(f"recorded in {js} and docs/src/{page}", file=sys.stderr)
+    return 0
+
+
+def _name_value(item, option):
+    name, sep, value = item.partition("=")
+    if not sep:
+        raise SystemExit(f"{option} takes NAME=VALUE, not {item!r}")
+    try:
+        return name, float(value)
+    except ValueError:
+        return name, value  # an Enumeration item or a Boolean by name
+
+
 def cmd_family(a):
-    """Point 6 of issue 14 as a command: robust tuning over a family of plants, then the family's
-    mean MAE with the loop's current parameters against the tuned ones. It only REPORTS whether
-    the tuning lowers it by the threshold; it never changes the FMU's defaults."""
+    """The design family (--designs FILE: old against new defaults on every member), or robust
+    tuning over plant variations (--variations FILE): the tuned parameters' mean MAE on held-out
+    variations against the loop's current ones, only REPORTED, the FMU's defaults unchanged."""
     from . import benchdocs, montecarlo, outputs, study, tune
     from .cluster import Runner
     from ..docgen.machine import cpu_model
 
+    if a.designs:
+        return cmd_designs(a)
     if a.check:
         return benchdocs.check_family()
     if a.render:
@@ -117,7 +207,9 @@ def cmd_family(a):
     t0 = time.perf_counter()
     cfg = study.load_study(a.study, _overrides(a))
     if not a.variations:
-        raise SystemExit("family needs --variations FILE.toml (the family of plants)")
+        raise SystemExit("family needs --designs FILE.toml (the design family, e.g. "
+                         "python/keso_asmc/tuner/examples/designs.toml) or --variations FILE.toml (plant variations "
+                         "to tune over)")
     var = study.load_variations(a.variations, cfg)
     train = var.draw(cfg, a.samples or var.samples)
     storage = _storage(a)
@@ -258,10 +350,26 @@ def main(argv=None):
         if name == "family":
             p.add_argument("-n", type=int, help="held-out family members for the comparison")
             p.add_argument("--record", action="store_true",
-                           help="store the verdict in docs/src/guide/tuner-family.json and render the guide's table")
+                           help="store the verdict in docs/src/guide/tuner-family.json and render the guide's table "
+                                "(--designs: docs/src/design-family.json and the experiments page's table; with "
+                                "--identify docs/src/guide/identify-family.json and the tuning-tool page's)")
             p.add_argument("--render", action="store_true", help="write the guide's table from the JSON")
             p.add_argument("--check", action="store_true", help="fail if the guide's table is not what the JSON renders to")
             p.add_argument("--threshold", type=float, default=0.25)
+            p.add_argument("--designs", metavar="FILE",
+                           help="a designs file (python/keso_asmc/tuner/examples/designs.toml): run every member "
+                                "with the old and the new defaults and report the criteria on the held-out ones")
+            p.add_argument("--members", help="--designs: only these members (comma-separated names)")
+            p.add_argument("--identify", action="store_true",
+                           help="--designs: identify each member's plant (tuner identify) and compare the loop "
+                                "with the identified parameters against the loop with the true nominal ones")
+            p.add_argument("--quick", action="store_true",
+                           help="--designs: the two spring members and half-length runs (a smoke test)")
+            p.add_argument("--cycles", type=float, help="--designs: run lengths as a multiple of the criteria's")
+            p.add_argument("--old", action="append", metavar="NAME=VALUE",
+                           help="--designs: a controller start value added to the old defaults (repeatable)")
+            p.add_argument("--new", action="append", metavar="NAME=VALUE",
+                           help="--designs: a controller start value added to the new defaults (repeatable)")
         p.set_defaults(fn=fn)
     p = sub.add_parser("montecarlo", help="N runs of one tuning over the plant variations")
     _common(p)

@@ -20,7 +20,7 @@ import numpy as np
 from ..fmus import FMI2_TYPES, FMI3_TYPES
 from .loop import Loop, LoopError, coerce
 
-ENGINES = ("auto", "ecos", "libcosim", "fmpy")
+ENGINES = ("auto", "ecos", "libcosim", "fmpy", "sequential")
 
 
 def choose_engine(loop: Loop, engine: str, reference_csv: bool) -> str:
@@ -30,6 +30,12 @@ def choose_engine(loop: Loop, engine: str, reference_csv: bool) -> str:
     if engine not in ENGINES:
         raise LoopError(f"unknown engine {engine!r} (one of {', '.join(ENGINES)})")
     if engine != "auto":
+        if engine == "sequential":
+            missing = [c for c in ("controller", "plant", "reference") if c not in loop.models]
+            if missing or reference_csv:
+                raise LoopError("the sequential engine runs the loop of components controller, plant and reference "
+                                f"(missing: {', '.join(missing) or 'none'}; a CSV reference runs in fmpy)")
+            return engine
         if engine == "libcosim" and (loop.fmi_version != 2):
             raise LoopError("libcosim runs FMI 2.0 FMUs only; use --engine ecos for FMI 3.0")
         if engine != "fmpy" and reference_csv:
@@ -290,7 +296,66 @@ def _set(f, version, var, value):
     getattr(f, f"set{types[var.declared or var.type][1]}")([var.vr], [value])
 
 
-RUNNERS = {"ecos": run_ecos, "libcosim": run_libcosim, "fmpy": run_fmpy}
+def run_sequential(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: list, reference=None):
+    """The main job's coupling order (keso_asmc.cosim.sequential, docs/src/coupling.md): the
+    controller steps on the samples at t_k and its u reaches the plant in the same step, as in a
+    sampled controller and in the plain-Rust loops of eha-plant; Jacobi (ecos, libcosim, fmpy)
+    gives the plant the previous step's u. Start values by the variable's declared type, an
+    Enumeration by item name or value. The components are controller, plant and reference; every
+    connection into the controller is from one of the other two, and controller.u feeds the plant."""
+    from ..cosim import CONTROLLER_OUTPUTS, sequential
+    from ..fmus import FmuArchive, Instance, Workdir
+
+    n = int(round(stop_time / loop.step_size))
+    h = loop.step_size
+    ssp_values = loop.ssp_parameters if paths["__ssp__"] is not None else {}
+    into = [(a.partition(".")[0], a.partition(".")[2], b.partition(".")[2]) for a, b in loop.connections
+            if b.startswith("controller.")]
+    u_to = [b.partition(".")[2] for a, b in loop.connections if a == "controller.u" and b.startswith("plant.")]
+    if not u_to or any(src not in ("reference", "plant") for src, _o, _i in into):
+        raise LoopError("sequential: controller.u must feed the plant and the controller's inputs come from the "
+                        "plant or the reference")
+    wanted = {"reference": [], "plant": []}
+    for src, out, _inp in into:
+        wanted[src].append(out)
+    for s in signals:
+        comp, _, name = s.partition(".")
+        if comp in wanted:
+            wanted[comp].append(name)
+        elif comp != "controller" or name not in CONTROLLER_OUTPUTS:
+            raise LoopError(f"sequential: cannot record {s} (controller outputs: {', '.join(CONTROLLER_OUTPUTS)})")
+    wanted = {c: list(dict.fromkeys(v)) for c, v in wanted.items()}
+    if not wanted["reference"]:
+        wanted["reference"] = ["x_ref"]
+    instances = {}
+    with Workdir() as tmp:
+        try:
+            for comp in ("controller", "plant", "reference"):
+                inst = Instance(FmuArchive.load(paths[comp], tmp, comp), comp)
+                instances[comp] = inst
+                inst.set_parameters({**ssp_values.get(comp, {}), **starts.get(comp, {})})
+            for inst in instances.values():
+                inst.start(0.0)
+            inputs = [(inp, src, out, 1.0) for src, out, inp in into]
+            rec = sequential(instances["reference"], instances["controller"], instances["plant"], n, h,
+                             ref_outputs=wanted["reference"], plant_outputs=wanted["plant"],
+                             controller_inputs=inputs, u_input=u_to[0])
+        finally:
+            for inst in instances.values():
+                try:
+                    inst.free()
+                except Exception:
+                    pass
+    out = {}
+    for s in signals:
+        comp, _, name = s.partition(".")
+        table, names = {"reference": (rec.reference, wanted["reference"]), "plant": (rec.plant, wanted["plant"]),
+                        "controller": (rec.controller, CONTROLLER_OUTPUTS)}[comp]
+        out[s] = np.asarray(table[:, names.index(name)], dtype=float)
+    return out
+
+
+RUNNERS = {"ecos": run_ecos, "libcosim": run_libcosim, "fmpy": run_fmpy, "sequential": run_sequential}
 
 
 def run(loop: Loop, engine: str, starts: dict, stop_time: float, signals: list, reference=None):

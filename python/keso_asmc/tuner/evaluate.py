@@ -6,6 +6,9 @@ computes them):
   IAE [mm s], MAE [mm], MAAE = max |e| [mm], max_u [V], activity = mean |du/dt| [V/s],
   saturated = fraction of samples with |u| >= u_max, pinned = fraction with k_s >= k_max,
   endstop = the position left the end-stop limits.
+A task may also ask for `windows` {name: (t0, t1)}: MAE, MAAE [mm] and the total variation of u
+TV(u) = sum |u_k - u_(k-1)| [V] over t0 <= t_k < t1 (the design family's cycles), and count
+`pinned` only from `pinned_from` [s] on (a start-up cap is not pinned).
 """
 from __future__ import annotations
 
@@ -30,9 +33,22 @@ class Task:
     reference: dict | None = None
     traces: bool = False  # also return the recorded signals (decimated)
     hooks: dict = field(default_factory=dict)  # tests only: {"hang": s, "crash_once": marker path}
+    windows: dict = field(default_factory=dict)  # name -> (t0, t1) [s]: metrics over that window too
+    pinned_from: float = 0.0  # [s] k_s at k_max counts from here on
 
 
-def metrics(rec: dict, sig: dict, limits: dict, h: float) -> dict:
+def window_metrics(e, u, h: float, t0: float, t1: float) -> dict:
+    """MAE and MAAE [mm] of e [m] and TV(u) [V] over the samples t0 <= k h < t1."""
+    k = np.arange(len(e)) * h
+    sel = (k >= t0 - 1e-9) & (k < t1 - 1e-9)
+    ew, uw = np.abs(e[sel]), u[sel]
+    if ew.size == 0:
+        return {"MAE": float("nan"), "MAAE": float("nan"), "TV": float("nan")}
+    return {"MAE": float(np.mean(ew) * 1e3), "MAAE": float(np.max(ew) * 1e3),
+            "TV": float(np.sum(np.abs(np.diff(np.concatenate(([0.0], uw)) if t0 <= 0 else uw))))}
+
+
+def metrics(rec: dict, sig: dict, limits: dict, h: float, windows=None, pinned_from: float = 0.0) -> dict:
     x = rec[sig["position"]]
     r = rec[sig["reference"]]
     u = rec[sig["command"]]
@@ -51,7 +67,10 @@ def metrics(rec: dict, sig: dict, limits: dict, h: float) -> dict:
     }
     if sig.get("switching_gain") and limits.get("k_max"):
         ks = rec[sig["switching_gain"]]
-        out["pinned"] = float(np.mean(ks >= limits["k_max"] * (1 - 1e-6)))
+        late = np.arange(len(ks)) * h >= pinned_from - 1e-9
+        out["pinned"] = float(np.mean(ks[late] >= limits["k_max"] * (1 - 1e-6))) if late.any() else 0.0
+    if windows:
+        out["windows"] = {name: window_metrics(e, u, h, t0, t1) for name, (t0, t1) in windows.items()}
     return out
 
 
@@ -70,7 +89,7 @@ def run_task(loop, task: Task) -> dict:
     names = [d for d in dict.fromkeys(task.signals.values()) if d]
     rec = engines.run(loop, task.engine, task.starts, task.stop_time, names, task.reference)
     warnings = rec.pop(engines.WARNINGS, None)
-    m = metrics(rec, task.signals, task.limits, loop.step_size)
+    m = metrics(rec, task.signals, task.limits, loop.step_size, task.windows, task.pinned_from)
     out = {"key": task.key, "metrics": m, "seconds": time.perf_counter() - t0,
            # None: the engine gives no access to the FMUs' log (ecos, libcosim)
            "warnings": None if warnings is None else {"count": len(warnings), "first": warnings[0] if warnings else ""}}
