@@ -189,3 +189,36 @@ def test_keep_temp_keeps_the_run_directory_and_says_where(dist, foreign_plant_fm
               "--out", str(tmp_path / "out"), env={**os.environ, "TMPDIR": str(tmp)})
     kept = [d for d in os.listdir(tmp) if d.startswith("keso-asmc-run-")]
     assert len(kept) == 1 and str(tmp / kept[0]) in p.stderr
+
+
+def designs_file(path):
+    """Two designs of the foreign plant in its own names (one to tune on, one held out)."""
+    from keso_asmc.identify import nominal
+
+    lines = ['noise_switch = "sensor_noise_on"']
+    for name, role, mass in (("press-900", "training", 900.0), ("press-1500", "held-out", 1500.0)):
+        own = {**OWN, "m_p": mass, "u_max": 15.0}  # KesoAsmc's default u_max, as the quickstart runs it
+        a1, a2, b = nominal(own)
+        lines += [f"[designs.{name}]", f'role = "{role}"', f"[designs.{name}.plant]", f"load_mass = {mass}",
+                  f"[designs.{name}.controller]", *(f"{k} = {v!r}" for k, v in own.items()),
+                  f"[designs.{name}.model]", f"a1 = {a1!r}", f"a2 = {a2!r}", f"b = {b!r}"]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_tuner_family_designs_runs_on_the_foreign_plant_without_the_known_state_runs(dist, foreign_plant_fmu,
+                                                                                     tmp_path):
+    designs = designs_file(tmp_path / "designs.toml")
+    p = tuner("family", "--designs", str(designs), "--fmu", f"plant={foreign_plant_fmu}", *NAMES, "--cycles", "0.2",
+              "--no-progress", "--out", str(tmp_path / "designs"))
+    from keso_asmc.tuner import family
+
+    d = family.load((tmp_path / "designs" / "design-family.json").read_text())
+    # the plant has no acceleration output: the known-state runs (Fig. 8) are left out, said so
+    assert d["runs_per_member"] == ["noisy_asmc", "noisy_smc", "noisy_td"], p.stderr
+    for name in ("press-900", "press-1500"):
+        for s in ("old", "new"):
+            row = d["rows"][name][s]
+            assert not row["failed"] and row["fig8"] is None, (name, s, row)
+            assert 0 < row["noisy_asmc"] < 5.0  # mm, on the true rod position
+    assert "not measured" in p.stdout and "| press-1500 | held-out |" in p.stdout

@@ -151,12 +151,13 @@ def cmd_designs(a):
         runner.set_loop(cfg.loop)
         if a.identify:
             d = family.identification(members, fmus["plant"], sets["new"], runner, cfg.engine, k_max, cycles,
-                                      timeout=cfg.timeout * 5, progress=progress)
+                                      timeout=cfg.timeout * 5, progress=progress, signals=cfg.signals,
+                                      loop=cfg.loop, start=cfg.start)
             runs = len(members) * 2
         else:
             d = family.run(members, sets, runner, cfg.engine, k_max, cycles, timeout=cfg.timeout * 5,
-                           progress=progress)
-            runs = len(members) * len(sets) * len(family.RUNS)
+                           progress=progress, signals=cfg.signals, loop=cfg.loop, start=cfg.start)
+            runs = len(members) * len(sets) * len(d["runs_per_member"])
     args = [x for x in sys.argv[2:] if x not in ("--record", "--no-progress")]
     if "--out" in args:
         i = args.index("--out")

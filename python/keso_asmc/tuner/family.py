@@ -59,6 +59,7 @@ class Member:
     model: dict  # a1, a2, b of eq. (4) from them
     resizing: list = field(default_factory=list)
     spring: dict = field(default_factory=dict)
+    noise_switch: str = "noiseEnabled"  # the plant's Boolean that switches its measurement noise
 
     @property
     def period(self) -> float:
@@ -75,6 +76,7 @@ def load_designs(path=DESIGNS) -> list:
     except tomllib.TOMLDecodeError as e:
         raise FamilyError(f"{path}: not valid TOML ({e})") from None
     out = []
+    noise_switch = cfg.get("noise_switch", "noiseEnabled")
     for name, d in cfg.get("designs", {}).items():
         if d.get("role") not in ROLES:
             raise FamilyError(f"{path}: designs.{name}.role is one of {', '.join(ROLES)}, not {d.get('role')!r}")
@@ -84,7 +86,7 @@ def load_designs(path=DESIGNS) -> list:
             raise FamilyError(f"{path}: designs.{name}.controller lacks {', '.join(missing)}")
         out.append(Member(name, d["role"], d.get("description", ""), dict(d.get("plant", {})),
                           dict(d.get("reference", {})), dict(d["controller"]), dict(d.get("model", {})),
-                          list(d.get("resizing", [])), dict(d.get("spring", {}))))
+                          list(d.get("resizing", [])), dict(d.get("spring", {})), noise_switch))
     if not out:
         raise FamilyError(f"{path}: no [designs.NAME] tables")
     return out
@@ -136,24 +138,37 @@ RUNS = {
 }
 
 
-def tasks(members, sets: dict, engine: str = "sequential", k_max: float = 8000.0, cycles: float = 1.0) -> list:
+def runs_for(loop) -> dict:
+    """RUNS, without the known-state runs when nothing feeds the controller's true-state inputs
+    (a plant without true velocity and acceleration outputs: Fig. 8 is then not measured)."""
+    fed = {b for _a, b in loop.connections}
+    known = all(f"controller.{x}" in fed for x in ("x1_true", "x2_true", "x3_true"))
+    return {k: v for k, v in RUNS.items() if known or not v[0]}
+
+
+def tasks(members, sets: dict, engine: str = "sequential", k_max: float = 8000.0, cycles: float = 1.0,
+          signals=None, runs=None, start=None) -> list:
     """One Task per member, set and run (key "member/set/run"); `cycles` scales every run's
-    length (1: the criteria's lengths; the quick variant shortens them)."""
+    length (1: the criteria's lengths; the quick variant shortens them). `start`: the loop's
+    own start values {component: {name: value}} under the member's."""
     out = []
+    start = start or {}
     for m in members:
         period = m.period
         for set_name, (_label, values) in sets.items():
-            for run, (known, noise, n_cycles, law) in RUNS.items():
+            for run, (known, noise, n_cycles, law) in (runs or RUNS).items():
                 length = n_cycles * period * cycles
-                controller = {"referenceSource": "Supplied", **m.controller, **_resolved(values, m), **law}
+                controller = {"referenceSource": "Supplied", **start.get("controller", {}), **m.controller,
+                              **_resolved(values, m), **law}
                 if known:
                     controller["useKnownState"] = True
                 window = (length / 2, length) if known else (0.0, length)
                 out.append(Task(
                     key=f"{m.name}/{set_name}/{run}", engine=engine,
-                    starts={"controller": controller, "plant": {**m.plant, "noiseEnabled": noise},
-                            "reference": dict(m.reference)},
-                    stop_time=length, signals=SIGNALS,
+                    starts={"controller": controller,
+                            "plant": {**start.get("plant", {}), **m.plant, m.noise_switch: noise},
+                            "reference": {**start.get("reference", {}), **m.reference}},
+                    stop_time=length, signals=signals or SIGNALS,
                     limits={"u_max": float(m.controller["u_max"]), "k_max": k_max,
                             "position_limits": (-math.inf, math.inf)},
                     windows={"w": window}, pinned_from=period * min(1.0, cycles)))
@@ -181,7 +196,10 @@ def collect(members, sets: dict, results) -> dict:
         for s in sets:
             row, failed = {}, False
             for run in RUNS:
-                v, f, met = _value(by_key.get(f"{m.name}/{s}/{run}"), run)
+                if f"{m.name}/{s}/{run}" not in by_key:
+                    row[run] = math.nan  # not run (no true state for Fig. 8)
+                    continue
+                v, f, met = _value(by_key[f"{m.name}/{s}/{run}"], run)
                 row[run] = v
                 if run in ("known_asmc", "noisy_asmc", "noisy_td"):
                     failed |= f
@@ -194,7 +212,8 @@ def collect(members, sets: dict, results) -> dict:
                 if f and "error" in met:
                     row.setdefault("errors", {})[run] = met["error"][:300]
             row["failed"] = failed
-            row["fig8"] = row["known_asmc"] < row["known_500"] < row["known_200"]
+            measured = all(f"{m.name}/{s}/{k}" in by_key for k in ("known_asmc", "known_500", "known_200"))
+            row["fig8"] = (row["known_asmc"] < row["known_500"] < row["known_200"]) if measured else None
             row["table3"] = row["noisy_asmc"] <= row["noisy_smc"]
             row["td_ratio"] = row["noisy_td"] / row["noisy_asmc"] if math.isfinite(row["noisy_asmc"]) else math.inf
             row["pinned"] = row.get("known_pinned", 0.0) > 0 or row.get("noisy_pinned", 0.0) > 0
@@ -227,7 +246,8 @@ def summarize(members, rows: dict, role: str) -> dict:
         "pinned": [x for x, a in zip(names, new) if a["pinned"]],
         "saturated": [x for x, a, b in zip(names, new, old)
                       if a.get("saturated", 1.0) > SATURATED_LIMIT and b.get("saturated", 1.0) <= SATURATED_LIMIT],
-        "fig8": sum(a["fig8"] for a in new), "fig8_old": sum(b["fig8"] for b in old),
+        "fig8": sum(bool(a["fig8"]) for a in new), "fig8_old": sum(bool(b["fig8"]) for b in old),
+        "fig8_measured": all(a["fig8"] is not None for a in new),
         "table3": sum(a["table3"] for a in new), "table3_old": sum(b["table3"] for b in old),
         "td_ok": sum(x <= TD_RATIO_TARGET for x in td), "td_worst": max(td),
         "td_ok_old": sum(b["td_ratio"] <= TD_RATIO_TARGET for b in old),
@@ -247,6 +267,9 @@ def verdicts(s: dict) -> dict:
     out["clean"] = (clean, " / ".join(", ".join(x) or "none" for x in (s["unstable"], s["pinned"], s["saturated"])))
     for key, label in (("fig8", "fig8"), ("table3", "table3")):
         k = s[key]
+        if key == "fig8" and not s.get("fig8_measured", True):
+            out[label] = (False, "not measured: nothing feeds the controller's true-state inputs")
+            continue
         need = math.ceil(ORDER_SHARE_TARGET * n - 1e-9)
         out[label] = (k >= need, f"{k}/{n} = {k / n:.0%}" + ("" if k >= need else
                                                              f", {need - k} member{'s' if need - k > 1 else ''} short"))
@@ -254,10 +277,12 @@ def verdicts(s: dict) -> dict:
     return out
 
 
-def run(members, sets, runner, engine="sequential", k_max=8000.0, cycles=1.0, timeout=600.0, progress=None) -> dict:
+def run(members, sets, runner, engine="sequential", k_max=8000.0, cycles=1.0, timeout=600.0, progress=None,
+        signals=None, loop=None, start=None) -> dict:
     """Runs every task on the runner (a tuner.cluster.Runner with the loop set); returns the
     rows and the two summaries."""
-    ts = tasks(members, sets, engine, k_max, cycles)
+    runs = runs_for(loop) if loop is not None else RUNS
+    ts = tasks(members, sets, engine, k_max, cycles, signals, runs, start)
     done = []
 
     def on_result(task, res):
@@ -270,7 +295,7 @@ def run(members, sets, runner, engine="sequential", k_max=8000.0, cycles=1.0, ti
     return {"sets": {k: {"label": v[0], "values": v[1]} for k, v in sets.items()},
             "members": [{"name": m.name, "role": m.role, "description": m.description,
                          "model": m.model, "spring": m.spring} for m in members],
-            "rows": rows, "cycles": cycles,
+            "rows": rows, "cycles": cycles, "runs_per_member": list(runs),
             "summary": {role: summarize(members, rows, role) for role in ROLES}}
 
 
@@ -279,7 +304,13 @@ def run(members, sets, runner, engine="sequential", k_max=8000.0, cycles=1.0, ti
 # ------------------------------------------------------------------------------------------
 
 def _mm(x):
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "–"  # not run
     return "failed" if not math.isfinite(x) else f"{x:.3f}"
+
+
+def _yes(flag):
+    return "–" if flag is None else "yes" if flag else "no"
 
 
 def render(d: dict) -> str:
@@ -330,7 +361,7 @@ def render(d: dict) -> str:
 
         def orders(r):
             return (f"{_mm(r['known_asmc'])} / {_mm(r['known_500'])} / {_mm(r['known_200'])} mm "
-                    f"({'yes' if r['fig8'] else 'no'}), {_mm(r['noisy_asmc'])} / {_mm(r['noisy_smc'])} mm "
+                    f"({_yes(r['fig8'])}), {_mm(r['noisy_asmc'])} / {_mm(r['noisy_smc'])} mm "
                     f"({'yes' if r['table3'] else 'no'})")
 
         met = a["fig8"] and a["table3"]
@@ -344,7 +375,7 @@ def render(d: dict) -> str:
         ratio = a["noisy_asmc"] / b["noisy_asmc"] if math.isfinite(a["noisy_asmc"] / b["noisy_asmc"]) else math.inf
         lines.append(
             f"| {m['name']} | {m['role']} | {_mm(a['known_asmc'])} / {_mm(a['known_500'])} / {_mm(a['known_200'])} "
-            f"| {'yes' if a['fig8'] else 'no'} | {_mm(a['noisy_asmc'])} / {_mm(a['noisy_smc'])} "
+            f"| {_yes(a['fig8'])} | {_mm(a['noisy_asmc'])} / {_mm(a['noisy_smc'])} "
             f"| {'yes' if a['table3'] else 'no'} | {_mm(b['noisy_asmc'])} | {ratio:.2f} | {a['td_ratio']:.2f} "
             f"| {100 * a.get('saturated', 1.0):.1f} % | {a.get('tv_u', math.inf):.0f} / {b.get('tv_u', math.inf):.0f} |")
     return "\n".join(lines)
@@ -440,7 +471,8 @@ IDENTIFY_RATIO_TARGET = 1.2
 KNOWN = ("A_p", "D_p", "m_p", "beta_e")
 
 
-def identify_member(plant_fmu: str, member: Member) -> dict:
+def identify_member(plant_fmu: str, member: Member, command: str = "u", position: str = "y",
+                    start: dict | None = None) -> dict:
     """keso_asmc.identify on the member's plant FMU (its start values, noise off), centred on
     its mid-stroke, with A_p, D_p, m_p, beta_e known: the fit and the KesoAsmc parameters."""
     from .. import identify as ident
@@ -448,7 +480,7 @@ def identify_member(plant_fmu: str, member: Member) -> dict:
     center = float(member.plant.get("midStrokePosition", 0.5))
     experiment = ident.Experiment(center=center)
     try:
-        fit = ident.identify(plant_fmu, "u", "y", experiment, start_values=dict(member.plant))
+        fit = ident.identify(plant_fmu, command, position, experiment, start_values={**(start or {}), **member.plant})
         params = ident.physical_parameters(fit.a1, fit.a2, fit.b, {k: member.controller[k] for k in KNOWN})
     except (ValueError, RuntimeError, np.linalg.LinAlgError) as e:
         return {"error": str(e)}
@@ -456,7 +488,8 @@ def identify_member(plant_fmu: str, member: Member) -> dict:
             "motor_lag": fit.motor_lag, "params": {k: float(v) for k, v in params.items()}}
 
 
-def identification_tasks(members, fits: dict, new: tuple, engine="sequential", k_max=8000.0, cycles=1.0):
+def identification_tasks(members, fits: dict, new: tuple, engine="sequential", k_max=8000.0, cycles=1.0,
+                         signals=None, start=None):
     """The noisy KESO-ASMC run (cycles 1-2) of each member with the new defaults, once with its
     true nominal parameters ("nominal") and once with the identified ones ("identified")."""
     out = []
@@ -468,7 +501,8 @@ def identification_tasks(members, fits: dict, new: tuple, engine="sequential", k
                 m, controller={**m.controller, **{k: v for k, v in f["params"].items()}},
                 model={"a1": f["a1"], "a2": f["a2"], "b": f["b"]})
         for variant, mm in variants.items():
-            (task,) = [t for t in tasks([mm], {variant: new}, engine, k_max, cycles) if t.key.endswith("/noisy_asmc")]
+            (task,) = [t for t in tasks([mm], {variant: new}, engine, k_max, cycles, signals, start=start)
+                       if t.key.endswith("/noisy_asmc")]
             out.append(task)
     return out
 
@@ -480,15 +514,20 @@ def dataclasses_replace(m: Member, **changes) -> Member:
 
 
 def identification(members, plant_fmu: str, new: tuple, runner, engine="sequential", k_max=8000.0, cycles=1.0,
-                   timeout=600.0, progress=None) -> dict:
+                   timeout=600.0, progress=None, signals=None, loop=None, start=None) -> dict:
+    """identify on every member's plant, then the two noisy loops per member on the runner."""
+    command, position = "u", "y"
+    if loop is not None:  # the plant's names as the loop wires them
+        command = next((b.partition(".")[2] for a, b in loop.connections if a == "controller.u"), command)
+        position = next((a.partition(".")[2] for a, b in loop.connections if b == "controller.y"), position)
     fits = {}
     for m in members:
-        fits[m.name] = identify_member(plant_fmu, m)
+        fits[m.name] = identify_member(plant_fmu, m, command, position, (start or {}).get("plant"))
         if progress:
             progress(f"  identified {m.name}: " + (fits[m.name].get("error") or
                                                    f"a1 {fits[m.name]['a1']:.0f} a2 {fits[m.name]['a2']:.1f} "
                                                    f"b {fits[m.name]['b']:.1f}"))
-    ts = identification_tasks(members, fits, new, engine, k_max, cycles)
+    ts = identification_tasks(members, fits, new, engine, k_max, cycles, signals, start)
     results = {t.key: r for t, r in runner.run(ts, timeout=timeout)}
     rows = {}
     for m in members:
@@ -504,13 +543,17 @@ def identification(members, plant_fmu: str, new: tuple, runner, engine="sequenti
 def render_identification(d: dict) -> str:
     rows = d["rows"]
     passed = sum(r["passed"] for r in rows.values())
-    worst = max(rows.values(), key=lambda r: r["ratio"])
+    failed = [n for n, r in rows.items() if "error" in r["fit"]]
+    fitted = {n: r for n, r in rows.items() if "error" not in r["fit"]}
+    worst = max(fitted, key=lambda n: fitted[n]["ratio"]) if fitted else None
     span = "" if d["cycles"] == 1 else f", run lengths x{d['cycles']:g}"
     lines = [f"Measured {d['measured']} UTC on {d['cpu']} ({d['cores']} cores), `{d['command']}`: "
              f"{d['minutes']:.1f} minutes. Each design's plant FMU identified with A_p, D_p, m_p and beta_e known, "
              f"then KESO-ASMC ({d['new']['label']}) in the noisy loop (cycles 1-2{span}) with the identified parameters "
              f"against the same loop with the design's true nominal parameters: within "
-             f"{IDENTIFY_RATIO_TARGET}x on {passed} of {len(rows)} designs (worst {worst['ratio']:.2f}).", "",
+             f"{IDENTIFY_RATIO_TARGET}x on {passed} of {len(rows)} designs"
+             + (f"; {len(failed)} not identified ({', '.join(failed)}: the fit is not an EHA of eq. (4))" if failed else "")
+             + (f"; the worst identified one {worst} at {fitted[worst]['ratio']:.2f}x." if worst else "."), "",
              "| design | a1 identified / nominal [1/s²] | a2 [1/s] | b [m/(s³V)] | VAF [%] | MAE identified / nominal "
              "[mm] | ratio | within 1.2x |", "|---|---|---|---|---|---|---|---|"]
     for m in d["members"]:
