@@ -122,6 +122,8 @@ const EHA_PLANT: &[Case] = &[
     ("floorStiffness", Rule::Positive, &[]),
     ("floorDamping", Rule::NonNegative, &[]),
     ("initialPosition", Rule::WithinStroke, &[]),
+    ("springStiffness", Rule::NonNegative, &[]),
+    ("springRestPosition", Rule::Finite, &[]),
     ("maxStep", Rule::Range(1e-9, 1e-3), &[]),
     ("tolerance", Rule::Range(1e-12, 1e-2), &[]),
     ("noiseVariance", Rule::NonNegative, &[]),
