@@ -516,3 +516,33 @@ def test_the_docs_state_the_noise_seed_starts_the_model_descriptions_declare():
     # and docs/src/fmus/EhaPlant.md, on the FMI 2.0 Integer
     plant = " ".join((ROOT / "docs" / "src" / "fmus" / "EhaPlant.md").read_text().split())
     assert f"bits stay those of the default, {s3 >> 32:#x}): start {s2} is the same default seed" in plant
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_preset_is_applied_in_either_order_and_a_value_away_from_its_start_overrides_it(slave, both, version):
+    """The preset rule seen through fmpy, FMI 2.0 (an Enumeration is an fmi2Integer) and 3.0:
+    the order of the sets does not matter, a parameter set to its start takes the preset's
+    value, one set elsewhere keeps its value (lambdaInUse and the observer gain L1 show it)."""
+    vr = both("KesoAsmc").vr
+    paper = 2  # Preset: Default 1, Paper 2, Legacy 3 (the model description)
+    start_lambda, start_q = (float(v.start) for name in ("lambda", "Q")
+                             for v in both("KesoAsmc").md2.modelVariables if v.name == name)
+
+    def run(order, values):
+        f = slave("KesoAsmc", version, f"p{len(order)}{order[0]}")
+        for name in order:
+            if name == "preset":
+                (f.setInteger if version == 2 else f.setInt64)([vr["preset"]], [paper])
+            else:
+                set_real(f, [vr[name]], [values[name]])
+        start(f)
+        return get_real(f, [vr["lambdaInUse"], vr["L1"]])
+
+    at_start = {"lambda": start_lambda, "Q": start_q}
+    a = run(["preset", "lambda", "Q"], at_start)
+    b = run(["Q", "lambda", "preset"], at_start)
+    assert a == b and a[0] == 40.0  # the Paper preset's lambda, whatever the order
+    overridden = {"lambda": 55.0, "Q": start_q}
+    c = run(["preset", "lambda"], overridden)
+    d = run(["lambda", "preset"], overridden)
+    assert c == d and c[0] == 55.0 and c[1] == a[1]

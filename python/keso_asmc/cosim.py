@@ -246,7 +246,7 @@ def simulate(spec: RunSpec, archives: Archives) -> dict:
             if not np.array_equal(rec_obs[j, :, 0], u_applied):
                 raise RuntimeError(f"{spec.label}: observer {key}'s u does not repeat the u_applied it was "
                                    "given, so it is not observing the driven plant's input")
-        shared = {"t": np.arange(n) * h, "Ts": h, "lambda": driver.get(["lambda"])[0]}
+        shared = {"t": np.arange(n) * h, "Ts": h, "lambda": driver.get(["lambdaInUse"])[0]}  # lambda = 0: from the model
         for i, name in enumerate(REFERENCE_OUTPUTS):
             shared[name] = rec_ref[:, i]
         for i, name in enumerate(plant_names):

@@ -56,9 +56,9 @@ pub(crate) fn config_failure(e: &keso_control::ConfigError) -> Failure {
 /// in use (> 0) the KESO's Q is R omega_o^8 / b^2 on the nominal plant, R kept
 /// (keso_control::bandwidth; Theorem 1: only Q/R matters). With `lambda` = 0 the sliding
 /// surface follows the nominal model: lambda = surfacePerMode sqrt(-a1)
-/// (`ControllerConfig::scaled_to_plant`).
+/// (`ControllerConfig::scaled_to_plant`). The `preset` is applied first ([`crate::preset`]).
 pub fn config_from(values: &Values) -> Result<ControllerConfig, Failure> {
-    let p = Parameters::from_values(values)?;
+    let p = Parameters::from_values(&crate::preset::resolved(values))?;
     let mut config = config_of(&p);
     if p.lambda == 0.0 {
         let rules = PlantScaling {
