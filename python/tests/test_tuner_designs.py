@@ -86,3 +86,23 @@ def test_the_recorded_tables_are_what_their_json_renders_to(identify_block):
     _page, js, _make = family._page(identify_block)
     json.loads(js.read_text())  # the JSON the report reads
     assert family.check_docs(identify_block) == 0
+
+
+def test_the_old_and_new_sets_follow_what_the_controller_fmu_can_select():
+    from keso_asmc.tuner.loop import Variable
+
+    def v(name, start=None):
+        return Variable(name, 0, "Enumeration", "parameter", "fixed", start)
+
+    # no preset and no design options: D1 as far as the variables reach, lambda computed per member
+    sets = family.default_sets({"lambda": v("lambda")})
+    assert sets["old"][1] == {} and sets["new"][1]["lambda"] == "sqrt(-a1)"
+    # the design options: D1 variable by variable, the lambda rule in the FMU
+    sets = family.default_sets({"uncertaintyEstimate": v("uncertaintyEstimate", "1"), "surfacePerMode": v("s")})
+    assert sets["new"][1] == family.D1
+    # a preset whose Default still holds today's values (the estimate starts at SlidingRate): D1 on top
+    sets = family.default_sets({"preset": v("preset"), "uncertaintyEstimate": v("uncertaintyEstimate", "1")})
+    assert sets["old"][1] == {"preset": "Legacy"} and sets["new"][1] == {"preset": "Default", **family.D1}
+    # a preset whose Default is the new design: the presets alone
+    sets = family.default_sets({"preset": v("preset"), "uncertaintyEstimate": v("uncertaintyEstimate", "2")})
+    assert sets["new"][1] == {"preset": "Default"}

@@ -109,6 +109,12 @@ def default_sets(controller_variables) -> dict:
     values against D1 set variable by variable (as far as the FMU's variables reach). A value
     "sqrt(-a1)" is replaced per member."""
     if "preset" in controller_variables:
+        estimate = controller_variables.get("uncertaintyEstimate")
+        if estimate is not None and str(estimate.start) in ("1", "SlidingRate"):
+            # this build's Default preset still holds today's values: D1 on top of it
+            return {"old": ("preset = Legacy", {"preset": "Legacy"}),
+                    "new": ("preset = Default with the design study's D1 set variable by variable (this FMU's "
+                            "Default is still today's values)", {"preset": "Default", **D1})}
         return {"old": ("preset = Legacy", {"preset": "Legacy"}),
                 "new": ("preset = Default", {"preset": "Default"})}
     if "uncertaintyEstimate" in controller_variables and "surfacePerMode" in controller_variables:
