@@ -11,10 +11,13 @@ Coulomb friction is a constant force (part of F) and not a switch; the amplitude
 until the velocity's excursion stays within `velocity_margin` of the drift speed, so the
 multisine never reverses the motion. Then a step is added to the command for the validation.
 
-The fit (`fit`): a state-variable-filter least-squares estimate (linear in a1, a2, b, F), then
-an output-error refinement (Gauss-Newton on a1, a2, b, F and the initial velocity and
-acceleration) of the model run in the same P loop with the same reference and excitation,
-discretized exactly for the zero-order-held command. Optionally with a first-order lag of the
+The fit (`fit`): a state-variable-filter least-squares estimate (linear in a1, a2, b, F and a
+position term a0 x), then an output-error refinement (Gauss-Newton on a1, a2, b, F, a0 and the
+initial velocity and acceleration) of the model run in the same P loop with the same reference and excitation,
+discretized exactly for the zero-order-held command. The position term takes a spring between
+the carriage and the frame (a force -k x: with leakage it enters the third-order equation as
+a2 k/m x, which a constant F cannot absorb over the span, and biased a2 and b without it); it is
+not part of eq. (4) and not in the parameter set. Optionally with a first-order lag of the
 motor's speed loop in front of b, known or fitted (motor_lag=None): eq. (2) is ω = K_a u, a real
 drive lags, and a lag of a few ms left out of the model biases a1 and b by tens of percent (it
 sits in the band that identifies them).
@@ -167,15 +170,16 @@ def expm(a: np.ndarray) -> np.ndarray:
     return e
 
 
-def continuous_model(a1: float, a2: float, b: float, motor_lag: float = 0.0):
+def continuous_model(a1: float, a2: float, b: float, motor_lag: float = 0.0, a0: float = 0.0):
     """(A, B_u, B_F) of eq. (5) for the state [x, x', x''] (plus ω/K_a when motor_lag > 0:
-    τ w' = u - w and b w in place of b u)."""
+    τ w' = u - w and b w in place of b u); a0 x: a force that grows with the position (a spring
+    to the frame, which eq. (4) lacks), fitted as a nuisance term like F."""
     if motor_lag > 0:
-        A = np.array([[0, 1, 0, 0], [0, 0, 1, 0], [0, a1, a2, b], [0, 0, 0, -1 / motor_lag]])
+        A = np.array([[0, 1, 0, 0], [0, 0, 1, 0], [a0, a1, a2, b], [0, 0, 0, -1 / motor_lag]])
         Bu = np.array([0, 0, 0, 1 / motor_lag])
         Bf = np.array([0, 0, 1, 0])
     else:
-        A = np.array([[0, 1, 0], [0, 0, 1], [0, a1, a2]], dtype=float)
+        A = np.array([[0, 1, 0], [0, 0, 1], [a0, a1, a2]], dtype=float)
         Bu = np.array([0, 0, b])
         Bf = np.array([0, 0, 1])
     return A.astype(float), Bu.astype(float), Bf.astype(float)
@@ -192,12 +196,12 @@ def discretize(A, Bu, Bf, h: float):
     return e[:n, :n], e[:n, n], e[:n, n + 1]
 
 
-def simulate_loop(theta, x_ref, exc, gain, h, y0, motor_lag=0.0, w0=0.0):
+def simulate_loop(theta, x_ref, exc, gain, h, y0, motor_lag=0.0, w0=0.0, a0=0.0):
     """The model in the P loop: u_k = gain (x_ref_k - x_k) + exc_k; returns x_k (the position
     before step k), as run_plant_loop records y_k. theta = (a1, a2, b, F, v0, acc0); w0 the
     lagged command at the start (with motor_lag)."""
     a1, a2, b, F, v0, acc0 = theta
-    Ad, Bd, Fd = discretize(*continuous_model(a1, a2, b, motor_lag), h)
+    Ad, Bd, Fd = discretize(*continuous_model(a1, a2, b, motor_lag, a0), h)
     n = len(Ad)
     # The loop closed on the discrete model, x_{k+1} = Acl x_k + Bd d_k + F Fd with the drive
     # d = gain x_ref + exc, solved in the closed loop's modes (a convolution instead of a
@@ -250,6 +254,7 @@ class Fit:
     initial: tuple  # the state-variable-filter estimate (a1, a2, b, F)
     amplitude: float  # the multisine rms that was used [V]
     motor_lag: float
+    a0: float = 0.0  # the position term's coefficient [1/s^3] (a spring to the frame), not part of eq. (4)
 
 
 def state_variable_filter(y, u, h, bandwidth):
@@ -327,18 +332,20 @@ def fit(y, u, x_ref, exc, gain, h, window, validation, amplitude=float("nan"),
     yf, uf, onef = state_variable_filter(y, u, h, filter_bandwidth)
     skip = i0 + int(round(0.1 / h))  # the filter's start transient (10 time constants)
     sl = slice(skip, i1)
-    reg = np.column_stack([yf[sl, 1], yf[sl, 2], uf[sl, 0], onef[sl, 0]])
-    initial, *_ = np.linalg.lstsq(reg, yf[sl, 3], rcond=None)
+    # The position term a0 x_f (a spring) is fitted beside F and dropped from the result.
+    reg = np.column_stack([yf[sl, 1], yf[sl, 2], uf[sl, 0], onef[sl, 0], yf[sl, 0]])
+    initial5, *_ = np.linalg.lstsq(reg, yf[sl, 3], rcond=None)
+    initial, a0_initial = initial5[:4], initial5[4]
     # 2. Output error in the P loop, from the filter's velocity and acceleration at i0.
     target = y[i0:i1]
     ref, ex = x_ref[i0:i1], exc[i0:i1]
-    theta0 = np.array([*initial, yf[i0, 1], yf[i0, 2]])
-    scale6 = np.maximum(np.abs(theta0), [1.0, 1.0, 1.0, 1e-3, 1e-3, 1e-2])
+    theta0 = np.array([*initial, yf[i0, 1], yf[i0, 2], a0_initial])
+    scale6 = np.maximum(np.abs(theta0), [1.0, 1.0, 1.0, 1e-3, 1e-3, 1e-2, 1.0])
 
     def run(th, r_, e_, lag=None):
         if lag is None:
-            lag = max(th[6], 0.0) if len(th) == 7 else motor_lag
-        return simulate_loop(th[:6], r_, e_, gain, h, y[i0], lag, lagged_command(u, i0, lag, h))
+            lag = max(th[7], 0.0) if len(th) == 8 else motor_lag
+        return simulate_loop(th[:6], r_, e_, gain, h, y[i0], lag, lagged_command(u, i0, lag, h), a0=th[6])
 
     if motor_lag is None:
         # The lag: a short fit at each lag of the grid, then all seven from the best.
@@ -367,7 +374,7 @@ def fit(y, u, x_ref, exc, gain, h, window, validation, amplitude=float("nan"),
                validation_vaf=validation_vaf, step_plant=e_val - e_val[0],
                step_model=e_model - e_model[0], initial=tuple(initial),
                amplitude=amplitude,
-               motor_lag=max(theta[6], 0.0) if len(theta) == 7 else motor_lag)
+               motor_lag=max(theta[7], 0.0) if len(theta) == 8 else motor_lag, a0=theta[6])
 
 
 def lagged_command(u, i0: int, lag: float, h: float) -> float:

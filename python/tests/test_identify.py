@@ -65,6 +65,21 @@ def test_a_known_third_order_model_with_a_motor_lag_is_recovered_exactly():
     assert fit.vaf > 99.9999 and fit.validation_vaf > 99.9999
 
 
+def test_a_spring_to_the_frame_is_fitted_as_a_position_term_and_left_out_of_the_model():
+    # The design family's spring (2e5 N/m on 800 kg with the calibrated leakage): the third
+    # derivative gets a2 k/m x, which eq. (4) has no room for; a1, a2, b still come out as they are.
+    true, a0 = (-16305.0, -84.6, 1728.3), -84.6 * 2e5 / 800
+    force, lag = 20.0, 3e-3
+
+    def plant(fmu, command, position, x_ref, exc, gain, h, start_values=None):
+        y = idf.simulate_loop((*true, force, 0.0, 0.0), x_ref, exc, gain, h, 0.0, lag, 0.0, a0=a0)
+        return {"y": y, "u": gain * (np.asarray(x_ref) - y) + exc, "y0": 0.0}
+
+    fit = idf.identify("synthetic", "u", "y", idf.Experiment(center=0.5), runner=plant)
+    for got, want in zip((fit.a1, fit.a2, fit.b, fit.a0, fit.motor_lag), (*true, a0, lag)):
+        assert close(got, want, 1e-4), (got, want)
+
+
 def test_the_multisine_has_its_rms_and_lines_only_in_the_band():
     h, n = 1e-3, 2000
     s = idf.multisine(n, h, (1.0, 30.0), 0.5)
