@@ -604,7 +604,7 @@ impl Controller {
 
         let command = self.limit(unlimited);
         let [x1, x2, x3] = self.observer.states();
-        let internal_ok = [
+        let internal_ok = all_finite([
             command,
             sliding,
             disturbance,
@@ -613,9 +613,7 @@ impl Controller {
             x3,
             self.adaptive.gain(),
             self.adaptive.desired_gain(),
-        ]
-        .iter()
-        .all(|v| v.is_finite());
+        ]);
         if !internal_ok {
             // Only extreme (valid but absurd) tunings overflow to Inf or NaN; never let one out
             // or keep it in a state: restart the estimates and adaptation from the last good
@@ -687,6 +685,8 @@ impl Controller {
 
     /// An internal value overflowed: re-seed everything dynamic from the last good measurement
     /// (the reference differentiator at the next good sample), hold the command, raise the fault.
+    #[cold]
+    #[inline(never)]
     fn recover_from_overflow(&mut self) -> f64 {
         self.seed(self.last_good_measurement);
         self.needs_reference_seed = true;
@@ -701,6 +701,8 @@ impl Controller {
 
     /// Fault path: hold the last command, keep the estimates finite by feeding the observer
     /// the last good measurement (or the new one when only the reference was bad).
+    #[cold]
+    #[inline(never)]
     fn hold(&mut self, measurement: Option<f64>) -> f64 {
         if !self.needs_seed {
             let y = measurement.unwrap_or(self.last_good_measurement);
@@ -813,6 +815,13 @@ impl Controller {
         };
         Ok(())
     }
+}
+
+/// Every value finite, tested without a branch per value: x - x is +0 for a finite x and NaN
+/// for an infinite or NaN one, and a sum of +0s is +0 (the check of every sample, so short).
+#[inline]
+fn all_finite<const N: usize>(values: [f64; N]) -> bool {
+    values.iter().fold(0.0, |sum, &v| sum + (v - v)) == 0.0
 }
 
 fn flag(value: bool) -> f64 {
