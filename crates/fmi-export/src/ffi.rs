@@ -97,10 +97,19 @@ impl<M: Model, S: Sink> Handle<M, S> {
     }
 
     /// A `logEvents` line, built only when it will be sent.
+    #[inline]
     pub fn event(&self, message: impl FnOnce() -> String) {
         if self.settings.wants(log::EVENTS) {
-            self.log(S::OK, log::EVENTS, &message());
+            self.send_event(message);
         }
+    }
+
+    /// [`Self::event`]'s message, built and sent out of line (the calls that log events, such
+    /// as every doStep, keep their usual path short).
+    #[cold]
+    #[inline(never)]
+    fn send_event(&self, message: impl FnOnce() -> String) {
+        self.log(S::OK, log::EVENTS, &message());
     }
 
     /// The status of a call that did not simply succeed, logged (the slow path of

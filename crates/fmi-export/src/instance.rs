@@ -210,6 +210,34 @@ fn float64_value(values: &Values, var: &Variable, time: f64) -> f64 {
     }
 }
 
+/// do_step's refusal of a step size.
+#[cold]
+#[inline(never)]
+fn step_size_failure(h: f64) -> Failure {
+    Failure::error(format!(
+        "communicationStepSize must be > 0 and finite (got {h})"
+    ))
+}
+
+/// do_step's refusal of a communication point other than the instance's time.
+#[cold]
+#[inline(never)]
+fn time_mismatch_failure(t: f64, time: f64) -> Failure {
+    Failure::error(format!(
+        "currentCommunicationPoint {t} does not match the FMU's time {time} \
+         (restore an FMU state to go back in time)"
+    ))
+}
+
+/// do_step's refusal of a step past stopTime.
+#[cold]
+#[inline(never)]
+fn past_stop_failure(t: f64, h: f64, end: f64, stop: f64) -> Failure {
+    Failure::error(format!(
+        "a step from {t} by {h} to {end} would compute past stopTime = {stop}"
+    ))
+}
+
 #[cold]
 #[inline(never)]
 fn illegal(call: &str, mode: &str) -> Failure {
@@ -486,39 +514,44 @@ impl<M: Model> Instance<M> {
     /// time is `t + h`; a Discard of the model takes an FMI 2.0 instance to stepFailed.
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
         self.expect(self.voc.do_step, &[Mode::StepMode])?;
-        if !(h > 0.0 && h.is_finite()) {
-            return Err(Failure::error(format!(
-                "communicationStepSize must be > 0 and finite (got {h})"
-            )));
+        // h > 0 and finite, t finite (NaN fails every comparison), in plain comparisons.
+        if !(h > 0.0 && h < f64::INFINITY) {
+            return Err(step_size_failure(h));
         }
         let c = &mut self.core;
-        let tol = TIME_TOLERANCE * c.time.abs().max(t.abs()).max(1.0);
-        if !t.is_finite() || (t - c.time).abs() > tol {
-            return Err(Failure::error(format!(
-                "currentCommunicationPoint {t} does not match the FMU's time {} \
-                 (restore an FMU state to go back in time)",
-                c.time
-            )));
+        if !(t.abs() < f64::INFINITY) {
+            return Err(time_mismatch_failure(t, c.time));
+        }
+        // The larger of |time|, |t| and 1 (no NaN here: t is finite, the time is a sum of
+        // finite communication points).
+        let larger = |a: f64, b: f64| if a > b { a } else { b };
+        let tol = TIME_TOLERANCE * larger(larger(c.time.abs(), t.abs()), 1.0);
+        if (t - c.time).abs() > tol {
+            return Err(time_mismatch_failure(t, c.time));
         }
         let end = t + h;
         if let Some(stop) = self.stop_time {
             if end > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
-                return Err(Failure::error(format!(
-                    "a step from {t} by {h} to {end} would compute past stopTime = {stop}"
-                )));
+                return Err(past_stop_failure(t, h, end, stop));
             }
         }
         let s = match c.model.do_step(&mut c.values, t, h) {
             Ok(s) => s,
-            Err(f) => {
-                if f.severity == Severity::Discard && self.voc.step_failed {
-                    self.halt = Some(Halt::StepFailed);
-                }
-                return Err(f);
-            }
+            Err(f) => return Err(self.step_refused(f)),
         };
         c.time = end;
         Ok(s)
+    }
+
+    /// A model's refusal of a step: a Discard takes an FMI 2.0 instance to stepFailed (out of
+    /// the per-step path, as the refusals' messages below).
+    #[cold]
+    #[inline(never)]
+    fn step_refused(&mut self, f: Failure) -> Failure {
+        if f.severity == Severity::Discard && self.voc.step_failed {
+            self.halt = Some(Halt::StepFailed);
+        }
+        f
     }
 
     pub fn terminate(&mut self) -> Outcome {
