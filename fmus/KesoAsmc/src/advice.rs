@@ -13,6 +13,7 @@ use crate::model::{
     DDDX_REF, DDX_REF, DX_REF, OBSERVE_ONLY, REFERENCE_SOURCE, SIGNAL_LIMIT, U, USE_KNOWN_STATE,
     U_APPLIED, X1_TRUE, X2_TRUE, X3_TRUE, X_REF, Y,
 };
+use crate::sampling::Said;
 
 /// The warning of a fault episode's first sample: which inputs are bad and what happens.
 #[cold]
@@ -66,14 +67,14 @@ pub(crate) fn advisor_limits(values: &Values) -> AdvisorLimits {
 }
 
 /// After the sample at `t` closing the interval `dt` (outputs written to `values`): the
-/// advisor's findings that start at it as warnings, through `say` (formatted only then).
+/// advisor's findings that start at it as warnings, to `said` (formatted only then).
 pub(crate) fn advise(
     advisor: &mut Advisor,
     values: &Values,
     c: &Controller,
     t: f64,
     dt: f64,
-    mut say: impl FnMut(String),
+    said: &mut Said,
 ) {
     if !values[ADVISOR_ENABLED] {
         return;
@@ -86,7 +87,7 @@ pub(crate) fn advise(
         driving: !values[OBSERVE_ONLY],
     };
     let limits = advisor_limits(values);
-    advisor.observe(c, &seen, &limits, |f| say(message(&f, c, &limits)));
+    advisor.observe(c, &seen, &limits, |f| said.warn(message(&f, c, &limits)));
 }
 
 /// A finding of the advisor as the warning that names the FMU variables to check (out of

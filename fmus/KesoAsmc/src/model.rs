@@ -14,7 +14,7 @@
 use fmi_export::clock::SampleClock;
 use fmi_export::model::{Model, ModelInfo, Values, Variable};
 use fmi_export::state::{StateReader, StateWriter};
-use fmi_export::status::{Failure, Outcome, Success, OK};
+use fmi_export::status::{Failure, Outcome, OK};
 use keso_control::advisor::Advisor;
 use keso_control::bandwidth::kalman_ratio_for_bandwidth;
 use keso_control::{
@@ -23,7 +23,7 @@ use keso_control::{
     SwitchingFunction, STATE_LEN,
 };
 
-use crate::sampling::{self, Timing};
+use crate::sampling::{self, Said, Timing};
 
 include!(concat!(env!("OUT_DIR"), "/KesoAsmc.rs"));
 
@@ -289,7 +289,8 @@ impl Model for KesoAsmcModel {
         let Some(c) = self.controller.as_deref_mut() else {
             return Err(Failure::error("the controller is not initialized"));
         };
-        let (handled, report) = sampling::step(
+        let mut said = Said::default();
+        sampling::step(
             c,
             &mut self.clock,
             &mut self.timing,
@@ -297,13 +298,12 @@ impl Model for KesoAsmcModel {
             values,
             t,
             h,
+            &mut said,
         )?;
-        match (handled, report.is_empty()) {
-            (None, true) => OK,
-            (Some(m), true) => Ok(Success::Handled(m.into())),
-            // A warning carries the handled messages along (one message, as before).
-            (Some(m), false) => Ok(Success::Warning(format!("{m}\n{report}").into())),
-            (None, false) => Ok(Success::Warning(report.into())),
+        if said.is_quiet() {
+            OK
+        } else {
+            Ok(said.into_success())
         }
     }
 

@@ -6,7 +6,7 @@
 
 use fmi_export::clock::{SampleClock, SAMPLE_TOLERANCE};
 use fmi_export::model::Values;
-use fmi_export::status::Failure;
+use fmi_export::status::{Failure, Success};
 use keso_control::advisor::Advisor;
 use keso_control::{Controller, Measurement, Reference};
 
@@ -183,12 +183,62 @@ fn bandwidth_message(name: &str, configured: f64, used: f64, dt: f64) -> String 
     }
 }
 
+/// What a doStep says besides its outputs: the handled conditions' messages (a step other
+/// than Ts, a bandwidth lowered for it: done as documented, logged at OK) and the warnings,
+/// one per line. Both empty on a usual step, which then builds no message and moves no
+/// strings around (the per-step path stays short: see [`step`]).
+#[derive(Debug, Default)]
+pub(crate) struct Said {
+    pub(crate) handled: Option<String>,
+    pub(crate) warnings: String,
+}
+
+impl Said {
+    /// Nothing to log.
+    #[inline]
+    pub(crate) fn is_quiet(&self) -> bool {
+        self.handled.is_none() && self.warnings.is_empty()
+    }
+
+    /// Add a warning (a line of its own).
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn warn(&mut self, m: String) {
+        if !self.warnings.is_empty() {
+            self.warnings.push('\n');
+        }
+        self.warnings.push_str(&m);
+    }
+
+    /// Add a handled condition's message (a line of its own).
+    #[cold]
+    #[inline(never)]
+    fn handle(&mut self, m: String) {
+        self.handled = Some(match self.handled.take() {
+            Some(step) => format!("{step}\n{m}"),
+            None => m,
+        });
+    }
+
+    /// The step's success status with what was said: a warning carries the handled messages
+    /// along (one message); handled messages alone are [`Success::Handled`].
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn into_success(self) -> Success {
+        match (self.handled, self.warnings.is_empty()) {
+            (None, true) => Success::Ok,
+            (Some(m), true) => Success::Handled(m.into()),
+            (Some(m), false) => Success::Warning(format!("{m}\n{}", self.warnings).into()),
+            (None, false) => Success::Warning(self.warnings.into()),
+        }
+    }
+}
+
 /// One doStep from `t` over `h` on the running controller `c`: refuses a step too long to
 /// run or to discretize for (nothing changed), re-discretizes the controller for the
 /// interval its sample closes, runs that sample (at most one) with the inputs in `values`,
-/// writes the outputs and lets the advisor look at it. Returns the handled conditions' message
-/// (a step other than Ts, a bandwidth lowered for it: done as documented, logged at OK) and
-/// the warnings to log, one per line (empty: none).
+/// writes the outputs and lets the advisor look at it. What the step has to say (the handled
+/// conditions' messages, logged at OK, and the warnings) goes to `said`.
 pub(crate) fn step(
     c: &mut Controller,
     clock: &mut SampleClock,
@@ -197,7 +247,8 @@ pub(crate) fn step(
     values: &mut Values,
     t: f64,
     h: f64,
-) -> Result<(Option<String>, String), Failure> {
+    said: &mut Said,
+) -> Result<(), Failure> {
     let end = t + h;
     let measurement = Measurement {
         y: values[Y],
@@ -247,21 +298,16 @@ pub(crate) fn step(
     // Handled conditions: a step other than Ts, and a bandwidth lowered for it, are done
     // exactly as the communication-step page documents, so their messages are logged at OK
     // (`logHandledConditions`); the advisor's findings and a fault stay warnings.
-    let mut handled = timing.report_step(h);
-    let counted = handled.is_some();
-    let mut report = String::new();
-    let mut say = |m: String| {
-        if !report.is_empty() {
-            report.push('\n');
+    let counted = match timing.report_step(h) {
+        Some(m) => {
+            said.handle(m);
+            true
         }
-        report.push_str(&m);
+        None => false,
     };
     if rediscretized {
         if let Some(m) = report_bandwidths(c, timing, counted) {
-            handled = Some(match handled {
-                Some(step) => format!("{step}\n{m}"),
-                None => m,
-            });
+            said.handle(m);
         }
         write_calculated(values, c);
     }
@@ -276,7 +322,7 @@ pub(crate) fn step(
         fault_began = !before && c.diagnostics().fault;
         timing.last_sample = tk;
         write_outputs(values, &c.diagnostics());
-        advice::advise(advisor, values, c, tk, dt, &mut say);
+        advice::advise(advisor, values, c, tk, dt, said);
     }
     if whole {
         // The next step, should it be shorter than Ts, samples from its start on.
@@ -286,9 +332,9 @@ pub(crate) fn step(
     }
     if fault_began {
         // Once per fault episode (the flag's rising edge), not at every bad sample.
-        say(advice::fault_message(values));
+        said.warn(advice::fault_message(values));
     }
-    Ok((handled, report))
+    Ok(())
 }
 
 /// The step refused as too long to run: the Discard's message.

@@ -4,6 +4,7 @@ use crate::sampling::{MAX_FOLLOWED_STEP, MAX_SAMPLES_PER_STEP, STEP_CHANGES_REPO
 use fmi_export::clock::SAMPLE_TOLERANCE;
 use fmi_export::instance::Instance;
 use fmi_export::model::{Causality, Start, Variability};
+use fmi_export::status::Success;
 use keso_control::advisor::AdvisorLimits;
 use keso_control::{Measurement, Reference};
 
