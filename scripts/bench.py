@@ -308,10 +308,29 @@ def header(d: dict, what: str) -> str:
             "absolute times differ from machine to machine, the ratios much less.\n")
 
 
+def net_of_clock(loop: dict) -> dict:
+    """A closed-loop record with the clock's own cost taken off each FMU's doStep: timing.c
+    times each doStep between two clock reads, so each time holds that cost once, and it times
+    an empty pair of reads at every step of the same loop ("timer"). A record from before the
+    timer was measured has none and is returned as it is."""
+    if "timer" not in loop:
+        return loop
+    return {k: v - loop["timer"] if k in ("controller", "plant", "reference") else v for k, v in loop.items()}
+
+
+def clock_note(loop: dict) -> str:
+    if "timer" not in loop:
+        return ""
+    return (f" The closed-loop doStep times are less the clock's own cost ({fmt_time(loop['timer'])}: "
+            "the loop times an empty pair of clock reads at every step, as each doStep is timed), "
+            "which a criterion sample does not contain either.")
+
+
 def render_fmi(d: dict) -> str:
     m, c = d["calls"]["minimal"], d["calls"]["controller"]
     floor = m["doStep"]
-    dp, rk = d["loop"]["default"], d["loop"]["rk4"]
+    dp, rk = net_of_clock(d["loop"]["default"]), net_of_clock(d["loop"]["rk4"])
+    timed = "timer" in dp
     rows = []
 
     def row(what, key, ns, minimal=None):
@@ -330,7 +349,8 @@ def render_fmi(d: dict) -> str:
         t, ok = target_cells("closed_loop_step", closed / sample)
         if "criterion_from" in d:  # the sample was timed in another run, under another load
             ok = "not judged (the sample is from another run)"
-        rows.append(f"| KesoAsmc `fmi3DoStep` in the closed loop (`timing.c` `loop`, {fmt_time(closed)}) / one "
+        clock = f" less the clock's own {fmt_time(dp['timer'])}" if timed else ""
+        rows.append(f"| KesoAsmc `fmi3DoStep` in the closed loop (`timing.c` `loop`, {fmt_time(closed)}{clock}) / one "
                     f"controller sample (criterion, {fmt_time(sample)}), same run | {t} | "
                     f"{closed / sample:.2f}× the sample | {closed / floor:.1f}× | {ok} |")
     row("KesoAsmc `fmi3SetFloat64` (1 value) / minimal C's", "set1", c["set1"], m["set1"])
@@ -357,7 +377,7 @@ def render_fmi(d: dict) -> str:
             "is timed inside the closed loop of the three FMI 3.0 FMUs with a bare C master "
             "(`benches/abi/timing.c` `loop`: KESO-ASMC, measurement noise, "
             "the docs' order), since its cost depends on the motion; the controller with its inputs held "
-            f"(`calls`). Medians of {REPEATS} runs (RK4: 3).\n")
+            f"(`calls`). Medians of {REPEATS} runs (RK4: 3).{clock_note(dp)}\n")
 
 
 def render_throughput(d: dict) -> str:

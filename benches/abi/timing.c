@@ -12,7 +12,11 @@
          STEPS samples of the closed loop in the docs' order (controller, plant, reference; h =
          1 ms; the controller with supplied reference derivatives, the plant with measurement
          noise and the integrator item INTEGRATOR); prints the wall time per step of each FMU's
-         doStep, of the whole loop, and the plant's final x. */
+         doStep, of the whole loop, and the plant's final x. Each doStep is timed between two
+         clock reads, so each of its times holds the clock's own cost once (the end of one read
+         and the start of the next: tens of ns on a virtual machine, a large share of the
+         controller's step); the loop also times an empty pair of reads at every step and
+         prints it ("timer"), for the caller to subtract. */
 #define _GNU_SOURCE
 #include <dlfcn.h>
 #include <stdbool.h>
@@ -142,7 +146,7 @@ static int loop(char **v) {
     check(all[k]->exit(all[k]->i), "exit");
   }
   bool a, b, e;
-  double last, in[5], u, h = 1e-3, tc = 0, tp = 0, tr = 0, t0, t1, start = now();
+  double last, in[5], u, h = 1e-3, tc = 0, tp = 0, tr = 0, tz = 0, t0, t1, start = now();
   for (long k = 0; k < steps; k++) {
     double t = k * h;
     ref.getf(ref.i, r_out, 4, in, 4);
@@ -159,12 +163,14 @@ static int loop(char **v) {
     t1 = now();
     tp += t1 - t0;
     check(ref.step(ref.i, t, h, true, &a, &b, &e, &last), "reference doStep");
-    tr += now() - t1;
+    t0 = now();
+    tr += t0 - t1;
+    tz += now() - t0; /* the clock's own cost, as it sits in each doStep's interval */
   }
   double total = now() - start, x;
   plant.getf(plant.i, &p_y, 1, &x, 1);
-  printf("controller %.2f plant %.2f reference %.2f loop %.2f y_end %.9f\n", tc / steps * 1e9, tp / steps * 1e9,
-         tr / steps * 1e9, total / steps * 1e9, x);
+  printf("controller %.2f plant %.2f reference %.2f timer %.2f loop %.2f y_end %.9f\n", tc / steps * 1e9,
+         tp / steps * 1e9, tr / steps * 1e9, tz / steps * 1e9, total / steps * 1e9, x);
   for (int k = 0; k < 3; k++) all[k]->free(all[k]->i);
   return 0;
 }
