@@ -489,12 +489,52 @@ impl Controller {
         }
     }
 
+    #[cold]
+    #[inline(never)]
     fn seed(&mut self, measurement: f64) {
         self.observer.seed(measurement);
         if let Some(prefilter) = &mut self.prefilter {
             prefilter.seed(measurement);
         }
         self.last_good_measurement = measurement;
+    }
+
+    /// The reference differentiator started at the reference at rest (after a reset or a fault).
+    #[cold]
+    #[inline(never)]
+    fn seed_reference(&mut self, position: f64) {
+        self.reference_differentiator.seed(position);
+        self.needs_reference_seed = false;
+    }
+
+    /// The baselines and variants of [`Self::step`] out of line: the per-sample code of the
+    /// product's law (KESO-ASMC with the sliding-rate estimate) stays compact in the
+    /// instruction cache, which a closed loop's other FMUs evict between two samples.
+    #[inline(never)]
+    fn pid_command(&mut self, error: f64) -> f64 {
+        self.pid.command(error)
+    }
+
+    /// See [`Self::pid_command`].
+    #[inline(never)]
+    fn pid_integrate(&mut self, unlimited: f64, applied: f64) {
+        self.pid.integrate(unlimited, applied);
+    }
+
+    /// The adaptation of the gain from the disturbance estimate, [`UncertaintyEstimate::Larger`]
+    /// with the sliding rate as well (see [`Self::pid_command`]): the previous sample's d_hat is
+    /// the last diagnostics' (exported with the state); after a fault or reset the gain pairs
+    /// nothing anyway.
+    #[inline(never)]
+    fn update_gain_from_disturbance(&mut self, larger: bool, sliding: f64, disturbance: f64) {
+        let previous = self.diagnostics.disturbance_estimate;
+        if larger {
+            self.adaptive
+                .update_from_both(sliding, disturbance, previous);
+        } else {
+            self.adaptive
+                .update_from_disturbance(sliding, disturbance, previous);
+        }
     }
 
     fn current_gain(&self) -> f64 {
@@ -533,8 +573,7 @@ impl Controller {
         // After a reset, or when the reference may have jumped while it was unusable, the
         // differentiator starts at the reference at rest rather than chasing a step.
         if self.needs_reference_seed || self.diagnostics.fault {
-            self.reference_differentiator.seed(reference.position);
-            self.needs_reference_seed = false;
+            self.seed_reference(reference.position);
         }
 
         let filtered = match &mut self.prefilter {
@@ -559,7 +598,7 @@ impl Controller {
         let sliding = self.surface.sliding_variable(error);
 
         let (unlimited, equivalent) = match self.config.controller {
-            ControllerKind::Pid => (self.pid.command(reference.position - input.y), 0.0),
+            ControllerKind::Pid => (self.pid_command(reference.position - input.y), 0.0),
             kind => {
                 let reference_term = self.surface.reference_term(velocity, acceleration, jerk);
                 let model_term = self.surface.model_term(states);
@@ -573,20 +612,12 @@ impl Controller {
                             &self.config.switching,
                             self.config.adaptation.literal_desired_gain,
                         ),
-                        // The previous sample's d_hat is the last diagnostics' (exported with
-                        // the state); after a fault or reset the gain pairs nothing anyway.
                         UncertaintyEstimate::DisturbanceLag => {
-                            self.adaptive.update_from_disturbance(
-                                sliding,
-                                disturbance,
-                                self.diagnostics.disturbance_estimate,
-                            )
+                            self.update_gain_from_disturbance(false, sliding, disturbance)
                         }
-                        UncertaintyEstimate::Larger => self.adaptive.update_from_both(
-                            sliding,
-                            disturbance,
-                            self.diagnostics.disturbance_estimate,
-                        ),
+                        UncertaintyEstimate::Larger => {
+                            self.update_gain_from_disturbance(true, sliding, disturbance)
+                        }
                     }
                     self.adaptive.gain()
                 } else {
@@ -621,7 +652,7 @@ impl Controller {
             return self.recover_from_overflow();
         }
         match self.config.controller {
-            ControllerKind::Pid => self.pid.integrate(unlimited, command),
+            ControllerKind::Pid => self.pid_integrate(unlimited, command),
             ControllerKind::AdaptiveSmc => self
                 .adaptive
                 .record_action(self.surface.delivered_switching(equivalent, command)),
