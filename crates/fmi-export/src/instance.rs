@@ -514,12 +514,13 @@ impl<M: Model> Instance<M> {
     /// time is `t + h`; a Discard of the model takes an FMI 2.0 instance to stepFailed.
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
         self.expect(self.voc.do_step, &[Mode::StepMode])?;
-        // h > 0 and finite, t finite (NaN fails every comparison), in plain comparisons.
-        if !(h > 0.0 && h < f64::INFINITY) {
+        // h > 0 and finite, t finite (NaN fails every comparison), in two plain comparisons
+        // each (`h < INFINITY` or `is_finite` become a longer test of the bits).
+        if !(h > 0.0 && h <= f64::MAX) {
             return Err(step_size_failure(h));
         }
         let c = &mut self.core;
-        if !(t.abs() < f64::INFINITY) {
+        if !(t.abs() <= f64::MAX) {
             return Err(time_mismatch_failure(t, c.time));
         }
         // The larger of |time|, |t| and 1 (no NaN here: t is finite, the time is a sum of

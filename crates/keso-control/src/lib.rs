@@ -547,7 +547,9 @@ impl Controller {
 
     #[inline]
     fn usable(&self, value: f64) -> bool {
-        value.is_finite() && value.abs() <= self.config.signal_limit
+        // signal_limit is finite (validated with the configuration), so this one comparison
+        // also refuses an infinite or NaN value.
+        value.abs() <= self.config.signal_limit
     }
 
     /// One sample: returns the command u_k [V] to hold until the next sample.
