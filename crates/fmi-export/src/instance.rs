@@ -210,6 +210,12 @@ fn float64_value(values: &Values, var: &Variable, time: f64) -> f64 {
     }
 }
 
+/// `x` is finite, in one comparison (`is_finite` is a longer test of the bits).
+#[inline(always)]
+fn finite(x: f64) -> bool {
+    x.abs() <= f64::MAX
+}
+
 /// do_step's refusal of a step size.
 #[cold]
 #[inline(never)]
@@ -520,7 +526,7 @@ impl<M: Model> Instance<M> {
             return Err(step_size_failure(h));
         }
         let c = &mut self.core;
-        if !(t.abs() <= f64::MAX) {
+        if !finite(t) {
             return Err(time_mismatch_failure(t, c.time));
         }
         // The larger of |time|, |t| and 1 (no NaN here: t is finite, the time is a sum of

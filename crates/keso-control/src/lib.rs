@@ -850,11 +850,14 @@ impl Controller {
     }
 }
 
-/// Every value finite, tested without a branch per value: x - x is +0 for a finite x and NaN
-/// for an infinite or NaN one, and a sum of +0s is +0 (the check of every sample, so short).
+/// Every value finite, tested without a branch per value and in one comparison each (|x| <=
+/// f64::MAX fails for an infinite or NaN x; `is_finite` is a longer test of the bits): the
+/// check of every sample, so short.
 #[inline]
 fn all_finite<const N: usize>(values: [f64; N]) -> bool {
-    values.iter().fold(0.0, |sum, &v| sum + (v - v)) == 0.0
+    values
+        .iter()
+        .fold(true, |all, v| all & (v.abs() <= f64::MAX))
 }
 
 fn flag(value: bool) -> f64 {

@@ -239,6 +239,9 @@ impl Said {
 /// interval its sample closes, runs that sample (at most one) with the inputs in `values`,
 /// writes the outputs and lets the advisor look at it. What the step has to say (the handled
 /// conditions' messages, logged at OK, and the warnings) goes to `said`.
+// The model's parts the step changes, each by itself (the controller is borrowed out of the
+// model's Option), and the step's own arguments.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn step(
     c: &mut Controller,
     clock: &mut SampleClock,
