@@ -189,8 +189,8 @@ fn bandwidth_message(name: &str, configured: f64, used: f64, dt: f64) -> String 
 /// strings around (the per-step path stays short: see [`step`]).
 #[derive(Debug, Default)]
 pub(crate) struct Said {
-    pub(crate) handled: Option<String>,
-    pub(crate) warnings: String,
+    handled: Option<String>,
+    warnings: String,
 }
 
 impl Said {
