@@ -489,12 +489,52 @@ impl Controller {
         }
     }
 
+    #[cold]
+    #[inline(never)]
     fn seed(&mut self, measurement: f64) {
         self.observer.seed(measurement);
         if let Some(prefilter) = &mut self.prefilter {
             prefilter.seed(measurement);
         }
         self.last_good_measurement = measurement;
+    }
+
+    /// The reference differentiator started at the reference at rest (after a reset or a fault).
+    #[cold]
+    #[inline(never)]
+    fn seed_reference(&mut self, position: f64) {
+        self.reference_differentiator.seed(position);
+        self.needs_reference_seed = false;
+    }
+
+    /// The baselines and variants of [`Self::step`] out of line: the per-sample code of the
+    /// product's law (KESO-ASMC with the sliding-rate estimate) stays compact in the
+    /// instruction cache, which a closed loop's other FMUs evict between two samples.
+    #[inline(never)]
+    fn pid_command(&mut self, error: f64) -> f64 {
+        self.pid.command(error)
+    }
+
+    /// See [`Self::pid_command`].
+    #[inline(never)]
+    fn pid_integrate(&mut self, unlimited: f64, applied: f64) {
+        self.pid.integrate(unlimited, applied);
+    }
+
+    /// The adaptation of the gain from the disturbance estimate, [`UncertaintyEstimate::Larger`]
+    /// with the sliding rate as well (see [`Self::pid_command`]): the previous sample's d_hat is
+    /// the last diagnostics' (exported with the state); after a fault or reset the gain pairs
+    /// nothing anyway.
+    #[inline(never)]
+    fn update_gain_from_disturbance(&mut self, larger: bool, sliding: f64, disturbance: f64) {
+        let previous = self.diagnostics.disturbance_estimate;
+        if larger {
+            self.adaptive
+                .update_from_both(sliding, disturbance, previous);
+        } else {
+            self.adaptive
+                .update_from_disturbance(sliding, disturbance, previous);
+        }
     }
 
     fn current_gain(&self) -> f64 {
@@ -507,7 +547,9 @@ impl Controller {
 
     #[inline]
     fn usable(&self, value: f64) -> bool {
-        value.is_finite() && value.abs() <= self.config.signal_limit
+        // signal_limit is finite (validated with the configuration), so this one comparison
+        // also refuses an infinite or NaN value.
+        value.abs() <= self.config.signal_limit
     }
 
     /// One sample: returns the command u_k [V] to hold until the next sample.
@@ -533,8 +575,7 @@ impl Controller {
         // After a reset, or when the reference may have jumped while it was unusable, the
         // differentiator starts at the reference at rest rather than chasing a step.
         if self.needs_reference_seed || self.diagnostics.fault {
-            self.reference_differentiator.seed(reference.position);
-            self.needs_reference_seed = false;
+            self.seed_reference(reference.position);
         }
 
         let filtered = match &mut self.prefilter {
@@ -559,7 +600,7 @@ impl Controller {
         let sliding = self.surface.sliding_variable(error);
 
         let (unlimited, equivalent) = match self.config.controller {
-            ControllerKind::Pid => (self.pid.command(reference.position - input.y), 0.0),
+            ControllerKind::Pid => (self.pid_command(reference.position - input.y), 0.0),
             kind => {
                 let reference_term = self.surface.reference_term(velocity, acceleration, jerk);
                 let model_term = self.surface.model_term(states);
@@ -573,20 +614,12 @@ impl Controller {
                             &self.config.switching,
                             self.config.adaptation.literal_desired_gain,
                         ),
-                        // The previous sample's d_hat is the last diagnostics' (exported with
-                        // the state); after a fault or reset the gain pairs nothing anyway.
                         UncertaintyEstimate::DisturbanceLag => {
-                            self.adaptive.update_from_disturbance(
-                                sliding,
-                                disturbance,
-                                self.diagnostics.disturbance_estimate,
-                            )
+                            self.update_gain_from_disturbance(false, sliding, disturbance)
                         }
-                        UncertaintyEstimate::Larger => self.adaptive.update_from_both(
-                            sliding,
-                            disturbance,
-                            self.diagnostics.disturbance_estimate,
-                        ),
+                        UncertaintyEstimate::Larger => {
+                            self.update_gain_from_disturbance(true, sliding, disturbance)
+                        }
                     }
                     self.adaptive.gain()
                 } else {
@@ -604,7 +637,7 @@ impl Controller {
 
         let command = self.limit(unlimited);
         let [x1, x2, x3] = self.observer.states();
-        let internal_ok = [
+        let internal_ok = all_finite([
             command,
             sliding,
             disturbance,
@@ -613,9 +646,7 @@ impl Controller {
             x3,
             self.adaptive.gain(),
             self.adaptive.desired_gain(),
-        ]
-        .iter()
-        .all(|v| v.is_finite());
+        ]);
         if !internal_ok {
             // Only extreme (valid but absurd) tunings overflow to Inf or NaN; never let one out
             // or keep it in a state: restart the estimates and adaptation from the last good
@@ -623,7 +654,7 @@ impl Controller {
             return self.recover_from_overflow();
         }
         match self.config.controller {
-            ControllerKind::Pid => self.pid.integrate(unlimited, command),
+            ControllerKind::Pid => self.pid_integrate(unlimited, command),
             ControllerKind::AdaptiveSmc => self
                 .adaptive
                 .record_action(self.surface.delivered_switching(equivalent, command)),
@@ -687,6 +718,8 @@ impl Controller {
 
     /// An internal value overflowed: re-seed everything dynamic from the last good measurement
     /// (the reference differentiator at the next good sample), hold the command, raise the fault.
+    #[cold]
+    #[inline(never)]
     fn recover_from_overflow(&mut self) -> f64 {
         self.seed(self.last_good_measurement);
         self.needs_reference_seed = true;
@@ -701,6 +734,8 @@ impl Controller {
 
     /// Fault path: hold the last command, keep the estimates finite by feeding the observer
     /// the last good measurement (or the new one when only the reference was bad).
+    #[cold]
+    #[inline(never)]
     fn hold(&mut self, measurement: Option<f64>) -> f64 {
         if !self.needs_seed {
             let y = measurement.unwrap_or(self.last_good_measurement);
@@ -813,6 +848,16 @@ impl Controller {
         };
         Ok(())
     }
+}
+
+/// Every value finite, tested without a branch per value and in one comparison each (|x| <=
+/// f64::MAX fails for an infinite or NaN x; `is_finite` is a longer test of the bits): the
+/// check of every sample, so short.
+#[inline]
+fn all_finite<const N: usize>(values: [f64; N]) -> bool {
+    values
+        .iter()
+        .fold(true, |all, v| all & (v.abs() <= f64::MAX))
 }
 
 fn flag(value: bool) -> f64 {
