@@ -178,10 +178,12 @@ def test_libcosim_opens_the_ssp_and_runs_it_bitwise_like_the_jacobi_fmpy_master(
 
 
 def test_a_parameter_edited_in_the_ssp_reaches_the_fmu_in_libcosim(cosim, vrs, tmp_path, ssd, jacobi2):
-    """lambda (controller) set to 1.5 x its default in the SSD: libcosim's run equals the Jacobi
-    master given the same value, and differs from the default run."""
+    """surfacePerMode (controller; the default lambda = 0 takes the sliding surface from the
+    nominal model, lambda = surfacePerMode sqrt(-a1)) set to 1.5 x its default in the SSD:
+    libcosim's run equals the Jacobi master given the same value, and differs from the default
+    run."""
     ssd = copy.deepcopy(ssd)
-    p = ssd.find(".//ssd:Component[@name='controller']//ssv:Parameter[@name='lambda']/ssv:Real", NS)
+    p = ssd.find(".//ssd:Component[@name='controller']//ssv:Parameter[@name='surfacePerMode']/ssv:Real", NS)
     new = 1.5 * float(p.get("value"))
     p.set("value", repr(new))
     edited = tmp_path / "edited.ssp"
@@ -191,8 +193,8 @@ def test_a_parameter_edited_in_the_ssp_reaches_the_fmu_in_libcosim(cosim, vrs, t
             dst.writestr(name, data)
     ex = cosim.CosimExecution.CosimExecution.from_ssp_file(str(edited))
     rows, observer, index = run_libcosim(cosim, ex, vrs[2])
-    assert observer.last_real_values(index["controller"], [vrs[2]["controller"]["lambda"]]) == [new]
-    expected = jacobi(tmp_path, 2, start_values={"controller": {"lambda": new}})
+    assert observer.last_real_values(index["controller"], [vrs[2]["controller"]["surfacePerMode"]]) == [new]
+    expected = jacobi(tmp_path, 2, start_values={"controller": {"surfacePerMode": new}})
     assert np.array_equal(rows, expected)
     assert not np.array_equal(rows, jacobi2)
 

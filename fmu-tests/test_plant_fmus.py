@@ -17,6 +17,7 @@ from lxml import etree
 
 import fmpy
 
+from keso_asmc.paper.experiments import pressure_swaps
 from keso_asmc.testing.plant import TS, PLANT_OUTPUTS, start, drive
 
 NEW_FMUS = ["EhaPlant", "TrapezoidReference"]
@@ -277,7 +278,7 @@ def test_the_three_fmus_in_a_closed_loop_track_one_cycle(packaged, new_slave):
     Measured on the long-rope plant (the default when this test was written): max |x - x_ref| =
     5.0 mm (at the rope pick-up and landing, where the moving mass jumps between 200 and 1300
     kg), RMS 0.97 mm, 2.4 mm in the last 0.5 s, |u| <= 14.4 V (limit 15 V); the bounds below
-    leave 50 % margin on those, more on the calibrated default (max 1.83 mm, |u| <= 13.1 V); an open loop or a
+    leave 50 % margin on those, more on the calibrated default (max 0.67 mm with the defaults); an open loop or a
     one-sample mix-up in the coupling would miss them by orders of magnitude (the reference
     moves 1 m at 0.667 m/s)."""
     rv, cv, pv = (packaged(n).vr for n in ("TrapezoidReference", "KesoAsmc", "EhaPlant"))
@@ -302,9 +303,13 @@ def test_the_three_fmus_in_a_closed_loop_track_one_cycle(packaged, new_slave):
     assert np.max(np.abs(err[-500:])) < 3.6e-3  # back at the bottom, settling
     assert np.max(np.abs(u_all)) <= 15.0
     # The load pressure changes sign where the net force on the piston does: on the calibrated
-    # plant (the 500 kg carriage counterweights the 800 kg load) 8 times in this cycle (2 on the
-    # long-rope plant: the rope's pick-up and the landing).
-    assert np.count_nonzero(np.diff(np.sign(p_l)) != 0) == 8
+    # plant (the 500 kg carriage counterweights the 800 kg load) the chambers swap 4 times in
+    # this cycle (the main job's IV.C finds 8 in cycles 3-4; 2 on the long-rope plant: the
+    # rope's pick-up and the landing). A swap counts once p_L passes +-0.1 MPa (the main job's
+    # keso_asmc.paper.experiments.pressure_swaps): with the default sgn switching p_L chatters
+    # around each crossing (24 raw sign changes; 8 with the Legacy preset's layer).
+    t = np.arange(n) * TS
+    assert pressure_swaps({"p_L": p_l, "t": t}) == pytest.approx([0.577, 3.077, 3.584, 4.741], abs=0.05)
 
 
 def advised_closed_loop(packaged, new_slave, seconds, sign=1.0):

@@ -24,11 +24,17 @@ def starts() -> dict:
     for name in ("KesoAsmc", "EhaPlant", "TrapezoidReference"):
         d = tomllib.loads((ROOT / "fmus" / name / f"{name}.toml").read_text())
         out[name] = {v["name"]: v.get("start") for v in d["variables"]}
+    out["core"] = dict(CORE_DEFAULTS)
     return out
 
 
+# The control core's defaults (keso_control::ControllerConfig::default()) are KesoAsmc's `Legacy`
+# preset (fmus/KesoAsmc/src/preset.rs LEGACY; its test legacy_gives_the_control_cores_defaults
+# checks that they agree), not the FMU's start values: the pages on the core quote these.
+CORE_DEFAULTS = {"boundaryLayer": 0.5, "lambda": 40.0, "w_ref": 500.0, "u_max": 15.0, "du_max": 1e4}
+
 # (page, template, ((fmu, variable, scale), ...)): the value on the page is start * scale.
-K, P, R = "KesoAsmc", "EhaPlant", "TrapezoidReference"
+K, P, R, C = "KesoAsmc", "EhaPlant", "TrapezoidReference", "core"
 MS, MM, US = 1e3, 1e3, 1e6
 PHRASES = [
     ("faq.md", "stays at its limit `u_max` ({} V)", ((K, "u_max", 1),)),
@@ -50,14 +56,15 @@ PHRASES = [
     ("guide/connect-your-plant.md", "| `K_a` | motor speed-loop gain | rad/(s·V) | {} |", ((K, "K_a", 1),)),
     ("guide/connect-your-plant.md", "| `Ts` | the sample period ({} ms);", ((K, "Ts", MS),)),
     ("guide/connect-your-plant.md", "the command limit, V ({} by default)", ((K, "u_max", 1),)),
-    ("guide/diagnostics.md", "inside ±`boundaryLayer` ({} m/s²)", ((K, "boundaryLayer", 1),)),
+    ("guide/diagnostics.md", "inside ±{} m/s² (the `Legacy` preset's `boundaryLayer`)", ((C, "boundaryLayer", 1),)),
     ("guide/diagnostics.md", "near k_min = {}, rising", ((K, "k_min", 1),)),
     ("guide/diagnostics.md", "stuck at `k_max` ({}):", ((K, "k_max", 1),)),
     ("guide/diagnostics.md", "`advisorGainTime` (default {} s)", ((K, "advisorGainTime", 1),)),
     ("guide/diagnostics.md", "`advisorFraction` (default {}) of the last second", ((K, "advisorFraction", 1),)),
     ("guide/diagnostics.md", "`advisorStroke` (default {} m)", ((K, "advisorStroke", 1),)),
     ("guide/diagnostics.md", "`advisorObserverError` (default {} mm)", ((K, "advisorObserverError", MM),)),
-    ("guide/diagnostics.md", "the layer is `boundaryLayer` = {} m/s².)", ((K, "boundaryLayer", 1),)),
+    ("guide/diagnostics.md", "the layer is the `Legacy` preset's `boundaryLayer` = {} m/s²; the default sgn keeps ŝ "
+     "chattering inside it.)", ((C, "boundaryLayer", 1),)),
     ("guide/glossary.md", "`boundaryLayer` = {} m/s² by default", ((K, "boundaryLayer", 1),)),
     ("guide/glossary.md", "all poles at −ω0 (`w0` = {} rad/s by default)", ((K, "w0", 1),)),
     ("guide/glossary.md", "`Ts` = {} ms by default", ((K, "Ts", MS),)),
@@ -69,13 +76,13 @@ PHRASES = [
      ((K, "lambda", 1), (K, "w_ref", 1), (K, "R", 1), (K, "boundaryLayer", 1))),
     ("guide/tuning.md", "`k_min` = {} is the floor of the adaptive gain", ((K, "k_min", 1),)),
     ("guide/tuning.md", "tracking differentiator of bandwidth `w_s` = {} rad/s.", ((K, "w_s", 1),)),
-    ("guide/tuning.md", "- `boundaryLayer` ({} m/s²) replaces sgn", ((K, "boundaryLayer", 1),)),
+    ("guide/tuning.md", "- `boundaryLayer` (default {}: the paper's sgn) replaces sgn", ((K, "boundaryLayer", 1),)),
     ("guide/tuning.md", "- `u_max` ({} V): set it", ((K, "u_max", 1),)),
     ("guide/tuning.md", "`du_max` ({} V/s) limits the rate", ((K, "du_max", 1),)),
-    ("library/keso-control.md", "a boundary layer of width {} m/s² by default", ((K, "boundaryLayer", 1),)),
+    ("library/keso-control.md", "a boundary layer of width {} m/s² by default", ((C, "boundaryLayer", 1),)),
     ("library/keso-control.md", "- **λ**: {} rad/s; **reference derivatives**: a fourth-order tracking differentiator "
      "({} rad/s) unless the caller supplies them; **u_max**: {} V, rate limit {} V/s.",
-     ((K, "lambda", 1), (K, "w_ref", 1), (K, "u_max", 1), (K, "du_max", 1))),
+     ((C, "lambda", 1), (C, "w_ref", 1), (C, "u_max", 1), (C, "du_max", 1))),
     ("library/eha-plant.md", "`max_step` = {} µs (`Integrator::Rk4`)", ((P, "maxStep", US),)),
     ("fmus/EhaPlant.md", "`tolerance` (default {}), a PI", ((P, "tolerance", 1),)),
     ("fmus/EhaPlant.md", "(`maxStep` = {} µs by default)", ((P, "maxStep", US),)),

@@ -28,7 +28,7 @@ q = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(q)
 
 COMMAND = "python docs/tools/mismatch_signatures.py"
-U_MAX, K_MAX, LAYER = 15.0, 8000.0, 0.5  # KesoAsmc.toml defaults (u_max, k_max, boundaryLayer)
+U_MAX, K_MAX, LAYER = 15.0, 8000.0, 0.5  # KesoAsmc.toml defaults (u_max, k_max); the Legacy preset's boundaryLayer
 A_P, K_A, M_P = 0.007854, 25.13, 1300.0
 
 CASES = [

@@ -23,6 +23,8 @@ ARGS = [a for a in sys.argv[1:] if not a.startswith("--")]
 CTL = ARGS[0] if len(ARGS) > 0 else "dist/KesoAsmc.fmu"
 PLANT = ARGS[1] if len(ARGS) > 1 else "dist/EhaPlant.fmu"
 REFERENCE = "dist/TrapezoidReference.fmu"
+# The Legacy preset's boundary layer [m/s2] and lambda [1/s] (fmus/KesoAsmc/src/preset.rs LEGACY).
+LEGACY_LAYER, LEGACY_LAMBDA = 0.5, 40.0
 CRUISE = 1.0 / 1.5  # TrapezoidReference: 1 m in 1.5 s of cruise (v_max = 0.667 m/s)
 
 
@@ -54,13 +56,14 @@ def sci(x: float, digits: int) -> str:
 
 def numbers() -> dict:
     md, s = start_values(CTL)
-    c = calculated(CTL, md, ["a1", "a2", "b"])
+    c = calculated(CTL, md, ["a1", "a2", "b", "lambdaInUse"])
     p_md, p = start_values(PLANT)
     f = lambda name: float(s[name])
     n = dict(c)
     n.update({k: f(k) for k in ("A_p", "D_p", "m_p", "beta_e", "C_t", "V_c", "K_a", "u_max", "k_b",
-                                "k_min", "k_s_fixed", "k_max", "lambda", "boundaryLayer", "Ts",
+                                "k_min", "k_s_fixed", "k_max", "boundaryLayer", "Ts",
                                 "advisorFraction")})
+    n["lambda"] = n.pop("lambdaInUse")  # the default lambda = 0 takes it from the model: sqrt(-a1)
     n["maxPumpSpeed"] = float(p["maxPumpSpeed"])
     n["plant"] = calculated(PLANT, p_md, ["a1", "a2", "b"])  # EhaPlant's model (4) at mid-stroke
     # EhaPlant's series compliance V_A V_B / (V_A + V_B) of the two chambers, in units of A_p [m],
@@ -104,7 +107,8 @@ def report(n) -> str:
     lines.append(f"lambda = {lam} 1/s: S_c = [{lam**2:.0f}, {2 * lam:.0f}, 1]; the error dynamics on "
                  f"s = 0 are (p + lambda)^2, time constant 1/lambda = {1e3 / lam:.1f} ms")
     lines.append(f"boundaryLayer = {width} m/s2 on s equals a steady position error width/lambda^2 = "
-                 f"{1e3 * width / lam**2:.4f} mm")
+                 f"{1e3 * width / lam**2:.4f} mm; the Legacy preset's {LEGACY_LAYER} m/s2 at its lambda = "
+                 f"{LEGACY_LAMBDA:g}: {1e3 * LEGACY_LAYER / LEGACY_LAMBDA**2:.4f} mm")
     lines.append(f"x2 Ts/2 at the cruise speed (the bias of a zero-order hold on y) = "
                  f"{1e3 * CRUISE * n['Ts'] / 2:.2f} mm")
     return "\n".join(lines)
@@ -144,14 +148,14 @@ def items(n) -> list:
                "so {} ms samples it about {} times per period (1/{} Hz = {} ms).",
                (f"{n['w_h']:.2f}", f"{n['f_h']:.2f}", g(1e3 * n["Ts"]),
                 f"{1 / (n['f_h'] * n['Ts']):.0f}", f"{n['f_h']:.2f}", f"{1e3 / n['f_h']:.1f}")),
-        Phrase(tu, "The default λ = {} 1/s gives a {} ms time constant",
-               (g(n["lambda"]), g(1e3 / n["lambda"]))),
+        Phrase(tu, "The default λ = √(−a1) = {} 1/s for Table 1 gives a {} ms time constant",
+               (f"{n['lambda']:.1f}", f"{1e3 / n['lambda']:.2f}")),
         Phrase(tu, "In volts of switching action, k/b: {} m/s³ is {} V for Table 1",
                (f"{n['k_b']:.0f}", f"{n['k_b'] / b:.3f}")),
         Phrase(tu, "`k_max` = {} m/s³, which is {} V of switching action for Table 1",
                (f"{n['k_max']:.0f}", f"{n['k_max'] / b:.1f}")),
-        Phrase(tu, "at steady state that is a position error of width/λ² = {} mm",
-               (f"{1e3 * n['boundaryLayer'] / n['lambda']**2:.4g}",)),
+        Phrase(tu, "at the `Legacy` preset's λ = {} 1/s that is a steady position error of width/λ² = {} mm",
+               (f"{LEGACY_LAMBDA:g}", f"{1e3 * LEGACY_LAYER / LEGACY_LAMBDA**2:.4g}")),
         Phrase(tu, "{} V is {} m/s at steady state for Table 1",
                (g(n["u_max"]), f"{n['v_per_volt'] * n['u_max']:.3f}")),
         Phrase(kc, "the command toggles by ±k_s/b every sample ({} V at k_s = {})",

@@ -47,7 +47,7 @@ def test_the_bandwidth_is_the_geometric_mean_of_the_observer_poles(fmu, bandwidt
 
 @pytest.mark.parametrize("fmu", FMUS)
 def test_whichever_was_set_last_wins(fmu):
-    by_q = calculated(fmu, [("observerBandwidth", 40.0), ("Q", 0.172)])
+    by_q = calculated(fmu, [("observerBandwidth", 40.0), ("Q", 0.46)])  # Q set back to its start value
     default = calculated(fmu, [])
     assert by_q["observerBandwidth"] == 0.0
     assert [by_q[f"L{i}"] for i in range(1, 5)] == [default[f"L{i}"] for i in range(1, 5)]

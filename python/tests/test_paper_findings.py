@@ -187,14 +187,19 @@ def test_the_adaptive_gain_rises_above_500_at_every_chamber_swap(sw):
 
 def test_the_adaptive_gain_falls_back_between_the_transitions(results):
     """Fig. 9: k_s is not stuck at its peak: in the top dwell, 1 s away from any swap, it is
-    below half of its peak."""
+    below half-way between the base gain k_b = 200 and its peak (measured with the paper's
+    settings: at most 242 against a peak of 442; with sgn the estimate of (19) keeps k_s a little
+    above k_b where the Legacy preset's layer let it fall to below half its peak), with the
+    paper's settings and with the defaults."""
     import numpy as np
 
-    r = results["C.ASMC"]
-    t = r["t"]
-    quiet = (t >= 2 * CYCLE + 2.6) & (t < 2 * CYCLE + 2.9)  # top dwell of cycle 3 (2.5-3.0 s)
-    peak = r["k_s"][(t >= LAST_TWO[0]) & (t < LAST_TWO[1])].max()
-    assert np.max(r["k_s"][quiet]) < 0.5 * peak
+    k_b = 200.0
+    for key in ("C.ASMC", "C.defaults.ASMC"):
+        r = results[key]
+        t = r["t"]
+        quiet = (t >= 2 * CYCLE + 2.6) & (t < 2 * CYCLE + 2.9)  # top dwell of cycle 3 (2.5-3.0 s)
+        peak = r["k_s"][(t >= LAST_TWO[0]) & (t < LAST_TWO[1])].max()
+        assert np.max(r["k_s"][quiet]) - k_b < 0.5 * (peak - k_b), key
 
 
 @pytest.mark.xfail(not scorecard.EXPECTED[scenarios.DEFAULT]["F8.order"], strict=True,
@@ -218,24 +223,29 @@ def test_pid_mae_is_at_least_three_times_keso_asmcs(cl):
 
 def test_the_plain_rust_paper_closed_loop_gives_the_cosimulations_table_3_within_2_um(cl):
     """docs/src/experiments.md: `cargo run --release --example paper_closed_loop` (the plain-Rust
-    IV.D.2, crates/eha-plant/examples/paper_closed_loop.rs, no FMUs) "gives the same Table 3
-    within 0.002 mm (MAAE and MAE; IAE within 0.02 mm s)": the tolerances are read from the
-    page, the example's table (printed to the micrometre) is compared with the co-simulation's."""
+    IV.D.2 with the control core's defaults, i.e. the Legacy preset, crates/eha-plant/examples/
+    paper_closed_loop.rs, no FMUs) "gives the same KESO-ASMC and PID rows within 0.002 mm (MAAE
+    and MAE; IAE within 0.02 mm s)" as the main job's runs with preset = Legacy (KESO-ASMC) and
+    the defaults (PID: no preset parameter reaches it): the tolerances are read from the page,
+    the example's table (printed to the micrometre) is compared with the co-simulation's."""
     page = (ROOT / "docs" / "src" / "experiments.md").read_text()
-    stated = re.search(r"gives the same Table 3\s+within ([0-9.]+) mm \(MAAE and MAE; IAE\s+within ([0-9.]+) mm s\)", page)
+    stated = re.search(r"gives the same KESO-ASMC and PID rows\s+within ([0-9.]+) mm \(MAAE and MAE; IAE\s+within ([0-9.]+) mm s\)", page)
     assert stated, "docs/src/experiments.md no longer states the paper_closed_loop agreement"
     tol, tol_iae = float(stated.group(1)), float(stated.group(2))
     out = subprocess.run(["cargo", "run", "--release", "-q", "-p", "eha-plant", "--example", "paper_closed_loop"],
                          cwd=ROOT, capture_output=True, text=True, check=True).stdout
     rows = {line.split("|")[1].strip(): [float(x) for x in line.split("|")[2:5]]
             for line in out.splitlines() if line.startswith("| KESO") or line.startswith("| PID")}
-    for key, name in (("D.ASMC", "KESO-ASMC"), ("D.SMC", "KESO-SMC"), ("D.PID", "PID")):
+    for key, name in (("D.ASMC.legacy", "KESO-ASMC"), ("D.PID", "PID")):
         maae, mae, iae = rows[name]
         c = cl[key]
         assert abs(maae - c["MAAE"]) <= tol and abs(mae - c["MAE"]) <= tol \
             and abs(iae - c["IAE"]) <= tol_iae, (name, (maae, mae, iae), (c["MAAE"], c["MAE"], c["IAE"]))
 
 
+@pytest.mark.xfail(not scorecard.EXPECTED[scenarios.DEFAULT]["F14.u_noise"], strict=True,
+                   reason="scorecard F14.u_noise: the defaults' sgn switches the full switching action every "
+                   "sample, so KESO-ASMC's command is the busier one (the parameter page: the defaults' price)")
 def test_pid_command_is_noisier_than_keso_asmcs(cl):
     """Fig. 14: PID's derivative term passes the measurement noise into u; KESO filters it.
     Measured as the std of the per-sample change of u over the first two cycles."""
@@ -403,10 +413,13 @@ def test_keso_asmc_steady_cycles_error_stays_below_2_1_mm(cl):
     assert cl["D1"]["max_e"] <= 2.1, cl["D1"]
 
 
-def test_known_state_asmc_error_at_the_chamber_swaps_stays_below_0_27_mm(sw):
-    """IV.C, cycles 3-4: max |e| measured 0.216 mm on the calibrated plant (paper 0.04 mm;
-    long-rope plant: 5.73 mm)."""
-    assert sw["C.ASMC"]["max_e"] <= 0.27, sw["C.ASMC"]
+def test_known_state_asmc_error_at_the_chamber_swaps_stays_below_0_38_mm_and_0_1_mm_with_the_defaults(summary):
+    """IV.C, cycles 3-4, calibrated plant (paper 0.04 mm): max |e| measured 0.304 mm with the
+    paper's printed settings (preset = Paper; 0.216 mm with the Legacy preset's 0.5 m/s2 layer,
+    the long-rope plant 5.73 mm), 0.081 mm with the FMU's defaults."""
+    paper, defaults = summary["switching"]["C.ASMC"], summary["switching-defaults"]["C.defaults.ASMC"]
+    assert paper["max_e"] <= 0.38, paper
+    assert defaults["max_e"] <= 0.1, defaults
 
 
 def test_keso_k1_position_observation_error_stays_below_0_09_and_0_155_mm(obs):

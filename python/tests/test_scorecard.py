@@ -105,6 +105,12 @@ def synthetic():
             "C.SMC500": {"max_e": 0.12, "max_ks": 500, "swaps": [11.1, 14.1], "ks_at_swaps": [500, 500]},
             "C.ASMC": {"max_e": 0.04, "max_ks": 749, "swaps": [11.1, 14.1], "ks_at_swaps": [749, 600]},
         },
+        # IV.C with the FMU's defaults: the paper's numbers again.
+        "switching-defaults": {
+            "C.defaults.SMC200": {"max_e": 0.89, "max_ks": 200, "swaps": [11.1, 14.1], "ks_at_swaps": [200, 200]},
+            "C.defaults.SMC500": {"max_e": 0.12, "max_ks": 500, "swaps": [11.1, 14.1], "ks_at_swaps": [500, 500]},
+            "C.defaults.ASMC": {"max_e": 0.04, "max_ks": 749, "swaps": [11.1, 14.1], "ks_at_swaps": [749, 600]},
+        },
         "closed-loop": {
             "D.ASMC": {"MAAE": 35.0, "MAE": 0.83, "IAE": 8.27, "u_noise": 0.03},
             "D.SMC": {"MAAE": 40.5, "MAE": 1.13, "IAE": 11.29, "u_noise": 0.06},
@@ -138,6 +144,7 @@ def test_the_row_ids_are_the_expected_tables():
     ("T3.order.IAE", lambda s: s["closed-loop"]["D.PID"].update(IAE=10.0)),
     ("T3.order.MAAE", lambda s: s["closed-loop"]["D.ASMC"].update(MAAE=45.0)),
     ("F8.order", lambda s: s["switching"]["C.ASMC"].update(max_e=0.2)),
+    ("F8.order.defaults", lambda s: s["switching-defaults"]["C.defaults.ASMC"].update(max_e=0.2)),
     ("F9.peak", lambda s: s["switching"]["C.ASMC"].update(ks_at_swaps=[480, 490])),
     ("F9.peak", lambda s: s["switching"]["C.ASMC"].update(swaps=[], ks_at_swaps=[])),
     ("F10.mirror", lambda s: s["closed-loop"]["D1"].update(corr_e_x1err=-0.2)),

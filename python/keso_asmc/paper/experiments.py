@@ -18,6 +18,14 @@ CYCLE = 5.0  # [s] period of the reference motion (Section IV.A)
 LAST_TWO = (2 * CYCLE, 4 * CYCLE)  # IV.B, IV.C evaluation window
 FIRST_TWO = (0.0, 2 * CYCLE)  # IV.D.2 evaluation window
 
+# Which settings the runs use: IV.B (the observers) and IV.C (the switching gains) reproduce the
+# paper's printed experiments, so they run KesoAsmc's `preset = Paper` (sgn, k_b = 200,
+# lambda_ks = 100, lambda_ac = 30, k_max = 8000, Q/R as each run gives). IV.D (Table 3, Figs.
+# 10-14) and the start-up runs show what a user gets: the FMU's defaults (the `Default` preset,
+# the design study's D1), as does IV.C once more with the defaults (SWITCHING_DEFAULT_RUNS: the
+# Fig. 8 order with the defaults, KESO's default tuning for d_hat).
+PAPER = {"preset": "Paper"}
+
 # KESO tuning of Section IV.B: Q = 0.17 (the docs' 0.172 reproduces K1 within 1 %);
 # K1 with R = 1e-9 (noise-free design), K2 with R = 1e-7 (the measured noise variance).
 K1 = {"observerKind": "KESO", "Q": 0.172, "R": 1e-9}
@@ -57,6 +65,13 @@ SWITCHING_RUNS = [
     ("C.ASMC", "ASMC (adaptive k_s)", {"controllerKind": "ASMC"}),
 ]
 
+# IV.C again with the FMU's defaults (everything at its start value but the gain under test).
+SWITCHING_DEFAULT_RUNS = [
+    ("C.defaults.SMC200", "SMC, k_s = 200, defaults", {"controllerKind": "SMC", "k_s_fixed": 200.0}),
+    ("C.defaults.SMC500", "SMC, k_s = 500, defaults", {"controllerKind": "SMC", "k_s_fixed": 500.0}),
+    ("C.defaults.ASMC", "ASMC (adaptive k_s), defaults", {"controllerKind": "ASMC"}),
+]
+
 CLOSED_LOOP_RUNS = [
     # The KESO-ASMC run lasts four cycles: Table 3 uses the first two, Figs. 10-12 the last two
     # (IV.D.1 compares with the known-state run of IV.C, which uses the last two cycles).
@@ -75,7 +90,7 @@ def observer_specs():
     # switching-gain comparison, whose plant motion this therefore is). Every observer under
     # test watches in its own observe-only instance (observeOnly = true), fed the same y and
     # u_applied = the driver's previous command (see cosim.simulate).
-    law = {**K1, "controllerKind": "ASMC"}
+    law = {**PAPER, **K1, "controllerKind": "ASMC"}
     specs = []
     for noisy in (False, True):
         members = tuple((key, dict(obs)) for key, _label, obs, n in OBSERVER_RUNS if n == noisy)
@@ -86,13 +101,27 @@ def observer_specs():
 
 
 def switching_specs():
-    # IV.C: known state, no measurement noise, KESO (K1) for the disturbance estimate.
-    return [RunSpec(key, f"IV.C {label}", 4 * CYCLE, {**K1, **c}, True, False) for key, label, c in SWITCHING_RUNS]
+    # IV.C: known state, no measurement noise, KESO (K1) for the disturbance estimate, the
+    # paper's settings; then the same with the FMU's defaults.
+    paper = [RunSpec(key, f"IV.C {label}", 4 * CYCLE, {**PAPER, **K1, **c}, True, False)
+             for key, label, c in SWITCHING_RUNS]
+    return paper + [RunSpec(key, f"IV.C {label}", 4 * CYCLE, dict(c), True, False)
+                    for key, label, c in SWITCHING_DEFAULT_RUNS]
+
+
+# The defaults' price: KESO-ASMC with the values before the design study (the baseline), and
+# with the defaults but the one-period scaled layer (the knob for a smoother command).
+LEGACY_RUN = ("D.ASMC.legacy", "KESO-ASMC, preset = Legacy", {"preset": "Legacy", "controllerKind": "ASMC"}, 2 * CYCLE)
+LAYER_RUN = ("D.ASMC.layer1", "KESO-ASMC, boundaryLayerPeriods = 1",
+             {"controllerKind": "ASMC", "boundaryLayerPeriods": 1.0}, 2 * CYCLE)
+PRICE_RUNS = [LEGACY_RUN, LAYER_RUN]
 
 
 def closed_loop_specs():
-    # IV.D: the controller's defaults (KESO in the loop), noisy measurement, from start.
-    return [RunSpec(key, f"IV.D {label}", stop, dict(c), False, True) for key, label, c, stop in CLOSED_LOOP_RUNS]
+    # IV.D: the controller's defaults (KESO in the loop), noisy measurement, from start; and
+    # KESO-ASMC with the Legacy preset and with the scaled layer for the defaults' price.
+    return [RunSpec(key, f"IV.D {label}", stop, dict(c), False, True)
+            for key, label, c, stop in CLOSED_LOOP_RUNS + PRICE_RUNS]
 
 
 # IV.D.2's start-up: "notable disparities in system state values between the initial simulation
@@ -190,6 +219,11 @@ def control_noise(res, span):
     return metrics.command_noise(res["u"][window(res, span)])
 
 
+def total_variation(res, span):
+    """TV(u) = sum of |u_k - u_(k-1)| [V] over span: how far the command travels (chattering)."""
+    return float(np.abs(np.diff(res["u"][window(res, span)])).sum())
+
+
 def pressure_swaps(res, band=1e5):
     """Times at which the load pressure p_L = p_A - p_B changes sign (the chambers swap), with
     a hysteresis of +-band Pa (0.1 MPa, against -0.25 / +1.12 MPa before / after a swap)."""
@@ -271,10 +305,13 @@ def summarize(results):
         out["observers"] = {k: {**observation_errors(results[k]), **noise_content(results[k])} for k, *_ in OBSERVER_RUNS}
     if all(k in results for k, *_ in SWITCHING_RUNS):
         out["switching"] = {k: switching_metrics(results[k]) for k, *_ in SWITCHING_RUNS}
+    if all(k in results for k, *_ in SWITCHING_DEFAULT_RUNS):
+        out["switching-defaults"] = {k: switching_metrics(results[k]) for k, *_ in SWITCHING_DEFAULT_RUNS}
     if all(k in results for k, *_ in CLOSED_LOOP_RUNS):
         d = {}
-        for k, *_ in CLOSED_LOOP_RUNS:
-            d[k] = {**tracking_metrics(results[k], FIRST_TWO), "u_noise": control_noise(results[k], FIRST_TWO)}
+        for k, *_ in CLOSED_LOOP_RUNS + [r for r in PRICE_RUNS if r[0] in results]:
+            d[k] = {**tracking_metrics(results[k], FIRST_TWO), "u_noise": control_noise(results[k], FIRST_TWO),
+                    "u_tv": total_variation(results[k], FIRST_TWO)}
         asmc = results["D.ASMC"]
         m = window(asmc, LAST_TWO)
         d["D1"] = {

@@ -85,12 +85,23 @@ def switching_text(summary):
         f"{'holds' if order else 'does NOT hold'} on our plant. The adaptive gain peaks at "
         f"{s['C.ASMC']['max_ks']:.0f} (paper 749); at our chamber swaps it reaches "
         + ", ".join(f"{k:.0f}" for k in peaks)
-        + ". Our swaps come at other instants and with another shape than the paper's, so the peak errors occur "
-        "elsewhere in the cycle and with other magnitudes. Our law also uses a boundary layer (0.5 m/s²) instead "
-        "of sgn, and inside the layer the error scales as 1/k_s: a fixed k_s = 500 that lies above the adaptive "
-        "gain wins whenever the uncertainty the law measures stays below 500 − k_b; with sgn as printed the "
-        "adaptive law beats k_s = 500 over a band of w_s (the ASMC grid under the calibration, "
-        "`python -m keso_asmc.paper asmc-grid`)."
+        + ". These runs use the paper's printed settings (KesoAsmc's `preset = Paper`: sgn, k_b = 200, "
+        "lambda_ks = 100, lambda_ac = 30, k_max = 8000, KESO K1; lambda = 40 rad/s and w_s = 100 rad/s, which the "
+        "paper does not print). Our swaps come at other instants and with another shape than the paper's, so the "
+        "peak errors occur elsewhere in the cycle and with other magnitudes. With a boundary layer instead of sgn "
+        "(the `Legacy` preset's 0.5 m/s²) the error inside the layer scales as 1/k_s and a fixed k_s = 500 above "
+        "the adaptive gain wins (the ASMC grid under the calibration, `python -m keso_asmc.paper asmc-grid`)."
+        + (defaults_switching_text(summary) if "switching-defaults" in summary else "")
+    )
+
+
+def defaults_switching_text(summary):
+    s = summary["switching-defaults"]
+    e200, e500, ea = (s[f"C.defaults.{k}"]["max_e"] for k in ("SMC200", "SMC500", "ASMC"))
+    return (
+        f" With the FMU's defaults (the design study's choice: sgn, k_s0 from KESO's extended state, lambda = "
+        f"sqrt(-a1), Q = 0.46, lambda_ac = 1000) the same three give {e200:.3f}, {e500:.3f} and {ea:.3f} mm: the "
+        f"order adaptive < 500 < 200 {'holds' if ea < e500 < e200 else 'does NOT hold'}."
     )
 
 
@@ -110,9 +121,14 @@ def closed_loop_text(summary):
         + ("" if a["MAE"] < smc["MAE"] else
            f" (KESO-SMC is ahead of KESO-ASMC by {a['MAE'] - smc['MAE']:.3f} mm in MAE; both are far ahead of PID)")
         + "; "
-        f"PID's MAE is {ratio:.1f} times KESO-ASMC's (paper 5.6). PID's command changes by {pid['u_noise']:.4f} V "
-        f"per sample (std) against {a['u_noise']:.4f} V for KESO-ASMC: the derivative term passes the measurement "
-        f"noise, the KESO filters it (Fig. 14). In cycles 3-4 the KESO-ASMC tracking error and the x1 observation "
+        f"PID's MAE is {ratio:.1f} times KESO-ASMC's (paper 5.6). These runs use the FMU's defaults (sgn as "
+        "printed, the design study's choice). PID's command changes by "
+        f"{pid['u_noise']:.4f} V per sample (std) against {a['u_noise']:.4f} V for KESO-ASMC"
+        + (": the derivative term passes the measurement noise, the KESO filters it (Fig. 14). "
+           if pid["u_noise"] > a["u_noise"] else
+           ": unlike the paper's Fig. 14, KESO-ASMC's command is the busier one, because sgn switches the full "
+           "switching action every sample" + price_text(c) + ". ")
+        + "In cycles 3-4 the KESO-ASMC tracking error and the x1 observation "
         f"error are mirror images (correlation {d1['corr_e_x1err']:.2f}, Fig. 10): the law puts x1_hat, not x1, on "
         f"the reference, so the tracking error is mostly the observation error, as the paper explains. "
         + (
@@ -125,6 +141,16 @@ def closed_loop_text(summary):
         )
         + " The paper's IV.D.1 errors are 1.03 mm and 0.77 mm (compare IV.C for the effect of our chamber swaps)."
     )
+
+
+def price_text(c):
+    old, layer = c.get("D.ASMC.legacy"), c.get("D.ASMC.layer1")
+    if old is None or layer is None:
+        return ""
+    a = c["D.ASMC"]
+    return (f" (its total variation TV(u) is {a['u_tv']:.0f} V, {a['u_tv'] / old['u_tv']:.0f} x the `Legacy` "
+            f"preset's {old['u_tv']:.0f} V, for {a['MAE'] / old['MAE']:.2f} x its MAE; with "
+            f"`boundaryLayerPeriods` = 1 {layer['u_tv']:.0f} V and MAE {layer['MAE']:.3f} mm)")
 
 
 def startup_text(summary):

@@ -86,6 +86,11 @@ def rows(summary) -> list[Row]:
         f"{p['C.ASMC']} < {p['C.SMC500']} < {p['C.SMC200']} mm",
         lambda s: (_fmt([s[k]["max_e"] for k in ("C.ASMC", "C.SMC500", "C.SMC200")]) + " mm",
                    _order([s[k]["max_e"] for k in ("C.ASMC", "C.SMC500", "C.SMC200")])), "switching")
+    add("F8.order.defaults", "Fig. 8", "... and with the FMU's defaults (known state)",
+        f"{p['C.ASMC']} < {p['C.SMC500']} < {p['C.SMC200']} mm",
+        lambda s: (_fmt([s[f"C.defaults.{k}"]["max_e"] for k in ("ASMC", "SMC500", "SMC200")]) + " mm",
+                   _order([s[f"C.defaults.{k}"]["max_e"] for k in ("ASMC", "SMC500", "SMC200")])),
+        "switching-defaults")
     add("F9.peak", "Fig. 9", "the adaptive k_s rises above 500 at a chamber swap",
         f"peak {PAPER_KS_PEAK:.0f} at the swap t = 1.1 s",
         lambda s: ((f"{len(s['C.ASMC']['swaps'])} swaps in cycles 3-4, k_s there: "
@@ -101,13 +106,15 @@ def rows(summary) -> list[Row]:
         lambda c: (f"{c['D1']['max_e']:.3f} vs {c['D1']['x1_amp']:.3f} mm",
                    c["D1"]["x1_amp"] < c["D1"]["max_e"] <= 2 * c["D1"]["x1_amp"]), "closed-loop")
 
+    # The same settings on both sides: IV.D runs the defaults, so the known-state side is IV.C
+    # with the defaults.
     def ks_reduced(both):
         sw, cl = both
-        return (f"{cl['D1']['max_ks']:.0f} with KESO vs {sw['C.ASMC']['max_ks']:.0f} known state",
-                cl["D1"]["max_ks"] < sw["C.ASMC"]["max_ks"])
+        return (f"{cl['D1']['max_ks']:.0f} with KESO vs {sw['C.defaults.ASMC']['max_ks']:.0f} known state",
+                cl["D1"]["max_ks"] < sw["C.defaults.ASMC"]["max_ks"])
 
-    if "switching" in summary and "closed-loop" in summary:
-        summary = {**summary, "_sw_cl": (summary["switching"], summary["closed-loop"])}
+    if "switching-defaults" in summary and "closed-loop" in summary:
+        summary = {**summary, "_sw_cl": (summary["switching-defaults"], summary["closed-loop"])}
     add("F12.ks_lower", "Fig. 12", "the adaptive gain peaks lower with KESO in the loop than with the known state",
         f"{PAPER_D1['max_ks']:.0f} < {PAPER_KS_PEAK:.0f}", ks_reduced, "_sw_cl")
     # ---- IV.D.2, Table 3, Figs. 13, 14 ----
@@ -159,17 +166,18 @@ EXPECTED = {
         "F7.K2.smooth": True,
         "F6.leso.noise": True,
         "F7.cutoff": True,
-        "F8.order": False,
+        "F8.order": True,
+        "F8.order.defaults": True,
         "F9.peak": False,
         "F10.mirror": True,
-        "D1.e_gt_x1": False,
-        "F12.ks_lower": True,
-        "T3.order.MAAE": False,
-        "T3.order.MAE": False,
-        "T3.order.IAE": False,
+        "D1.e_gt_x1": True,
+        "F12.ks_lower": False,
+        "T3.order.MAAE": True,
+        "T3.order.MAE": True,
+        "T3.order.IAE": True,
         "T3.pid3x": True,
-        "F14.u_noise": True,
-        "D2.cap": False,
+        "F14.u_noise": False,
+        "D2.cap": True,
         "D2.cap.large": True,
         "S.order.MAE": True,
         "S.order.IAE": True,
@@ -180,22 +188,23 @@ EXPECTED = {
         "T2.noisy.leso": True,
         "T2.noisy.K2": True,
         "F7.K2.smooth": True,
-        "F6.leso.noise": True,
+        "F6.leso.noise": False,
         "F7.cutoff": True,
         "F8.order": True,
+        "F8.order.defaults": True,
         "F9.peak": True,
         "F10.mirror": True,
-        "D1.e_gt_x1": False,
-        "F12.ks_lower": True,
-        "T3.order.MAAE": False,
+        "D1.e_gt_x1": True,
+        "F12.ks_lower": False,
+        "T3.order.MAAE": True,
         "T3.order.MAE": False,
         "T3.order.IAE": False,
         "T3.pid3x": True,
-        "F14.u_noise": True,
-        "D2.cap": False,
+        "F14.u_noise": False,
+        "D2.cap": True,
         "D2.cap.large": True,
-        "S.order.MAE": True,
-        "S.order.IAE": True,
+        "S.order.MAE": False,
+        "S.order.IAE": False,
     },
     "no-rope": {
         "T2.clean.x1": False,
@@ -206,16 +215,17 @@ EXPECTED = {
         "F6.leso.noise": True,
         "F7.cutoff": True,
         "F8.order": False,
+        "F8.order.defaults": False,
         "F9.peak": False,
         "F10.mirror": True,
-        "D1.e_gt_x1": False,
-        "F12.ks_lower": True,
-        "T3.order.MAAE": False,
-        "T3.order.MAE": False,
-        "T3.order.IAE": False,
+        "D1.e_gt_x1": True,
+        "F12.ks_lower": False,
+        "T3.order.MAAE": True,
+        "T3.order.MAE": True,
+        "T3.order.IAE": True,
         "T3.pid3x": True,
-        "F14.u_noise": True,
-        "D2.cap": False,
+        "F14.u_noise": False,
+        "D2.cap": True,
         "D2.cap.large": True,
         "S.order.MAE": True,
         "S.order.IAE": True,

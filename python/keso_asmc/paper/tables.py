@@ -12,8 +12,11 @@ from .experiments import (
     PAPER_TABLE3,
     LARGE_OFFSET,
     LARGE_RUN,
+    LAYER_RUN,
+    LEGACY_RUN,
     START_OFFSET,
     STARTUP_RUNS,
+    SWITCHING_DEFAULT_RUNS,
     SWITCHING_RUNS,
 )
 
@@ -57,17 +60,38 @@ def noise_table(summary):
     return "\n".join(lines)
 
 
-def switching_table(summary):
-    sw = summary["switching"]
+def switching_table(summary, group="switching", runs=SWITCHING_RUNS):
+    """IV.C's runs of `group` ("switching": the paper's settings; "switching-defaults": the FMU's
+    defaults) beside the paper's numbers."""
+    sw = summary[group]
     lines = [
         "| switching gain | max \\|e\\| [mm] | paper max \\|e\\| [mm] | max k_s [m/s³] | max k_s within 0.3 s after each chamber swap |",
         "|---|---|---|---|---|",
     ]
-    for key, label, _c in SWITCHING_RUNS:
+    for key, label, _c in runs:
         r = sw[key]
         at = ", ".join(f"{k:.0f} (t = {t:.2f} s)" for k, t in zip(r["ks_at_swaps"], r["swaps"]))
-        lines.append(f"| {label} | {r['max_e']:.3f} | {PAPER_SWITCHING[key]:.2f} | {r['max_ks']:.0f} | {at} |")
-    lines.append(f"\nThe paper's adaptive gain peaks at {PAPER_KS_PEAK:.0f} (Fig. 9).")
+        paper = PAPER_SWITCHING["C." + key.rsplit(".", 1)[-1]]
+        lines.append(f"| {label} | {r['max_e']:.3f} | {paper:.2f} | {r['max_ks']:.0f} | {at} |")
+    if group == "switching":
+        lines.append(f"\nThe paper's adaptive gain peaks at {PAPER_KS_PEAK:.0f} (Fig. 9).")
+    return "\n".join(lines)
+
+
+def price_table(summary):
+    """KESO-ASMC with the defaults against the Legacy preset and the scaled layer, same run:
+    MAE, MAAE and TV(u), with the ratios to Legacy."""
+    cl = summary["closed-loop"]
+    new, layer, old = cl["D.ASMC"], cl.get(LAYER_RUN[0]), cl.get(LEGACY_RUN[0])
+    if old is None or layer is None:
+        return ""
+    lines = [
+        "| KESO-ASMC, noisy, first two cycles | defaults | defaults, boundaryLayerPeriods = 1 | preset = Legacy |",
+        "|---|---|---|---|",
+    ]
+    for name, key, fmt in (("MAE [mm]", "MAE", ".3f"), ("MAAE [mm]", "MAAE", ".2f"), ("TV(u) = Σ\\|Δu\\| [V]", "u_tv", ".0f")):
+        cells = [f"{r[key]:{fmt}} ({r[key] / old[key]:.2f} x)" for r in (new, layer)]
+        lines.append(f"| {name} | {cells[0]} | {cells[1]} | {old[key]:{fmt}} |")
     return "\n".join(lines)
 
 
@@ -127,8 +151,13 @@ def all_tables(summary):
         parts += ["### IV.B observers (Table 2)", table2(summary), "", noise_table(summary)]
     if "switching" in summary:
         parts += ["", "### IV.C switching gain (Figs. 8, 9)", switching_table(summary)]
+    if "switching-defaults" in summary:
+        parts += ["", "### IV.C with the FMU's defaults (known state)",
+                  switching_table(summary, "switching-defaults", SWITCHING_DEFAULT_RUNS)]
     if "closed-loop" in summary:
         parts += ["", "### IV.D closed loop (Table 3: first two cycles from start)", table3(summary), "", d1_table(summary)]
+        if price_table(summary):
+            parts += ["", "The defaults' price (the same run):", "", price_table(summary)]
     if "startup" in summary:
         parts += ["", "### IV.D.2 from a start offset (first two cycles)", startup_table(summary)]
     return "\n".join(parts).strip() + "\n"

@@ -7,10 +7,47 @@ use fmi_export::model::{Causality, Start, Variability};
 use keso_control::advisor::AdvisorLimits;
 use keso_control::{Measurement, Reference};
 
+/// The controller configuration of the declared start values (the `Default` preset).
+fn start_config() -> ControllerConfig {
+    config_from(&Values::start(&MODEL_INFO)).unwrap()
+}
+
+/// The start values are the design study's recommended design D1 (docs/src/developer/
+/// design-study.md: `boundary_layer=0 estimate=1 lambda_per_mode=1.0 Q=0.46 lambda_ac=1000
+/// lambda_ks=100 k_b=200 w_ref=1000`), everything else the control core's defaults.
 #[test]
-fn the_declared_start_values_are_the_control_cores_defaults() {
-    let values = Values::start(&MODEL_INFO);
-    assert_eq!(config_from(&values).unwrap(), ControllerConfig::default());
+fn the_declared_start_values_are_the_design_studys_recommended_design() {
+    let core = ControllerConfig::default();
+    let d1 = ControllerConfig {
+        switching: SwitchingFunction::Sign,
+        observer: ObserverConfig {
+            process_noise_variance: 0.46,
+            measurement_noise_variance: 1e-9,
+            ..core.observer
+        },
+        adaptation: AdaptationConfig {
+            base_gain: 200.0,
+            rate_constant: 100.0,
+            rate_proportional: 1000.0,
+            max_gain: 8000.0,
+            uncertainty_estimate: UncertaintyEstimate::DisturbanceLag,
+            ..core.adaptation
+        },
+        reference_differentiator_bandwidth: 1000.0,
+        ..core
+    }
+    .scaled_to_plant(&PlantScaling {
+        surface_per_mode: 1.0,
+        differentiator_per_surface: None,
+    })
+    .unwrap();
+    assert_eq!(start_config(), d1);
+    // lambda = sqrt(-a1) = 104.3 rad/s on Table 1.
+    assert!(
+        (d1.surface_lambda - 104.3).abs() < 0.1,
+        "{}",
+        d1.surface_lambda
+    );
 }
 
 #[test]
@@ -140,7 +177,7 @@ fn the_calculated_parameters_are_the_controllers_gains_for_table_1() {
         &mut g,
     )
     .unwrap();
-    let c = Controller::new(&ControllerConfig::default()).unwrap();
+    let c = Controller::new(&start_config()).unwrap();
     let p = c.plant();
     assert_eq!(&g[..3], &[p.a1, p.a2, p.b]);
     assert_eq!(&g[3..], &c.observer_gain());
@@ -274,7 +311,7 @@ fn steps_shorter_than_ts_sample_once_per_ts_like_the_plain_controller() {
     i.exit_initialization_mode().unwrap();
     let ts = ControllerConfig::default().sample_period;
     let h = ts / 4.0;
-    let mut plain = Controller::new(&ControllerConfig::default()).unwrap();
+    let mut plain = Controller::new(&start_config()).unwrap();
     i.set_float64(&[vr::X_REF], &[0.01]).unwrap();
     let mut expected = 0.0;
     for k in 0..12 {
@@ -497,7 +534,7 @@ fn known_state_run(use_known: bool) -> Vec<(f64, f64, f64, f64)> {
     i.set_boolean(&[vr::USE_KNOWN_STATE], &[use_known]).unwrap();
     i.enter_initialization_mode(None, 0.0, None).unwrap();
     i.exit_initialization_mode().unwrap();
-    let mut c = Controller::new(&ControllerConfig::default()).unwrap();
+    let mut c = Controller::new(&start_config()).unwrap();
     c.reset(0.0);
     let mut out = Vec::new();
     for k in 0..300 {
@@ -655,7 +692,7 @@ fn the_fmu_samples_equal_the_plain_controller_for_one_sample_per_step() {
     let mut i = Instance::<KesoAsmcModel>::new("t", None, false).unwrap();
     i.enter_initialization_mode(None, 0.0, None).unwrap();
     i.exit_initialization_mode().unwrap();
-    let mut c = Controller::new(&ControllerConfig::default()).unwrap();
+    let mut c = Controller::new(&start_config()).unwrap();
     c.reset(0.0);
     for k in 0..200 {
         let t = k as f64 * 1e-3;
@@ -706,12 +743,12 @@ fn a_step_of_10_ts_is_one_sample_discretized_for_10_ts_like_ts_0_and_the_plain_c
     let (u, warnings) = stepped(1e-3, |_| 1e-2, 300);
     assert_eq!(warnings.len(), 1, "{warnings:?}");
     assert!(warnings[0].contains("h = 10 Ts") && warnings[0].contains("Ts = 0"));
-    // w_ref = 500 rad/s x 10 ms = 5 > 2: lowered, said in the same warning.
-    assert!(warnings[0].contains("`w_ref` = 500"), "{}", warnings[0]);
+    // w_ref = 1000 rad/s x 10 ms = 10 > 2: lowered, said in the same warning.
+    assert!(warnings[0].contains("`w_ref` = 1000"), "{}", warnings[0]);
     let (follow, quiet) = stepped(0.0, |_| 1e-2, 300);
     assert_eq!(u, follow);
     assert_eq!(quiet.len(), 1, "only the lowered w_ref: {quiet:?}");
-    let mut c = Controller::new(&ControllerConfig::default()).unwrap();
+    let mut c = Controller::new(&start_config()).unwrap();
     c.reset(0.0);
     c.set_period(1e-2).unwrap();
     let mut t = 0.0_f64;
@@ -730,7 +767,13 @@ fn a_step_of_10_ts_is_one_sample_discretized_for_10_ts_like_ts_0_and_the_plain_c
 #[test]
 fn a_jittering_step_is_reported_a_bounded_number_of_times_not_at_every_step() {
     let h = |k: usize| [1.5e-3, 2.5e-3, 3.5e-3, 0.5e-3][k % 4];
-    let (_, warnings) = stepped(1e-3, h, 400);
+    // The advisor's findings (this jittering loop saturates u) are not about the step.
+    let about_the_step = |w: Vec<String>| -> Vec<String> {
+        w.into_iter()
+            .filter(|m| !m.starts_with("advisor:"))
+            .collect()
+    };
+    let warnings = about_the_step(stepped(1e-3, h, 400).1);
     assert_eq!(
         warnings.len(),
         STEP_CHANGES_REPORTED as usize,
@@ -740,7 +783,7 @@ fn a_jittering_step_is_reported_a_bounded_number_of_times_not_at_every_step() {
     assert!(warnings.iter().any(|w| w.contains("shorter than Ts")) || h(3) < 1e-3);
     // With Ts = 0 nothing is said about h, but a w_ref lowered and restored at every
     // other step is reported a bounded number of times too.
-    let (_, warnings) = stepped(0.0, |k| [1e-3, 6e-3][k % 2], 400);
+    let warnings = about_the_step(stepped(0.0, |k| [1e-3, 6e-3][k % 2], 400).1);
     assert_eq!(
         warnings.len(),
         STEP_CHANGES_REPORTED as usize,
@@ -748,7 +791,7 @@ fn a_jittering_step_is_reported_a_bounded_number_of_times_not_at_every_step() {
     );
     assert!(warnings[0].contains("lowered to 333.3"), "{}", warnings[0]);
     assert!(
-        warnings[1].contains("back to its configured 500"),
+        warnings[1].contains("back to its configured 1000"),
         "{}",
         warnings[1]
     );
@@ -987,7 +1030,8 @@ fn observer_bandwidth_sets_q_over_r_and_whichever_was_set_last_wins() {
     assert_eq!(w, 30.0);
     // Q (or R) set last: back to Q/R, and observerBandwidth reads 0.
     for last in [vr::Q, vr::R] {
-        let x = if last == vr::Q { 0.172 } else { 1e-9 };
+        let start = Values::start(&MODEL_INFO);
+        let x = if last == vr::Q { start[Q] } else { start[R] };
         let (g, w) = gains_after(&[(vr::OBSERVER_BANDWIDTH, 30.0), (last, x)]);
         assert!(close(g, defaults), "{g:?}");
         assert_eq!(w, 0.0);
