@@ -106,7 +106,8 @@ def _defaults(names) -> dict:
 def render_family(d: dict) -> str:
     v = d["verdict"]
     names = list(v["tuned_params"])
-    cur = _defaults(names)
+    # The values the study started from, as recorded with it (the FMU's start values then), else today's.
+    cur = d.get("current_params") or _defaults(names)
     show = lambda p: ", ".join(f"{n} {p[n]:.3g}" for n in names)
     return "\n".join([
         "```sh", d["command"], "```", "",
