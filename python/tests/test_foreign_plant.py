@@ -66,8 +66,10 @@ def tuner(*args, env=None, check=True):
 
 
 def test_tuner_tune_runs_on_the_foreign_plant_with_its_names(dist, foreign_plant_fmu, own_parameters, tmp_path):
+    # 5 s, one cycle: with the controller's defaults the start-up on this plant holds k_s at k_max
+    # for some 30-45 ms, 2.7-4.5 % of a 1 s run, over the tuner's 1 % limit on pinned samples.
     p = tuner("tune", "--fmu", f"plant={foreign_plant_fmu}", *NAMES, "--parameters", own_parameters,
-              "--trials", "2", "--batch", "2", "--stop-time", "1", "--no-progress", "--out", str(tmp_path))
+              "--trials", "2", "--batch", "2", "--stop-time", "5", "--no-progress", "--out", str(tmp_path))
     best = json.loads(p.stdout)["best"]
     assert best is not None and best["feasible"] and math.isfinite(best["cost"])
     # The known-state wiring is dropped, and said so; the rewired u and y are not "dropped".
