@@ -211,15 +211,17 @@ SMC = ("controller", "controllerKind", "SMC")
 
 
 def test_a_parameter_edited_in_the_ssp_reaches_the_fmu_in_libcosim(cosim, vrs, tmp_path, ssd, jacobi2):
-    """lambda (controller) set to 1.5 x its default in the SSD: libcosim's run equals the Jacobi
-    master given the same value, and differs from the default run."""
-    p = ssd.find(".//ssd:Component[@name='controller']//ssv:Parameter[@name='lambda']/ssv:Real", NS)
+    """surfacePerMode (controller; the default lambda = 0 takes the sliding surface from the
+    nominal model, lambda = surfacePerMode sqrt(-a1)) set to 1.5 x its default in the SSD:
+    libcosim's run equals the Jacobi master given the same value, and differs from the default
+    run."""
+    p = ssd.find(".//ssd:Component[@name='controller']//ssv:Parameter[@name='surfacePerMode']/ssv:Real", NS)
     new = 1.5 * float(p.get("value"))
-    edited = edited_ssp(tmp_path / "edited.ssp", ssd, {("controller", "lambda"): new})
+    edited = edited_ssp(tmp_path / "edited.ssp", ssd, {("controller", "surfacePerMode"): new})
     ex = cosim.CosimExecution.CosimExecution.from_ssp_file(str(edited))
     rows, observer, index = run_libcosim(cosim, ex, vrs[2])
-    assert observer.last_real_values(index["controller"], [vrs[2]["controller"]["lambda"]]) == [new]
-    expected = jacobi(tmp_path, 2, start_values={"controller": {"lambda": new}})
+    assert observer.last_real_values(index["controller"], [vrs[2]["controller"]["surfacePerMode"]]) == [new]
+    expected = jacobi(tmp_path, 2, start_values={"controller": {"surfacePerMode": new}})
     assert np.array_equal(rows, expected)
     assert not np.array_equal(rows, jacobi2)
 
@@ -321,7 +323,7 @@ def parameter_set_name(ssd):
 
 
 def test_the_ssp_parameter_set_edited_in_every_component_reaches_the_fmus_in_ecos(ecos, tmp_path, ssd):
-    """Given the parameter set's name, ecos applies every component's values: lambda
+    """Given the parameter set's name, ecos applies every component's values: surfacePerMode
     (controller, a Real), controllerKind = SMC (an Enumeration, by its Integer alias; ecos
     drops FMI 2.0 Enumeration variables too) and the plant's integrator (an Enumeration:
     RK4 instead of DormandPrince45), as the Jacobi master given the same values; without the
@@ -330,14 +332,14 @@ def test_the_ssp_parameter_set_edited_in_every_component_reaches_the_fmus_in_eco
     comp, name, item = SMC
     entry, items = enumeration_entry(ssd, comp, name)
     integrator, integrators = enumeration_entry(ssd, "plant", "integrator")
-    lam = 1.5 * float(ssd.find(".//ssd:Component[@name='controller']//ssv:Parameter[@name='lambda']/ssv:Real", NS).get("value"))
-    edited = edited_ssp(tmp_path / "edited.ssp", ssd, {(comp, entry): items[item], ("controller", "lambda"): lam,
+    lam = 1.5 * float(ssd.find(".//ssd:Component[@name='controller']//ssv:Parameter[@name='surfacePerMode']/ssv:Real", NS).get("value"))
+    edited = edited_ssp(tmp_path / "edited.ssp", ssd, {(comp, entry): items[item], ("controller", "surfacePerMode"): lam,
                                                        ("plant", integrator): integrators["RK4"]})
     default = jacobi(tmp_path, 2, t_of=float_time, h_of=lambda k: 1e-3)
     assert np.array_equal(run_ecos(EcosSimulation(ssp_path=str(edited), step_size=1e-3)), default)
     rows = run_ecos(EcosSimulation(ssp_path=str(edited), step_size=1e-3), parameter_set=parameter_set_name(ssd))
     expected = jacobi(tmp_path, 2, t_of=float_time, h_of=lambda k: 1e-3,
-                      start_values={comp: {name: items[item], "lambda": lam}, "plant": {"integrator": integrators["RK4"]}})
+                      start_values={comp: {name: items[item], "surfacePerMode": lam}, "plant": {"integrator": integrators["RK4"]}})
     assert not np.array_equal(rows, default)
     assert np.array_equal(rows, expected)
 
