@@ -59,8 +59,10 @@ const KESO_ASMC: &[Case] = &[
     ("observerBandwidth", Rule::NonNegative, &[]),
     ("w0", Rule::Positive, LESO),
     ("f_c", Rule::Below(500.0), &[]), // 0.5 / Ts at Ts = 1 ms; 0 = no filter
-    ("lambda", Rule::Positive, &[]),
+    ("lambda", Rule::NonNegative, &[]), // 0 = surfacePerMode sqrt(-a1), from the nominal model
+    ("surfacePerMode", Rule::Positive, &[]),
     ("boundaryLayer", Rule::NonNegative, &[]), // 0 = sgn
+    ("boundaryLayerPeriods", Rule::NonNegative, &[]), // 0 = the fixed layer boundaryLayer
     ("k_s_fixed", Rule::NonNegative, &[]),
     ("k_b", Rule::NonNegative, &[]),
     ("lambda_ks", Rule::NonNegative, &[]),
