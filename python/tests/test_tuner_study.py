@@ -125,3 +125,16 @@ def test_the_cma_es_sampler_searches_too(small_study, runner):
     assert len(done) == 6 and len({t.params["lambda"] for t in done}) == 6
     # past its startup trials the CMA-ES sampler (not the independent fallback) proposes
     assert any(k.startswith("cma:") for t in done for k in t.system_attrs), [t.system_attrs for t in done]
+
+
+def test_the_example_study_names_the_repositorys_ssp_relative_to_its_own_file():
+    """tuning-tool.md runs `tuner tune python/keso_asmc/tuner/examples/keso_loop.toml` as it is:
+    its `ssp` path, relative to the file, must name this repository's dist/KesoAsmcLoop.ssp (the
+    file moved into the package once and kept a path into python/keso_asmc/dist)."""
+    import pathlib
+    import tomllib
+
+    example = pathlib.Path(study.__file__).parent / "examples" / "keso_loop.toml"
+    ssp = tomllib.loads(example.read_text())["loop"]["ssp"]
+    root = pathlib.Path(__file__).resolve().parents[2]
+    assert (example.parent / ssp).resolve() == root / "dist" / "KesoAsmcLoop.ssp"
