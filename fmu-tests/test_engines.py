@@ -155,11 +155,15 @@ def test_the_ssd_has_the_readme_coupling_every_connector_and_every_parameter_def
         assert connectors == {n: (v.causality, type_of[v.type]) for n, v in io.items()}
         params = {p.get("name"): (etree.QName(p[0]).localname, p[0].get("value"))
                   for p in comp.findall(".//ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS)}
-        # an Enumeration is in the set by its Integer alias (test_enumeration_parameters_...)
-        aliased = {v.valueReference for v in md.modelVariables if v.type == "Integer"}
+        # an Enumeration is in the set by its Integer override, with the Enumeration's default
+        # item as the value used instead (test_enumeration_parameters_...)
+        by_name = {v.name: v for v in md.modelVariables}
+        overridden = {v.name for v in md.modelVariables
+                      if v.type == "Enumeration" and f"{v.name}Integer" in by_name}
         expected = {v.name: (type_of[v.type], str(v.start).lower() if v.type == "Boolean" else str(v.start))
-                    for v in md.modelVariables if v.causality == "parameter"
-                    and not (v.type == "Enumeration" and v.valueReference in aliased)}
+                    for v in md.modelVariables if v.causality == "parameter" and v.name not in overridden}
+        for n in overridden:
+            expected[f"{n}Integer"] = ("Integer", str(by_name[n].start))
         assert params.keys() == expected.keys()
         for n, (ty, text) in params.items():
             assert ty == expected[n][0], n
@@ -196,10 +200,10 @@ def edited_ssp(path, ssd, edits):
 
 def enumeration_entry(ssd, comp, name):
     """The SSD's parameter-set entry that sets the FMI 2.0 Enumeration `name` of `comp`: one
-    naming a variable of the FMU with the Enumeration's value reference (itself or an alias)."""
+    naming the Enumeration itself or its FMI 2.0 Integer override `<name>Integer`."""
     md = read_model_description(str(fmu_file(COMPONENTS[comp], 2)))
     (enum,) = [v for v in md.modelVariables if v.name == name and v.type == "Enumeration"]
-    names = {v.name for v in md.modelVariables if v.valueReference == enum.valueReference}
+    names = {name, f"{name}Integer"}
     entries = [p for p in ssd.findall(f".//ssd:Component[@name='{comp}']//ssv:Parameter", NS)
                if p.get("name") in names]
     assert len(entries) == 1, f"{comp}.{name}: {len(entries)} entries in the parameter set"
@@ -228,7 +232,8 @@ def test_enumeration_parameters_are_in_the_ssp_under_a_name_libcosim_sets_as_an_
     """libcosim drops FMI 2.0 Enumeration variables from the model ("FMI 2.0 Enumeration
     variable type not supported, variable [...] will be ignored") and with them every SSP
     parameter value naming them; each Enumeration parameter is in the parameter set under
-    its Integer alias, which libcosim lists with the Enumeration's value reference."""
+    its Integer override, which libcosim lists as an Integer with the override's own value
+    reference."""
     ex = cosim.CosimExecution.CosimExecution.from_ssp_file(str(SSP))
     index = {i.name.decode(): i.index for i in ex.slave_infos()}
     seen = 0
@@ -238,7 +243,9 @@ def test_enumeration_parameters_are_in_the_ssp_under_a_name_libcosim_sets_as_an_
         for v in md.modelVariables:
             if v.type == "Enumeration" and v.causality == "parameter":
                 entry, _ = enumeration_entry(ssd, comp, v.name)
-                assert listed.get(entry) == (v.valueReference, cosim.CosimEnums.CosimVariableType.INTEGER.value), (comp, entry)
+                (o,) = [w for w in md.modelVariables if w.name == entry]
+                assert (o.type, o.valueReference) == ("Integer", v.valueReference + 1000), (comp, entry)
+                assert listed.get(entry) == (o.valueReference, cosim.CosimEnums.CosimVariableType.INTEGER.value), (comp, entry)
                 seen += 1
     assert seen >= 4  # observerKind, controllerKind, referenceSource, integrator
 
@@ -322,7 +329,7 @@ def parameter_set_name(ssd):
 
 def test_the_ssp_parameter_set_edited_in_every_component_reaches_the_fmus_in_ecos(ecos, tmp_path, ssd):
     """Given the parameter set's name, ecos applies every component's values: lambda
-    (controller, a Real), controllerKind = SMC (an Enumeration, by its Integer alias; ecos
+    (controller, a Real), controllerKind = SMC (an Enumeration, by its Integer override; ecos
     drops FMI 2.0 Enumeration variables too) and the plant's integrator (an Enumeration:
     RK4 instead of DormandPrince45), as the Jacobi master given the same values; without the
     name, ecos applies none."""

@@ -132,16 +132,20 @@ def test_the_same_variables_units_and_defaults_as_the_fmi3_fmu(both, name):
     # FMI 2.0 makes the independent variable optional; ours is left out (libcosim refuses a
     # Real without start, and the independent variable may have none).
     assert [v.name for v in b.md3.modelVariables if v.causality == "independent"] == ["time"]
-    # After them, each Enumeration's Integer alias (the same variable: same value reference)
-    # for importers that skip FMI 2.0 Enumerations (libcosim, ecos).
-    enums = [n for n, v in v3.items() if v.type == "Enumeration"]
+    # After them, each Enumeration parameter's Integer override (a parameter of its own: its
+    # own value reference, start 0 = follow the Enumeration) for importers that skip FMI 2.0
+    # Enumerations (libcosim, ecos).
+    enums = [n for n, v in v3.items() if v.type == "Enumeration" and v.causality == "parameter"]
     assert list(v2) == list(v3) + [f"{n}Integer" for n in enums]
     for n in enums:
         a, c = v3[n], v2[f"{n}Integer"]
         items = [int(i.value) for i in a.declaredType.items]
         assert (c.type, c.valueReference, c.causality, c.variability, c.start) == (
-            "Integer", a.valueReference, a.causality, a.variability, a.start), n
-        assert (int(c.min), int(c.max)) == (min(items), max(items)), n
+            "Integer", a.valueReference + 1000, a.causality, a.variability, "0"), n
+        assert (int(c.min), int(c.max)) == (0, max(items)), n
+        assert f"0 = use the Enumeration `{n}`" in c.description, n
+    vrs = [v.valueReference for v in b.md2.modelVariables if v.type in ("Integer", "Enumeration")]
+    assert len(vrs) == len(set(vrs)), "an Integer/Enumeration value reference is shared (an alias set)"
     v2 = {n: v for n, v in v2.items() if n in v3}
     for n, a in v3.items():
         c = v2[n]
@@ -352,6 +356,99 @@ def test_illegal_call_sequences_get_errors_in_fmi2_terms_and_the_logger_gets_its
     assert "fmi3" not in text and "Float64" not in text
     assert all(env == 4711 and inst == "ctl" and cat for (env, inst, _, cat, _) in log.lines)
     assert {cat for (_, _, _, cat, _) in log.lines} == {"logStatusError"}
+
+
+def _controller_run(slave, both, settings, n=300):
+    """The closed loop's u for n steps, with the controller given `settings` (name, value)
+    in order by fmi2SetInteger / fmi2SetReal / fmi2SetBoolean before initialization; and
+    the controller's fmi2GetInteger of controllerKind and controllerKindInteger after it."""
+    b = both("KesoAsmc")
+    types = {v.name: v.type for v in b.md2.modelVariables}
+    ctrl = slave("KesoAsmc", 2, f"kesoasmc{len(settings)}")
+    for name, value in settings:
+        setter = {"Real": ctrl.setReal, "Integer": ctrl.setInteger, "Enumeration": ctrl.setInteger,
+                  "Boolean": ctrl.setBoolean}[types[name]]
+        setter([b.vr[name]], [value])
+    rows = closed_loop(slave, both, 2, n=n, controller=ctrl)
+    kinds = ctrl.getInteger([b.vr["controllerKind"], b.vr["controllerKindInteger"]])
+    return rows[:, 2], kinds
+
+
+def test_the_integer_override_and_the_enumeration_are_independent_parameters(slave, both):
+    """controllerKindInteger (0 = follow controllerKind, else the item used instead) and
+    controllerKind: each setter changes only its own parameter, each getter returns its own,
+    and the law in effect (seen in u of the closed loop, bitwise) is the override's where it
+    is not 0. ControllerKind items: 1 = ASMC, 2 = SMC, 3 = PID (KesoAsmc.toml)."""
+    asmc, kinds = _controller_run(slave, both, [])
+    assert kinds == [1, 0]
+    smc, kinds = _controller_run(slave, both, [("controllerKind", 2)])
+    assert kinds == [2, 0]
+    assert not np.array_equal(asmc, smc)  # the run tells the laws apart
+    u, kinds = _controller_run(slave, both, [("controllerKindInteger", 2)])
+    assert kinds == [1, 2] and np.array_equal(u, smc)
+    u, kinds = _controller_run(slave, both, [("controllerKind", 2), ("controllerKindInteger", 1)])
+    assert kinds == [2, 1] and np.array_equal(u, asmc)
+    u, kinds = _controller_run(slave, both, [("controllerKindInteger", 1), ("controllerKind", 2)])
+    assert kinds == [2, 1] and np.array_equal(u, asmc)
+    # 0 follows the Enumeration again
+    u, kinds = _controller_run(slave, both, [("controllerKindInteger", 3), ("controllerKindInteger", 0),
+                                             ("controllerKind", 2)])
+    assert kinds == [2, 0] and np.array_equal(u, smc)
+
+
+def test_writing_every_start_value_in_document_order_keeps_the_users_enumeration(slave, both):
+    """An importer that writes each parameter's value in modelDescription.xml order, the
+    user's controllerKind = SMC and every other parameter's start value (so the override's
+    start 0 after it), runs SMC: the override does not undo the Enumeration (with an alias of
+    start 1, the last write would have been ASMC)."""
+    b = both("KesoAsmc")
+    smc, _ = _controller_run(slave, both, [("controllerKind", 2)])
+    cast = {"Real": float, "Integer": int, "Enumeration": int, "Boolean": lambda s: s == "true"}
+    settings = [(v.name, 2 if v.name == "controllerKind" else cast[v.type](v.start))
+                for v in b.md2.modelVariables
+                if v.causality == "parameter" and v.start is not None]
+    names = [n for n, _ in settings]
+    assert names.index("controllerKindInteger") > names.index("controllerKind")
+    u, kinds = _controller_run(slave, both, settings)
+    assert kinds == [2, 0] and np.array_equal(u, smc)
+
+
+@pytest.mark.parametrize("bad", [4, -1, 1000])
+def test_an_integer_override_outside_0_and_the_items_is_refused_with_an_error(slave, both, bad):
+    vr = both("KesoAsmc").vr
+    log = Logged()
+    f = slave("KesoAsmc", callbacks=log.callbacks, loggingOn=True)
+    f.setInteger([vr["controllerKindInteger"]], [2])
+    with pytest.raises(FMICallException) as e:
+        f.setInteger([vr["controllerKindInteger"]], [bad])
+    assert "(error)" in str(e.value)  # fmi2Error
+    text = "\n".join(log.messages())
+    assert (f"`controllerKindInteger` = {bad} is refused: it takes 0 = use the Enumeration "
+            "`controllerKind`, or 1 = ASMC, 2 = SMC, 3 = PID") in text
+    f.reset()  # the error state: only reset or free
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()
+    assert f.getInteger([vr["controllerKind"], vr["controllerKindInteger"]]) == [1, 0]
+
+
+def test_a_restored_fmu_state_gives_the_kind_in_effect_back_as_the_enumeration(slave, both):
+    """An FMU state holds the value in effect only (the model's): restored after the two
+    parameters were set otherwise (here after fmi2Reset), the Enumeration takes the state's
+    kind and the override is 0 (follow) again; unchanged ones keep their own values."""
+    vr = both("KesoAsmc").vr
+    f = slave("KesoAsmc")
+    f.setInteger([vr["controllerKindInteger"]], [2])
+    start(f)
+    state = f.getFMUstate()
+    assert f.getInteger([vr["controllerKind"], vr["controllerKindInteger"]]) == [1, 2]
+    f.setFMUstate(state)
+    assert f.getInteger([vr["controllerKind"], vr["controllerKindInteger"]]) == [1, 2]
+    f.reset()
+    f.setInteger([vr["controllerKind"]], [3])
+    start(f)
+    f.setFMUstate(state)
+    assert f.getInteger([vr["controllerKind"], vr["controllerKindInteger"]]) == [2, 0]
+    f.freeFMUstate(state)
 
 
 def test_wrong_types_and_bad_values_are_refused_naming_the_variable(slave, both):

@@ -114,7 +114,7 @@ def test_the_engines_agree_on_the_ssp_loop(dist):
 
 def test_every_engine_sets_an_fmi2_enumeration_and_applies_the_ssp_values(dist, tmp_path):
     """libcosim and ecos drop FMI 2.0 Enumeration variables: controllerKind = SMC reaches the
-    controller through its Integer alias in all three engines. And a value edited in the SSP's
+    controller through its Integer override in all three engines. And a value edited in the SSP's
     parameter set (lambda), which ecos applies only when given the set's name, reaches it in
     all three, as fmpy's run shows."""
     import zipfile

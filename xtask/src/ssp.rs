@@ -7,7 +7,7 @@
 //! a connector per input and output, the coupling of the docs' "Coupling the three FMUs" as connections, and a parameter
 //! set per component with every parameter's default value, so a user edits values in one
 //! place (all three sets share one name, [`PARAMETER_SET`]; an Enumeration is set by its FMI
-//! 2.0 Integer alias). The default experiment is 0 .. one reference period with the controller's sample
+//! 2.0 Integer override `<name>Integer`, whose item value is used in place of the Enumeration). The default experiment is 0 .. one reference period with the controller's sample
 //! time as the fixed communication step (libcosim reads it from its `osp:FixedStepAlgorithm`
 //! annotation).
 
@@ -51,16 +51,16 @@ fn ssp_type(v: &Variable) -> &'static str {
         VarType::Int64 => "Integer",
         // SSP 1.0 Enumeration connectors and values are by item name; importers such as
         // libcosim handle neither, and libcosim and ecos skip FMI 2.0 Enumeration variables:
-        // an Enumeration parameter is set through its FMI 2.0 Integer alias (`parameter_name`).
+        // an Enumeration parameter is set through its FMI 2.0 Integer override (`parameter_name`).
         VarType::Enumeration => "Integer",
     }
 }
 
 /// The name a parameter has in the parameter set: its own, or for an Enumeration its FMI 2.0
-/// Integer alias (`xml2::integer_aliases`), the name every importer here sees as a variable.
+/// Integer override (`xml2::integer_overrides`: 1..N use that item, 0 follows the Enumeration), the name every importer here sees as a variable.
 fn parameter_name(v: &Variable) -> String {
     match v.ty {
-        VarType::Enumeration => xml2::integer_alias_name(v),
+        VarType::Enumeration => xml2::integer_override_name(v),
         _ => v.name.to_string(),
     }
 }

@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 
 use fmi_export::model::ModelInfo;
 use fmi_export::xml::start_text;
+use fmi_export::xml2::integer_overrides;
 
 /// `fmus/<Name>/README.md`: what the FMU is, where its archives and its guide are, and its
 /// variables.
@@ -16,9 +17,10 @@ pub fn fmu_readme(info: &ModelInfo) -> String {
          (`cargo run -p xtask -- fmu`). The guide to this FMU is the page \
          `docs/src/fmus/{name}.md` of the docs book. This file is generated from \
          `{name}.toml` by `cargo run -p xtask -- generate`; edit the TOML, not this file.\n\n\
-         ## Variables\n\n<!-- ANCHOR: variables -->\n{start}\n{}{end}\n<!-- ANCHOR_END: variables -->\n",
+         ## Variables\n\n<!-- ANCHOR: variables -->\n{start}\n{}{end}\n{}<!-- ANCHOR_END: variables -->\n",
         info.description,
         markdown_table(info),
+        fmi2_override_table(info),
     )
 }
 
@@ -75,6 +77,40 @@ pub fn markdown_table(info: &ModelInfo) -> String {
     out
 }
 
+/// The FMI 2.0 FMU's Integer override parameters (`xml2::integer_overrides`) as a paragraph
+/// and a Markdown table, or nothing if the model has no Enumeration parameter.
+pub fn fmi2_override_table(info: &ModelInfo) -> String {
+    let Ok(overrides) = integer_overrides(info) else {
+        return String::new();
+    };
+    if overrides.is_empty() {
+        return String::new();
+    }
+    let mut out = format!(
+        "\nThe FMI 2.0 FMU (`{}-fmi2.fmu`) also has one Integer parameter per Enumeration \
+         parameter, for importers that skip FMI 2.0 Enumerations (libcosim, ecos). It is a \
+         parameter of its own, not another name of the Enumeration: 0 (the default) uses the \
+         Enumeration's value, an item's value uses that item instead. Setting one never \
+         changes the other.\n\n\
+         | name | vr | causality | variability | type | start | description |\n\
+         |---|---|---|---|---|---|---|\n",
+        info.model_name
+    );
+    for o in &overrides {
+        let _ = writeln!(
+            out,
+            "| `{}` | {} | {} | {} | Integer (0..{}) | 0 | {} |",
+            o.name,
+            o.vr,
+            o.of.causality.as_str(),
+            o.of.variability.as_str(),
+            o.max,
+            md_cell(&o.description)
+        );
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -108,6 +144,30 @@ mod tests {
             let from = text.find(&format!("{start}\n")).unwrap() + start.len() + 1;
             let to = text.find(&end).unwrap();
             assert_eq!(&text[from..to], markdown_table(info));
+            assert!(text.contains(&fmi2_override_table(info)));
         }
+    }
+
+    #[test]
+    fn the_fmi2_override_table_lists_each_enumeration_parameter_s_override_with_its_vr() {
+        let kinds = crate::FMUS
+            .iter()
+            .find(|f| f.info.model_name == "KesoAsmc")
+            .unwrap()
+            .info;
+        let table = fmi2_override_table(kinds);
+        assert!(
+            table.contains(
+                "| `controllerKindInteger` | 1112 | parameter | fixed | Integer (0..3) | 0 |"
+            ),
+            "{table}"
+        );
+        assert!(table.contains("0 = use the Enumeration `controllerKind` (default), 1 = ASMC"));
+        let reference = crate::FMUS
+            .iter()
+            .find(|f| f.info.model_name == "TrapezoidReference")
+            .unwrap()
+            .info;
+        assert_eq!(fmi2_override_table(reference), "");
     }
 }

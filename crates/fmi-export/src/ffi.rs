@@ -57,6 +57,9 @@ pub struct Handle<M: Model, S: Sink> {
     pub inner: Instance<M>,
     /// Strings handed to the importer (FMI 2.0 fmi2GetString), valid until the next get.
     pub strings: Vec<CString>,
+    /// FMI 2.0: the Enumeration parameters with an Integer override and both their values
+    /// (filled by fmi2Instantiate; empty in FMI 3.0).
+    pub overrides: Vec<super::xml2::Override>,
     /// The FMU states this instance handed out and did not free yet (boxes of
     /// `StateBox<M>`): a state pointer is dereferenced only if it is one of them.
     states: Vec<*mut c_void>,
@@ -83,6 +86,7 @@ impl<M: Model, S: Sink> Handle<M, S> {
             settings,
             inner,
             strings: Vec::new(),
+            overrides: Vec::new(),
             states: Vec::new(),
         }))
         .cast()

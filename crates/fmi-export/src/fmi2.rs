@@ -16,6 +16,9 @@
 //! - Integer and Boolean are C `int`: enumeration values travel as 32-bit fmi2Integer (a
 //!   value outside that range is an error, never truncated), booleans as 0/1; Int64
 //!   variables are FMI 2.0 Integers of their low 32 bits (see [`xml2::int64_as_fmi2`]);
+//! - the Integer override `<name>Integer` of each Enumeration parameter (see
+//!   [`xml2::integer_overrides`]; [`Override`]): a parameter of its own, held here, whose
+//!   value in effect reaches the model as the Enumeration's;
 //! - the asynchronous-step status functions: `fmi2GetRealStatus(fmi2LastSuccessfulTime)` and
 //!   `fmi2GetBooleanStatus(fmi2Terminated)` answer, the rest return fmi2Discard (fmi2DoStep
 //!   never returns fmi2Pending).
@@ -39,6 +42,7 @@ use super::model::{Model, VarType};
 use super::status::{Failure, Outcome, Success};
 use super::uri;
 use super::xml2;
+use super::xml2::Override;
 
 /// The FMI 2.0 names of the calls, types and modes the instance logic names in its
 /// messages, and its rules where FMI 3.0 differs (§4.2.4 state table): no getter in
@@ -258,8 +262,9 @@ pub unsafe fn instantiate<M: Model>(
         let inner =
             Instance::<M>::with_vocabulary(&VOCABULARY, &name, resources, false).map_err(&fail)?;
         let handle = Handle::into_raw(logger, LogSettings::fmi2(logging_on != 0), inner);
-        // SAFETY: just created by `Handle::into_raw` for this `M`.
-        let h = unsafe { &*handle.cast::<H<M>>() };
+        // SAFETY: just created by `Handle::into_raw` for this `M`, not yet shared.
+        let h = unsafe { &mut *handle.cast::<H<M>>() };
+        h.overrides = Override::start_all(M::info());
         h.event(|| format!("fmi2Instantiate: instance `{name}` created"));
         Ok(handle)
     }));
@@ -345,7 +350,20 @@ simple_call!(
     exit_initialization_mode
 );
 simple_call!(terminate, "fmi2Terminate", terminate);
-simple_call!(reset, "fmi2Reset", reset);
+
+/// # Safety
+/// FMI 2.0 contract of fmi2Reset.
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with::<M>(c, "fmi2Reset", |h| {
+            h.event(|| "fmi2Reset".to_string());
+            let outcome = h.inner.reset();
+            h.overrides = Override::start_all(M::info());
+            outcome
+        })
+    }
+}
 
 /// # Safety
 /// FMI 2.0 contract of fmi2DoStep.
@@ -448,9 +466,26 @@ pub unsafe fn get_integer<M: Model>(
             let mut status = Success::Ok;
             for (vrs, out) in vrs.chunks(CHUNK).zip(out.chunks_mut(CHUNK)) {
                 let mut buf = [0i64; CHUNK];
-                status =
-                    super::status::worse(status, h.inner.get_int64(vrs, &mut buf[..vrs.len()])?);
-                for ((o, &x), &r) in out.iter_mut().zip(&buf).zip(vrs) {
+                // An override is read where its Enumeration is (the same mode rules).
+                let mut mapped = [0u32; CHUNK];
+                for (m, &r) in mapped.iter_mut().zip(vrs) {
+                    *m = h
+                        .overrides
+                        .iter()
+                        .find(|o| o.vr == r)
+                        .map_or(r, |o| o.of.vr);
+                }
+                status = super::status::worse(
+                    status,
+                    h.inner
+                        .get_int64(&mapped[..vrs.len()], &mut buf[..vrs.len()])?,
+                );
+                for ((o, x), &r) in out.iter_mut().zip(buf.iter_mut()).zip(vrs) {
+                    // Each parameter's own value, not the one in effect.
+                    if let Some(p) = h.overrides.iter().find(|p| p.vr == r || p.of.vr == r) {
+                        *x = if p.vr == r { p.value } else { p.enumeration };
+                    }
+                    let x = *x;
                     if M::info()
                         .variable(r)
                         .is_some_and(|v| v.ty == VarType::Int64)
@@ -538,11 +573,63 @@ pub unsafe fn set_integer<M: Model>(
                         None => i64::from(n),
                     };
                 }
-                status = super::status::worse(status, h.inner.set_int64(vrs, &wide[..vrs.len()])?);
+                let touched = vrs
+                    .iter()
+                    .any(|&r| h.overrides.iter().any(|o| o.vr == r || o.of.vr == r));
+                if !touched {
+                    status =
+                        super::status::worse(status, h.inner.set_int64(vrs, &wide[..vrs.len()])?);
+                    continue;
+                }
+                let (mapped, next) = with_overrides(&h.overrides, vrs, vals, &mut wide)?;
+                status = super::status::worse(
+                    status,
+                    h.inner
+                        .set_int64(&mapped[..vrs.len()], &wide[..vrs.len()])?,
+                );
+                // Stored only once the model took the value in effect.
+                h.overrides = next;
             }
             Ok(status)
         })
     }
+}
+
+/// A set of `vals` at `vrs` that names an Enumeration with an override or an override:
+/// both parameters' values after it, and the value references and values (in `wide`) that
+/// give the model the value in effect at the Enumeration's value reference. An override
+/// outside 0 and the item values is an Error; an Enumeration value that is no item is passed
+/// on as it is, for the model's own refusal.
+fn with_overrides(
+    overrides: &[Override],
+    vrs: &[u32],
+    vals: &[fmi2Integer],
+    wide: &mut [i64; CHUNK],
+) -> Result<([u32; CHUNK], Vec<Override>), Failure> {
+    let mut next = overrides.to_vec();
+    let mut mapped = [0u32; CHUNK];
+    for ((m, &n), &r) in mapped.iter_mut().zip(vals).zip(vrs) {
+        *m = r;
+        if let Some(o) = next.iter_mut().find(|o| o.vr == r) {
+            if n != 0 && !o.is_item(i64::from(n)) {
+                return Err(o.refusal(i64::from(n)));
+            }
+            o.value = i64::from(n);
+            *m = o.of.vr;
+        } else if let Some(o) = next.iter_mut().find(|o| o.of.vr == r) {
+            if o.is_item(i64::from(n)) {
+                o.enumeration = i64::from(n);
+            }
+        }
+    }
+    for ((w, &m), (&n, &r)) in wide.iter_mut().zip(&mapped).zip(vals.iter().zip(vrs)) {
+        if let Some(o) = next.iter().find(|o| o.of.vr == m) {
+            if m != r || o.is_item(i64::from(n)) {
+                *w = o.effective();
+            }
+        }
+    }
+    Ok((mapped, next))
 }
 
 /// # Safety
@@ -634,7 +721,22 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 /// FMI 2.0 contract of fmi2SetFMUstate.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe { with::<M>(c, "fmi2SetFMUstate", |h| ffi::set_state(h, state)) }
+    unsafe {
+        with::<M>(c, "fmi2SetFMUstate", |h| {
+            let outcome = ffi::set_state(h, state);
+            // A state holds the value in effect only: where it differs from the overrides',
+            // the Enumeration takes it and the override follows it again.
+            let values = h.inner.values();
+            for o in &mut h.overrides {
+                let now = values.int64[o.of.slot];
+                if o.effective() != now {
+                    o.enumeration = now;
+                    o.value = 0;
+                }
+            }
+            outcome
+        })
+    }
 }
 
 /// # Safety

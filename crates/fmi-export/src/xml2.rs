@@ -8,20 +8,24 @@
 //! |---|---|---|
 //! | `Float64` | `Real` | fmi2GetReal / fmi2SetReal |
 //! | `Int64` | `Integer` of the low 32 bits ([`int64_as_fmi2`]: fmi2Integer has 32 bits and e.g. EhaPlant's default `noiseSeed` needs 64; the high 32 bits are the start's; no min and max in the XML, they are still enforced on the 64-bit value when set) | fmi2GetInteger / fmi2SetInteger |
-//! | `Enumeration` (Int64-valued) | `Enumeration` with a `SimpleType`, plus an `Integer` alias ([`integer_aliases`]) | fmi2GetInteger / fmi2SetInteger |
+//! | `Enumeration` (Int64-valued) | `Enumeration` with a `SimpleType`, plus an `Integer` override parameter ([`integer_overrides`]) | fmi2GetInteger / fmi2SetInteger |
 //! | `Boolean` | `Boolean` (`fmi2Boolean`, an int: 0 false, any other value true) | fmi2GetBoolean / fmi2SetBoolean |
 //! | `instantiationToken` | `guid` (see [`guid`]) | fmi2Instantiate |
 //!
 //! ModelStructure lists outputs and initial unknowns by their 1-based index in
 //! `ModelVariables` (FMI 2.0) where FMI 3.0 uses value references.
 //!
-//! Each Enumeration variable also gets an `Integer` alias: a second `ScalarVariable`
-//! `<name>Integer` with the same value reference, listed after all the table's variables.
-//! FMI 2.0 makes Integer and Enumeration one base type ("unique for a particular base data
-//! type (Real, Integer/Enumeration, Boolean, String) with exception of [...] alias
-//! variables"), so both names are the one variable. Importers that skip FMI 2.0
-//! Enumerations (libcosim and ecos drop them from the model, and with them every SSP
-//! parameter value naming them) set and read the alias instead.
+//! Each Enumeration parameter also gets an `Integer` override parameter: a second
+//! `ScalarVariable` `<name>Integer` with its own value reference (the Enumeration's plus
+//! [`OVERRIDE_VR_OFFSET`]), the same causality and variability, `start="0"` and the range
+//! `0 ..` the largest item value, listed after all the table's variables. 0 means "follow the
+//! Enumeration"; an item value means "use this item instead". The value in effect is the
+//! override where it is not 0, else the Enumeration (the FMI 2.0 front end keeps both in an
+//! [`Override`], each getter returns its own). Importers that skip FMI 2.0 Enumerations (libcosim and ecos drop them
+//! from the model, and with them every SSP parameter value naming them) set the override.
+//! It is not an alias: FMI 2.0 §2.2.7 forbids two settable variables (and two start values)
+//! in one alias set, so an importer that writes every start value in document order writes
+//! 0 to the override and leaves the Enumeration the user set in effect.
 //!
 //! The independent variable (`time`) is left out: FMI 2.0 makes it optional, it has no
 //! getter or setter in co-simulation anyway, and importers such as libcosim refuse a Real
@@ -31,7 +35,8 @@
 use std::fmt::Write as _;
 
 use super::log::CATEGORIES;
-use super::model::{Causality, ModelInfo, Start, VarType, Variable};
+use super::model::{Causality, EnumItem, ModelInfo, Start, VarType, Variable};
+use super::status::Failure;
 use super::xml::{double, escape};
 
 fn fnv1a(bytes: &[u8], basis: u64) -> u64 {
@@ -146,67 +151,179 @@ pub fn listed(info: &ModelInfo) -> Vec<&Variable> {
         .collect()
 }
 
-/// The FMI 2.0 Integer alias of an Enumeration variable (see the module docs): the same
-/// value reference, causality, variability and start, the range of the enumeration's item
-/// values, and a description listing the items.
+/// What the value reference of an Enumeration's FMI 2.0 Integer override is offset by from
+/// the Enumeration's own: `<name>Integer` of the Enumeration at value reference `vr` is at
+/// `vr + 1000`. A fixed rule, so a new Enumeration in the TOML gets its override without a
+/// field; [`integer_overrides`] refuses an override value reference another variable has.
+pub const OVERRIDE_VR_OFFSET: u32 = 1000;
+
+/// The FMI 2.0 Integer override parameter of an Enumeration parameter (see the module docs):
+/// its own value reference, the Enumeration's causality and variability, start 0 (follow the
+/// Enumeration), the range `0 ..= max` of the item values, and a description saying what 0
+/// and each value mean.
 #[derive(Debug, Clone, PartialEq)]
-pub struct IntegerAlias {
+pub struct IntegerOverride {
     pub name: String,
     pub description: String,
-    /// The Enumeration variable it aliases.
+    /// Its value reference: the Enumeration's plus [`OVERRIDE_VR_OFFSET`].
+    pub vr: u32,
+    /// The Enumeration variable it overrides.
     pub of: &'static Variable,
-    pub min: i64,
+    /// The largest item value (the minimum is 0: follow the Enumeration).
     pub max: i64,
 }
 
-/// The name of an Enumeration variable's Integer alias: `<name>Integer`.
-pub fn integer_alias_name(v: &Variable) -> String {
+/// The name of an Enumeration variable's Integer override: `<name>Integer`.
+pub fn integer_override_name(v: &Variable) -> String {
     format!("{}Integer", v.name)
 }
 
-/// The Integer aliases of the model's Enumeration variables, in table order; an error if an
-/// alias's name is taken or a variable's enumeration is not declared.
-pub fn integer_aliases(info: &ModelInfo) -> Result<Vec<IntegerAlias>, String> {
+/// The Enumeration parameter that value reference `vr` is the FMI 2.0 Integer override of,
+/// if any (the rule of [`OVERRIDE_VR_OFFSET`]; [`integer_overrides`] has checked at
+/// generation time that no variable has that value reference).
+#[inline]
+pub fn overridden(info: &ModelInfo, vr: u32) -> Option<&'static Variable> {
+    let of = info.variable(vr.checked_sub(OVERRIDE_VR_OFFSET)?)?;
+    has_override(of).then_some(of)
+}
+
+/// Does the variable get an FMI 2.0 Integer override (an Enumeration parameter)?
+#[inline]
+pub fn has_override(v: &Variable) -> bool {
+    v.ty == VarType::Enumeration && v.causality == Causality::Parameter
+}
+
+/// The Integer overrides of the model's Enumeration parameters, in table order; an error if
+/// an override's name or value reference is taken or a variable's enumeration is not
+/// declared.
+pub fn integer_overrides(info: &ModelInfo) -> Result<Vec<IntegerOverride>, String> {
     let mut out = Vec::new();
-    for v in info
-        .variables
-        .iter()
-        .filter(|v| v.ty == VarType::Enumeration)
-    {
-        let name = integer_alias_name(v);
+    for v in info.variables.iter().filter(|v| has_override(v)) {
+        let name = integer_override_name(v);
         if info.variable_by_name(&name).is_some() {
             return Err(format!(
-                "`{name}` is taken: it would be the FMI 2.0 Integer alias of `{}`",
+                "`{name}` is taken: it would be the FMI 2.0 Integer override of `{}`",
                 v.name
+            ));
+        }
+        let vr = v.vr.checked_add(OVERRIDE_VR_OFFSET).ok_or_else(|| {
+            format!(
+                "`{}`: value reference {} + {OVERRIDE_VR_OFFSET} for its FMI 2.0 Integer \
+                 override overflows",
+                v.name, v.vr
+            )
+        })?;
+        if let Some(w) = info.variable(vr) {
+            return Err(format!(
+                "value reference {vr} of `{}` is taken: it is the FMI 2.0 Integer override \
+                 `{name}` of `{}` (value reference {} + {OVERRIDE_VR_OFFSET}); give `{}` \
+                 another value reference",
+                w.name, v.name, v.vr, w.name
             ));
         }
         let e = v
             .declared_type
             .and_then(|t| info.enumeration(t))
             .ok_or_else(|| format!("`{}`: no declared enumeration", v.name))?;
-        let values = e.items.iter().map(|i| i.value);
-        let (Some(min), Some(max)) = (values.clone().min(), values.max()) else {
+        let Some(max) = e.items.iter().map(|i| i.value).max() else {
             return Err(format!("enumeration {} has no items", e.name));
         };
+        if e.items.iter().any(|i| i.value <= 0) {
+            return Err(format!(
+                "enumeration {} has an item value below 1: 0 is the FMI 2.0 Integer \
+                 override's `follow {}`",
+                e.name, v.name
+            ));
+        }
         let items = e
             .items
             .iter()
             .map(|i| format!("{} = {}", i.value, i.name))
             .collect::<Vec<_>>()
             .join(", ");
-        out.push(IntegerAlias {
+        out.push(IntegerOverride {
             description: format!(
-                "{} as an Integer ({items}): an alias of the Enumeration `{}` (the same value \
-                 reference), for importers that skip FMI 2.0 Enumerations",
-                v.description, v.name
+                "Overrides {} for importers that skip FMI 2.0 Enumerations: 0 = use the \
+                 Enumeration `{}` (default), {items}",
+                v.name, v.name
             ),
             name,
+            vr,
             of: v,
-            min,
             max,
         });
     }
     Ok(out)
+}
+
+/// An Enumeration parameter with an FMI 2.0 Integer override `<name>Integer` (see
+/// [`integer_overrides`]), as the FMI 2.0 front end holds it per instance: the two parameters' own values, each returned by its own
+/// getter and changed only by its own setter. The model holds [`Self::effective`] at the
+/// Enumeration's value reference, so its checks and logging stay the Enumeration's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Override {
+    pub of: &'static Variable,
+    items: &'static [EnumItem],
+    /// The override's value reference (the Enumeration's plus [`OVERRIDE_VR_OFFSET`]).
+    pub vr: u32,
+    /// The value last set to the Enumeration (its start value at first).
+    pub enumeration: i64,
+    /// The value last set to the override: 0 = follow the Enumeration, else an item value.
+    pub value: i64,
+}
+
+impl Override {
+    /// Every Enumeration parameter's override of `info` at the start values (override 0).
+    pub fn start_all(info: &'static ModelInfo) -> Vec<Self> {
+        info.variables
+            .iter()
+            .filter(|v| has_override(v))
+            .filter_map(|of| {
+                Some(Self {
+                    of,
+                    items: info.enumeration(of.declared_type?)?.items,
+                    vr: of.vr.checked_add(OVERRIDE_VR_OFFSET)?,
+                    enumeration: match of.start {
+                        Some(Start::Int64(x)) => x,
+                        _ => 0,
+                    },
+                    value: 0,
+                })
+            })
+            .collect()
+    }
+
+    /// The value in effect, the model's: the override where it is not 0, else the
+    /// Enumeration.
+    pub fn effective(&self) -> i64 {
+        if self.value != 0 {
+            self.value
+        } else {
+            self.enumeration
+        }
+    }
+
+    pub fn is_item(&self, x: i64) -> bool {
+        self.items.iter().any(|i| i.value == x)
+    }
+
+    /// Why the override refuses `x`: what 0 and each item value mean.
+    #[cold]
+    #[inline(never)]
+    pub fn refusal(&self, x: i64) -> Failure {
+        let items: Vec<String> = self
+            .items
+            .iter()
+            .map(|i| format!("{} = {}", i.value, i.name))
+            .collect();
+        Failure::error(format!(
+            "fmi2SetInteger: `{}Integer` = {x} is refused: it takes 0 = use the Enumeration \
+             `{}`, or {}",
+            self.of.name,
+            self.of.name,
+            items.join(", ")
+        ))
+    }
 }
 
 /// `dependencies` without the independent variable, which FMI 2.0 does not list (see
@@ -359,33 +476,28 @@ pub fn model_description(
         out.push_str("    </ScalarVariable>\n");
     }
     // After the table's variables, so their indices (ModelStructure's) are unchanged.
-    for (i, a) in integer_aliases(info)?.iter().enumerate() {
-        let v = a.of;
+    for (i, o) in integer_overrides(info)?.iter().enumerate() {
+        let v = o.of;
         let _ = write!(
             out,
-            "    <!-- index {}: the Integer alias of {} -->\n    <ScalarVariable name=\"{}\" \
+            "    <!-- index {}: the Integer override of {} -->\n    <ScalarVariable name=\"{}\" \
              valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
             variables.len() + i + 1,
             escape(v.name),
-            escape(&a.name),
-            v.vr,
-            escape(&a.description),
+            escape(&o.name),
+            o.vr,
+            escape(&o.description),
             v.causality.as_str(),
             v.variability.as_str()
         );
-        if let (Some(ini), false) = (v.initial, v.causality == Causality::Input) {
+        if let Some(ini) = v.initial {
             let _ = write!(out, " initial=\"{}\"", ini.as_str());
         }
         let _ = write!(
             out,
-            ">\n      <Integer min=\"{}\" max=\"{}\"",
-            int32(v, "min", a.min as f64)?,
-            int32(v, "max", a.max as f64)?
+            ">\n      <Integer min=\"0\" max=\"{}\" start=\"0\"/>\n    </ScalarVariable>\n",
+            int32(v, "max", o.max as f64)?
         );
-        if let Some(Start::Int64(x)) = v.start {
-            let _ = write!(out, " start=\"{}\"", int32(v, "start", x as f64)?);
-        }
-        out.push_str("/>\n    </ScalarVariable>\n");
     }
     out.push_str("  </ModelVariables>\n  <ModelStructure>\n");
     let outputs: Vec<&Variable> = variables
@@ -440,41 +552,55 @@ mod tests {
     use crate::fixture::MODEL_INFO;
 
     #[test]
-    fn an_enumeration_gets_one_integer_alias_with_its_value_reference_range_and_items() {
-        let aliases = integer_aliases(&MODEL_INFO).unwrap();
+    fn an_enumeration_parameter_gets_one_integer_override_with_its_own_value_reference_start_0_and_items(
+    ) {
+        let overrides = integer_overrides(&MODEL_INFO).unwrap();
         let sign = MODEL_INFO.variable_by_name("sign").unwrap();
-        assert_eq!(aliases.len(), 1);
-        let a = &aliases[0];
+        assert_eq!(overrides.len(), 1);
+        let o = &overrides[0];
         assert_eq!(
-            (a.name.as_str(), a.of.vr, a.min, a.max),
-            ("signInteger", sign.vr, 1, 2)
+            (o.name.as_str(), o.of.vr, o.vr, o.max),
+            ("signInteger", sign.vr, sign.vr + OVERRIDE_VR_OFFSET, 2)
         );
+        assert!(MODEL_INFO.variable(o.vr).is_none());
+        assert_eq!(overridden(&MODEL_INFO, o.vr).map(|v| v.vr), Some(sign.vr));
+        assert!(overridden(&MODEL_INFO, sign.vr).is_none());
         assert!(
-            a.description.contains("1 = positive, 2 = negative"),
+            o.description
+                .contains("0 = use the Enumeration `sign` (default), 1 = positive, 2 = negative"),
             "{}",
-            a.description
+            o.description
         );
         let xml = model_description(&MODEL_INFO, "2024-01-01T00:00:00Z").unwrap();
         let at = xml.find("name=\"signInteger\"").unwrap();
         // the last ScalarVariable, the ModelStructure's indices of the table's variables kept
         assert!(xml[at..].find("<ScalarVariable").is_none());
         assert!(xml[..at].ends_with(&format!(
-            "<!-- index {}: the Integer alias of sign -->\n    <ScalarVariable ",
+            "<!-- index {}: the Integer override of sign -->\n    <ScalarVariable ",
             listed(&MODEL_INFO).len() + 1
         )));
         let body = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
         assert!(
-            body.contains(&format!("valueReference=\"{}\"", sign.vr)),
+            body.contains(&format!(
+                "valueReference=\"{}\"",
+                sign.vr + OVERRIDE_VR_OFFSET
+            )),
             "{body}"
         );
         assert!(
-            body.contains("<Integer min=\"1\" max=\"2\" start=\"1\"/>"),
+            body.contains("<Integer min=\"0\" max=\"2\" start=\"0\"/>"),
             "{body}"
+        );
+        // no other variable has the Enumeration's value reference (no alias set)
+        assert_eq!(
+            xml.matches(&format!("valueReference=\"{}\"", sign.vr))
+                .count(),
+            1
         );
     }
 
     #[test]
-    fn an_alias_name_taken_by_a_variable_is_refused() {
+    fn an_override_name_taken_by_a_variable_is_refused() {
         let mut variables = MODEL_INFO.variables.to_vec();
         let u = variables.iter_mut().find(|v| v.name == "u").unwrap();
         u.name = "signInteger";
@@ -482,8 +608,31 @@ mod tests {
             variables: Box::leak(variables.into_boxed_slice()),
             ..MODEL_INFO
         };
-        let err = integer_aliases(&info).unwrap_err();
+        let err = integer_overrides(&info).unwrap_err();
         assert!(err.contains("`signInteger` is taken"), "{err}");
+        assert!(model_description(&info, "").is_err());
+    }
+
+    #[test]
+    fn an_override_value_reference_taken_by_a_variable_is_refused() {
+        let sign = MODEL_INFO.variable_by_name("sign").unwrap().vr;
+        let mut variables = MODEL_INFO.variables.to_vec();
+        let u = variables.iter_mut().find(|v| v.name == "u").unwrap();
+        u.vr = sign + OVERRIDE_VR_OFFSET;
+        variables.sort_by_key(|v| v.vr);
+        let info = ModelInfo {
+            variables: Box::leak(variables.into_boxed_slice()),
+            vr_index: &[],
+            ..MODEL_INFO
+        };
+        let err = integer_overrides(&info).unwrap_err();
+        assert!(
+            err.contains(&format!(
+                "value reference {} of `u` is taken: it is the FMI 2.0 Integer override `signInteger`",
+                sign + OVERRIDE_VR_OFFSET
+            )),
+            "{err}"
+        );
         assert!(model_description(&info, "").is_err());
     }
 }

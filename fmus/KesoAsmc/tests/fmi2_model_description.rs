@@ -45,53 +45,59 @@ fn every_variable_appears_once_with_its_fmi2_type_and_outputs_by_index() {
 }
 
 #[test]
-fn every_enumeration_has_an_integer_alias_with_its_value_reference_after_the_table_variables() {
-    use fmi_export::model::{Start, VarType};
-    use fmi_export::xml2::integer_aliases;
+fn every_enumeration_parameter_has_an_integer_override_with_its_own_value_reference_after_the_table_variables(
+) {
+    use fmi_export::model::VarType;
+    use fmi_export::xml2::{integer_overrides, OVERRIDE_VR_OFFSET};
     let xml = model_description(&MODEL_INFO, "2024-01-01T00:00:00Z").unwrap();
-    let aliases = integer_aliases(&MODEL_INFO).unwrap();
+    let overrides = integer_overrides(&MODEL_INFO).unwrap();
     let table = listed(&MODEL_INFO);
     let enums: Vec<_> = table
         .iter()
-        .filter(|v| v.ty == VarType::Enumeration)
+        .filter(|v| v.ty == VarType::Enumeration && v.causality == Causality::Parameter)
         .collect();
     assert!(
         enums.len() >= 3,
         "observerKind, controllerKind, referenceSource"
     );
-    assert_eq!(aliases.len(), enums.len());
+    assert_eq!(overrides.len(), enums.len());
     let last_table_variable = xml
         .find(&format!("<!-- index {} -->", table.len()))
         .unwrap();
-    for (a, v) in aliases.iter().zip(&enums) {
-        assert_eq!(a.of.vr, v.vr);
-        assert_eq!(a.name, format!("{}Integer", v.name));
+    for (o, v) in overrides.iter().zip(&enums) {
+        assert_eq!(o.of.vr, v.vr);
+        assert_eq!(o.vr, v.vr + OVERRIDE_VR_OFFSET);
+        assert!(MODEL_INFO.variable(o.vr).is_none(), "{} taken", o.vr);
+        assert_eq!(o.name, format!("{}Integer", v.name));
         let items = MODEL_INFO
             .enumeration(v.declared_type.unwrap())
             .unwrap()
             .items;
-        let Some(Start::Int64(start)) = v.start else {
-            panic!("{} has no start", v.name)
-        };
         let needle = format!(
             "<ScalarVariable name=\"{}\" valueReference=\"{}\"",
-            a.name, v.vr
+            o.name, o.vr
         );
-        assert_eq!(xml.matches(&needle).count(), 1, "{}", a.name);
+        assert_eq!(xml.matches(&needle).count(), 1, "{}", o.name);
+        // the Enumeration's value reference is its own: no alias set
+        assert_eq!(
+            xml.matches(&format!("valueReference=\"{}\"", v.vr)).count(),
+            1,
+            "{}",
+            v.name
+        );
         let at = xml.find(&needle).unwrap();
-        assert!(at > last_table_variable, "{} not after the table", a.name);
+        assert!(at > last_table_variable, "{} not after the table", o.name);
         let body = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
-        let (lo, hi) = (
-            items.iter().map(|i| i.value).min().unwrap(),
-            items.iter().map(|i| i.value).max().unwrap(),
-        );
+        let hi = items.iter().map(|i| i.value).max().unwrap();
         assert!(
-            body.contains(&format!(
-                "<Integer min=\"{lo}\" max=\"{hi}\" start=\"{start}\"/>"
-            )),
+            body.contains(&format!("<Integer min=\"0\" max=\"{hi}\" start=\"0\"/>")),
             "{body}"
         );
         assert!(body.contains("causality=\"parameter\""), "{body}");
+        assert!(
+            body.contains(&format!("0 = use the Enumeration `{}`", v.name)),
+            "{body}"
+        );
         for i in items {
             assert!(
                 body.contains(&format!("{} = {}", i.value, i.name)),

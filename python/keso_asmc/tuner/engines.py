@@ -116,14 +116,17 @@ class _QuietStdout:
             os.close(self.saved)
 
 
-def integer_alias(m, var):
-    """The Integer variable with an FMI 2.0 Enumeration's value reference (its alias: FMI 2.0
-    makes Integer and Enumeration one base type), or None. libcosim and ecos drop FMI 2.0
-    Enumeration variables from the model, so they set an Enumeration through its alias; the
-    project's FMI 2.0 FMUs declare one per Enumeration (`<name>Integer`)."""
+def integer_override(m, var):
+    """An FMI 2.0 Enumeration parameter's Integer override `<name>Integer` (an Integer
+    parameter of its own: 0 = follow the Enumeration, an item value = use that item), or
+    None. libcosim and ecos drop FMI 2.0 Enumeration variables from the model, so they set
+    an Enumeration's item through its override; the project's FMI 2.0 FMUs declare one per
+    Enumeration parameter. fmpy sets it too where there is one: the SSP's parameter set
+    holds the override, which is in effect whatever the Enumeration says."""
     if m.fmi_version != 2:
         return None
-    return next((v for v in m.variables.values() if v.type == "Integer" and v.vr == var.vr), None)
+    v = m.variables.get(f"{var.name}Integer")
+    return v if v is not None and v.type == "Integer" and v.causality == "parameter" else None
 
 
 def _start_items(loop: Loop, starts: dict, engine: str):
@@ -132,11 +135,12 @@ def _start_items(loop: Loop, starts: dict, engine: str):
             m, var = loop.variable(f"{comp}.{name}", "start value")
             value = coerce(var, value)
             if var.type == "Enumeration" and engine in ("ecos", "libcosim"):
-                alias = integer_alias(m, var)
-                if alias is None:
-                    raise LoopError(f"{comp}.{name} is an Enumeration without an FMI 2.0 Integer alias, which "
-                                    f"{engine} cannot set; use --engine fmpy or leave it at the loop's value")
-                var = alias
+                override = integer_override(m, var)
+                if override is None:
+                    raise LoopError(f"{comp}.{name} is an Enumeration without an FMI 2.0 Integer override "
+                                    f"`{name}Integer`, which {engine} cannot set; use --engine fmpy or leave "
+                                    "it at the loop's value")
+                var = override
             yield comp, m, var, value
 
 
@@ -285,7 +289,12 @@ def run_fmpy(loop: Loop, paths: dict, starts: dict, stop_time: float, signals: l
                 values = {**ssp_values.get(comp, {}), **starts.get(comp, {})}
                 for name, value in values.items():
                     var = m.require(name, "start value")
-                    _set(inst.slave, m.fmi_version, var, coerce(var, value))
+                    value = coerce(var, value)
+                    if var.type == "Enumeration":
+                        # as in ecos and libcosim: the SSP's parameter set sets the override,
+                        # which would otherwise win over a start value given for the Enumeration
+                        var = integer_override(m, var) or var
+                    _set(inst.slave, m.fmi_version, var, value)
             inputs = None
             if reference is not None:
                 controller = "controller" if "controller" in loop.models else list(loop.models)[0]
