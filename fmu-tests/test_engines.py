@@ -155,15 +155,14 @@ def test_the_ssd_has_the_readme_coupling_every_connector_and_every_parameter_def
         assert connectors == {n: (v.causality, type_of[v.type]) for n, v in io.items()}
         params = {p.get("name"): (etree.QName(p[0]).localname, p[0].get("value"))
                   for p in comp.findall(".//ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS)}
-        # an Enumeration is in the set by its Integer override, with the Enumeration's default
-        # item as the value used instead (test_enumeration_parameters_...)
+        # an Enumeration is in the set by its Integer override, at the override's default 0 (use
+        # the Enumeration; test_enumeration_parameters_...), not by itself
         by_name = {v.name: v for v in md.modelVariables}
         overridden = {v.name for v in md.modelVariables
                       if v.type == "Enumeration" and f"{v.name}Integer" in by_name}
         expected = {v.name: (type_of[v.type], str(v.start).lower() if v.type == "Boolean" else str(v.start))
                     for v in md.modelVariables if v.causality == "parameter" and v.name not in overridden}
-        for n in overridden:
-            expected[f"{n}Integer"] = ("Integer", str(by_name[n].start))
+        assert all(expected[f"{n}Integer"] == ("Integer", "0") for n in overridden)
         assert params.keys() == expected.keys()
         for n, (ty, text) in params.items():
             assert ty == expected[n][0], n

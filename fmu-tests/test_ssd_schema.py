@@ -37,3 +37,15 @@ def test_the_system_carries_the_openmodelica_fixed_step_master_at_ts(ssd):
           if p.get("name") == "Ts"]
     assert ts, "the controller's Ts in the parameter set"
     assert float(master.get("stepSize")) == float(ts[0][0].get("value"))
+
+
+def test_the_parameter_set_leaves_every_enumeration_to_the_fmu(ssd):
+    """Each FMI 2.0 Enumeration parameter is in the set under its Integer override, at 0 (use the
+    Enumeration): a tool that loads the SSP and then sets `controllerKind` itself gets that kind;
+    an item's value there would overrule it (the override is used where it is not 0)."""
+    overrides = [p for p in ssd.iter("{http://ssp-standard.org/SSP1/SystemStructureParameterValues}Parameter")
+                 if p.get("name").endswith("Integer")]
+    names = {p.get("name") for p in overrides}
+    assert {"observerKindInteger", "controllerKindInteger", "referenceSourceInteger", "integratorInteger"} <= names
+    assert {(p.get("name"), p[0].tag.split("}")[1], p[0].get("value")) for p in overrides} == \
+        {(n, "Integer", "0") for n in names}

@@ -115,7 +115,8 @@ def test_the_engines_agree_on_the_ssp_loop(dist):
 def test_every_engine_sets_an_fmi2_enumeration_and_applies_the_ssp_values(dist, tmp_path):
     """libcosim and ecos drop FMI 2.0 Enumeration variables: controllerKind = SMC reaches the
     controller through its Integer override in all three engines. And a value edited in the SSP's
-    parameter set (lambda), which ecos applies only when given the set's name, reaches it in
+    parameter set (surfacePerMode: the default lambda = 0 takes lambda = surfacePerMode
+    sqrt(-a1) from the nominal model), which ecos applies only when given the set's name, reaches it in
     all three, as fmpy's run shows."""
     import zipfile
 
@@ -129,21 +130,21 @@ def test_every_engine_sets_an_fmi2_enumeration_and_applies_the_ssp_values(dist, 
     cfg = study.load_study(None, {"stop_time": 1.0})
     default = x(cfg, {})
     assert not np.allclose(x(cfg, {"controllerKind": 2}), default, atol=1e-6)  # SMC = 2 (KesoAsmc.toml)
-    edited = tmp_path / "lambda.ssp"
-    new = 1.5 * float(cfg.loop.ssp_parameters["controller"]["lambda"])
+    edited = tmp_path / "surface.ssp"
+    new = 1.5 * float(cfg.loop.ssp_parameters["controller"]["surfacePerMode"])
     with zipfile.ZipFile(dist / "KesoAsmcLoop.ssp") as src, zipfile.ZipFile(edited, "w") as dst:
         for name in src.namelist():
             data = src.read(name)
             if name == "SystemStructure.ssd":
                 ssd = etree.fromstring(data)
-                (p,) = ssd.iterfind(".//ssd:Component[@name='controller']//ssv:Parameter[@name='lambda']/ssv:Real",
+                (p,) = ssd.iterfind(".//ssd:Component[@name='controller']//ssv:Parameter[@name='surfacePerMode']/ssv:Real",
                                     loop.NS)
                 p.set("value", repr(new))
                 data = etree.tostring(ssd, xml_declaration=True, encoding="UTF-8")
             dst.writestr(name, data)
     lam = study.load_study(None, {"stop_time": 1.0, "ssp": str(edited)})
     assert not np.allclose(x(lam, {}), default, atol=1e-6)
-    assert np.array_equal(x(lam, {}), x(cfg, {"lambda": new}))
+    assert np.array_equal(x(lam, {}), x(cfg, {"surfacePerMode": new}))
 
 
 def test_fmi3_fmus_given_as_files_run_in_ecos(dist):

@@ -7,7 +7,7 @@
 //! a connector per input and output, the coupling of the docs' "Coupling the three FMUs" as connections, and a parameter
 //! set per component with every parameter's default value, so a user edits values in one
 //! place (all three sets share one name, [`PARAMETER_SET`]; an Enumeration is set by its FMI
-//! 2.0 Integer override `<name>Integer`, whose item value is used in place of the Enumeration). The default experiment is 0 .. one reference period with the controller's sample
+//! 2.0 Integer override `<name>Integer`, written as 0 = use the Enumeration; an item's value there is used in place of the Enumeration). The default experiment is 0 .. one reference period with the controller's sample
 //! time as the fixed communication step (libcosim reads it from its `osp:FixedStepAlgorithm`
 //! annotation).
 
@@ -141,8 +141,13 @@ pub fn system_structure(
                  <ssv:Parameters>"
             );
             for v in params {
-                let text =
-                    value(v).ok_or_else(|| format!("parameter `{}` has no start", v.name))?;
+                // An override holds 0 ("use the Enumeration"), so a tool that loads the SSP
+                // and sets the Enumeration itself is not overruled by the parameter set.
+                let text = if v.ty == VarType::Enumeration {
+                    "0".to_string()
+                } else {
+                    value(v).ok_or_else(|| format!("parameter `{}` has no start", v.name))?
+                };
                 let _ = writeln!(
                     out,
                     "                  <ssv:Parameter name=\"{}\"><ssv:{} value=\"{}\"/></ssv:Parameter>",
