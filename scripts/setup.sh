@@ -19,6 +19,8 @@ SETUP_TEST="libxml2-utils valgrind chromium"
 # Debian's compiler with its std sources for the -Zbuild-std cross builds of the Windows and
 # aarch64 binaries (xtask/src/cross.rs), their linkers, and wine/qemu for the smoke tests.
 SETUP_CROSS="rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user wine64"
+# The same compiler and std sources build the control core without std for the Cortex-M
+# targets (setup_thumb; no further package).
 
 setup_system() {
   local want="$SETUP_BASE" missing=() p
@@ -67,4 +69,18 @@ setup_cargo_fuzz() {
     echo "installing cargo-fuzz (about a minute)"
     cargo install --quiet cargo-fuzz --locked
   }
+}
+
+# The no-std build of the control core for Cortex-M (scripts/test.sh): Debian's compiler with
+# its core sources (rust-web-src, in SETUP_CROSS), -Zbuild-std=core; sets THUMB_CARGO and
+# THUMB_RUSTC (overridable as for the cross builds: CROSS_CARGO, CROSS_RUSTC).
+setup_thumb() {
+  THUMB_CARGO=${CROSS_CARGO:-/usr/bin/cargo}
+  THUMB_RUSTC=${CROSS_RUSTC:-/usr/bin/rustc}
+  if [ ! -x "$THUMB_CARGO" ] || [ ! -x "$THUMB_RUSTC" ] ||
+    [ ! -d "$("$THUMB_RUSTC" --print sysroot)/lib/rustlib/src/rust/library/core" ]; then
+    echo "the Cortex-M build needs Debian's rustc-web, cargo-web and rust-web-src" >&2
+    echo "  (setup_system cross installs them)" >&2
+    exit 1
+  fi
 }

@@ -12,6 +12,15 @@ cd "$(dirname "$0")/.."
 if [ "${NATIVE_ONLY:-0}" = 1 ]; then setup_system test; else setup_system test cross; fi
 
 cargo test --workspace --all-targets
+# The control core without std for a Cortex-M7/M4F and a Cortex-M33 (build-std of core with
+# Debian's compiler; part of the cross set-up, so skipped with NATIVE_ONLY=1).
+if [ "${NATIVE_ONLY:-0}" != 1 ]; then
+  setup_thumb
+  for target in thumbv7em-none-eabihf thumbv8m.main-none-eabihf; do
+    RUSTC="$THUMB_RUSTC" RUSTC_BOOTSTRAP=1 "$THUMB_CARGO" build --quiet -p keso-control \
+      --no-default-features --target "$target" -Zbuild-std=core --target-dir target/thumb
+  done
+fi
 # The Rust examples of the README and the user pages (--all-targets runs no doc tests).
 cargo test --doc -p page-examples
 

@@ -15,6 +15,7 @@
 //! (the Kalman gain for Ts) the relation holds for omega_o Ts << 1.
 
 use crate::error::ConfigError;
+use crate::math;
 use crate::plant::NominalPlant;
 
 /// The Q/R [V^2/(s m^2)] whose continuous KESO has the observer bandwidth `bandwidth` [rad/s]
@@ -39,7 +40,7 @@ pub fn kalman_ratio_for_bandwidth(
             value: bandwidth,
         });
     }
-    let ratio = bandwidth.powi(8) / (plant.b * plant.b);
+    let ratio = math::powi(bandwidth, 8) / (plant.b * plant.b);
     if !ratio.is_finite() || ratio == 0.0 {
         return Err(ConfigError::OutOfRange {
             name: NAME,
@@ -53,7 +54,7 @@ pub fn kalman_ratio_for_bandwidth(
 /// The observer bandwidth [rad/s] of the continuous KESO with Q/R = `ratio` on `plant`:
 /// (b^2 Q/R)^(1/8), the inverse of [`kalman_ratio_for_bandwidth`].
 pub fn bandwidth_for_kalman_ratio(ratio: f64, plant: &NominalPlant) -> f64 {
-    (plant.b * plant.b * ratio).powf(0.125)
+    math::powf(plant.b * plant.b * ratio, 0.125)
 }
 
 #[cfg(test)]
@@ -88,7 +89,7 @@ mod tests {
             -l3, p.a1, p.a2, p.b, //
             -l4, 0.0, 0.0, 0.0,
         );
-        m.determinant().abs().powf(0.25)
+        math::powf(m.determinant().abs(), 0.25)
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! paper's values as defaults where it gives them.
 
 use super::error::ConfigError;
+use super::math;
 use super::plant::PlantModel;
 
 /// Which observer estimates x1, x2, x3 and the lumped disturbance d (Section III.A, IV.B).
@@ -199,7 +200,7 @@ impl ControllerConfig {
                 reason: "scaling to the plant needs a1 < 0 (an oil-column mode sqrt(-a1))",
             });
         }
-        let surface_lambda = rules.surface_per_mode * (-plant.a1).sqrt();
+        let surface_lambda = rules.surface_per_mode * math::sqrt(-plant.a1);
         let mut adaptation = self.adaptation;
         if let Some(factor) = rules.differentiator_per_surface {
             super::error::positive("differentiator_per_surface", factor)?;

@@ -11,6 +11,7 @@ use nalgebra::{SMatrix, SVector};
 
 use super::error::{positive, ConfigError};
 use super::linalg::held_and_ramp_hold;
+use super::math;
 
 /// A single-input LTI filter x_k = Phi x_{k-1} + Gamma_0 w_{k-1} + Gamma_1 w_k, exact for an
 /// input that moves linearly from w_{k-1} to w_k over the sample.
@@ -87,7 +88,7 @@ impl LowPass2 {
                 reason: "must be below the Nyquist frequency 1/(2 Ts)",
             });
         }
-        let wc = 2.0 * std::f64::consts::PI * cutoff_hz;
+        let wc = 2.0 * core::f64::consts::PI * cutoff_hz;
         let a = SMatrix::<f64, 2, 2>::new(0.0, 1.0, -wc * wc, -2.0 * PREFILTER_DAMPING * wc);
         let b = SVector::<f64, 2>::new(0.0, wc * wc);
         Ok(Self {
@@ -137,11 +138,11 @@ impl<const N: usize> TrackingDifferentiator<N> {
         // Last row: -binomial(N, i) r^(N-i) for the i-th derivative, from (s + r)^N.
         let mut binomial = 1.0;
         for i in 0..N {
-            a[(N - 1, i)] = -binomial * bandwidth.powi((N - i) as i32);
+            a[(N - 1, i)] = -binomial * math::powi(bandwidth, (N - i) as i32);
             binomial = binomial * (N - i) as f64 / (i + 1) as f64;
         }
         let mut b = SVector::<f64, N>::zeros();
-        b[N - 1] = bandwidth.powi(N as i32);
+        b[N - 1] = math::powi(bandwidth, N as i32);
         Ok(Self {
             filter: SampledFilter::new(a, b, period),
         })

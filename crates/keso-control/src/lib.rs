@@ -35,6 +35,12 @@
 //! The sample period is `ControllerConfig::sample_period` unless [`Controller::set_period`]
 //! re-discretized the controller for another interval (an FMU communication step longer than
 //! Ts); every step above then spans that interval.
+//!
+//! # Without std
+//! With `default-features = false` the crate is `no_std` and needs no heap either (the set-up
+//! works on fixed-size matrices too), for firmware on a drive controller; the scalar functions
+//! come from [`math`] (libm) in both builds, so they compute the same bits.
+#![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 
 pub mod advisor;
@@ -43,6 +49,7 @@ pub mod config;
 pub mod error;
 pub mod filters;
 pub mod linalg;
+pub mod math;
 pub mod observer;
 pub mod pid;
 pub mod plant;
