@@ -16,6 +16,12 @@
  *          REF_LIB REF_TOKEN VR_x_ref
  *          CTRL_LIB CTRL_TOKEN VR_x_ref VR_y VR_u
  *          PLANT_LIB PLANT_TOKEN VR_u VR_y VR_x
+ *
+ * Built with -DKESO_C_LIBRARY (and linked with the C library of crates/keso-control-c), the
+ * CTRL_LIB "c-library" runs the controller through that library instead of the FMU (in
+ * storage of the caller, the firmware way; the default configuration, the other CTRL
+ * arguments unused) and prints max |e| = max |x - x_ref| on stderr at the end:
+ * fmu-tests/test_c_library.py compares its samples with the FMU's.
  */
 #include <inttypes.h>
 #include <stdarg.h>
@@ -46,6 +52,11 @@ typedef void *lib_t;
 static lib_t lib_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
 static void *lib_sym(lib_t lib, const char *name) { return dlsym(lib, name); }
 static void lib_error(const char *path) { fprintf(stderr, "dlopen(%s): %s\n", path, dlerror()); }
+#endif
+
+#ifdef KESO_C_LIBRARY
+#include <math.h>
+#include "keso_control.h"
 #endif
 
 #define TS 1e-3
@@ -245,7 +256,27 @@ int main(int argc, char **argv) {
     memset(&ctrl, 0, sizeof ctrl);
     memset(&plant, 0, sizeof plant);
     load(&ref, "TrapezoidReference", argv[3], argv[4]);
-    load(&ctrl, "KesoAsmc", argv[6], argv[7]);
+    const bool c_library = strcmp(argv[6], "c-library") == 0;
+#ifdef KESO_C_LIBRARY
+    /* The controller in static storage, as firmware without a heap holds it. */
+    static _Alignas(16) unsigned char storage[4096];
+    KesoController *keso = NULL;
+    if (c_library) {
+        KesoConfig config;
+        char why[256];
+        if (keso_controller_size() > sizeof storage || keso_controller_align() > 16)
+            die("the controller needs more storage than fmu_loop has", "c-library");
+        if (keso_config_default(&config) != KESO_STATUS_OK ||
+            keso_config_check(&config, why, sizeof why) != KESO_STATUS_OK)
+            die(why, "c-library");
+        if (keso_controller_init(storage, sizeof storage, &config, &keso) != KESO_STATUS_OK)
+            die("keso_controller_init failed", "c-library");
+    }
+    double max_error = 0.0;
+#else
+    if (c_library) die("built without -DKESO_C_LIBRARY", "c-library");
+#endif
+    if (!c_library) load(&ctrl, "KesoAsmc", argv[6], argv[7]);
     load(&plant, "EhaPlant", argv[11], argv[12]);
 
     for (long k = 0; k < steps; k++) {
@@ -253,18 +284,31 @@ int main(int argc, char **argv) {
         double x_ref, yx[2], u;
         get(&ref, ref_out, 1, &x_ref);
         get(&plant, plant_out, 2, yx);
-        const double in[2] = {x_ref, yx[0]};
-        set(&ctrl, ctrl_in, 2, in);
-        step(&ctrl, t, TS);
-        get(&ctrl, ctrl_out, 1, &u);
+        if (c_library) {
+#ifdef KESO_C_LIBRARY
+            const KesoMeasurement m = {.y = yx[0], .x_ref = x_ref};
+            if (keso_controller_step(keso, &m, &u) != KESO_STATUS_OK)
+                die("keso_controller_step failed", "c-library");
+            if (fabs(yx[1] - x_ref) > max_error) max_error = fabs(yx[1] - x_ref);
+#endif
+        } else {
+            const double in[2] = {x_ref, yx[0]};
+            set(&ctrl, ctrl_in, 2, in);
+            step(&ctrl, t, TS);
+            get(&ctrl, ctrl_out, 1, &u);
+        }
         set(&plant, plant_in, 1, &u);
         step(&plant, t, TS);
         step(&ref, t, TS);
         printf("%ld %016" PRIx64 " %016" PRIx64 " %016" PRIx64 " %016" PRIx64 "\n", k,
                bits(x_ref), bits(yx[0]), bits(u), bits(yx[1]));
     }
+#ifdef KESO_C_LIBRARY
+    if (c_library) fprintf(stderr, "max |e| = %.6e m\n", max_error);
+#endif
     Fmu *all[3] = {&ref, &ctrl, &plant};
     for (int i = 0; i < 3; i++) {
+        if (all[i]->inst == NULL) continue; /* the controller of the c-library run */
         check(all[i]->terminate(all[i]->inst), "Terminate", all[i]);
         all[i]->free_instance(all[i]->inst);
     }
