@@ -59,7 +59,10 @@ fn the_exponential_of_zero_is_the_identity_and_of_a_diagonal_the_scalar_exponent
     for i in 0..4 {
         let want = d[(i, i)].exp();
         let error = (e[(i, i)] - want).abs();
-        assert!(error <= 8.0 * f64::EPSILON * 2.0_f64.exp(), "{i}: {error:e}");
+        assert!(
+            error <= 8.0 * f64::EPSILON * 2.0_f64.exp(),
+            "{i}: {error:e}"
+        );
     }
     assert!(e.iter().enumerate().all(|(n, v)| n % 5 == 0 || *v == 0.0));
 }
