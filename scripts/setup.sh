@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set-up that the two README commands need on a fresh machine, done by them (sourced by
 # scripts/run.sh and scripts/test.sh; idempotent, quick when everything is there):
-#   setup_system [cross] [test]  Debian packages, installed with apt-get when missing (as
+#   setup_system [cross] [test] [target]  Debian packages, installed with apt-get when missing (as
 #                                root; otherwise prints the exact command and stops);
 #   setup_venv                   the Python venv ($VENV, default .venv) with the pinned
 #                                python/requirements.txt, the package keso_asmc (python/,
@@ -20,7 +20,9 @@ SETUP_TEST="libxml2-utils valgrind chromium"
 # aarch64 binaries (xtask/src/cross.rs), their linkers, and wine/qemu for the smoke tests.
 SETUP_CROSS="rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user wine64"
 # The same compiler and std sources build the control core without std for the Cortex-M
-# targets (setup_thumb; no further package).
+# targets (setup_thumb); the firmware of scripts/target.sh also needs lld (Debian's rustc links
+# with rust-lld, a link to lld-22), arm-none-eabi-size and QEMU's Cortex-M boards.
+SETUP_TARGET="lld-22 binutils-arm-none-eabi qemu-system-arm"
 
 setup_system() {
   local want="$SETUP_BASE" missing=() p
@@ -28,6 +30,7 @@ setup_system() {
     case "$arg" in
       cross) want="$want $SETUP_CROSS" ;;
       test) want="$want $SETUP_TEST" ;;
+      target) want="$want $SETUP_TARGET" ;;
     esac
   done
   for p in $want; do

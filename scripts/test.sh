@@ -33,6 +33,12 @@ cargo run --quiet --release -p xtask -- fmu
 "$venv/bin/python" -m pytest fmu-tests -q
 "$venv/bin/python" -m pytest python/tests -q
 
+# The controller on a Cortex-M7 and a Cortex-M4F in QEMU, replaying the FMU closed loop
+# (docs: Developer / On the target); needs the cross set-up, so not with NATIVE_ONLY=1.
+if [ "${NATIVE_ONLY:-0}" != 1 ]; then
+  ./scripts/target.sh
+fi
+
 # Bad input, memory, threads, soak, fuzz smoke (docs: Developer / Hardening); needs valgrind
 # and cargo-fuzz. HARDENING=0 skips it for quick local runs.
 if [ "${HARDENING:-1}" != 0 ]; then
