@@ -12,12 +12,13 @@ cd "$(dirname "$0")/.."
 if [ "${NATIVE_ONLY:-0}" = 1 ]; then setup_system test; else setup_system test cross; fi
 
 cargo test --workspace --all-targets
-# The control core without std for a Cortex-M7/M4F and a Cortex-M33 (build-std of core with
-# Debian's compiler; part of the cross set-up, so skipped with NATIVE_ONLY=1).
+# The control core and the C library without std for a Cortex-M7/M4F and a Cortex-M33
+# (build-std of core with Debian's compiler; part of the cross set-up, so skipped with
+# NATIVE_ONLY=1; the C library's static library, its cdylib is dropped for these targets).
 if [ "${NATIVE_ONLY:-0}" != 1 ]; then
   setup_thumb
   for target in thumbv7em-none-eabihf thumbv8m.main-none-eabihf; do
-    RUSTC="$THUMB_RUSTC" RUSTC_BOOTSTRAP=1 "$THUMB_CARGO" build --quiet -p keso-control \
+    RUSTC="$THUMB_RUSTC" RUSTC_BOOTSTRAP=1 "$THUMB_CARGO" build --quiet -p keso-control -p keso-control-c \
       --no-default-features --target "$target" -Zbuild-std=core --target-dir target/thumb
   done
 fi

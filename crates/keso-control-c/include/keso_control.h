@@ -318,6 +318,7 @@ KesoStatus keso_config_check(const KesoConfig *config, char *message, size_t cap
 
 /*
  A new controller on the heap, or NULL (with the reason in `status`, which may be NULL).
+ Not in the library built without std (firmware): use keso_controller_init there.
 
  # Safety
  `config` is NULL or points to a KesoConfig; `status` is NULL or writable.
@@ -325,7 +326,7 @@ KesoStatus keso_config_check(const KesoConfig *config, char *message, size_t cap
 KesoController *keso_controller_new(const KesoConfig *config, KesoStatus *status);
 
 /*
- Free a controller of keso_controller_new (NULL is ignored).
+ Free a controller of keso_controller_new (NULL is ignored). Not without std, like keso_controller_new.
 
  # Safety
  `controller` is NULL or came from keso_controller_new and is not used afterwards.

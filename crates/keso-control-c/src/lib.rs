@@ -12,6 +12,10 @@
 //! between samples. Every function returns a [`KesoStatus`] (or NULL), checks its pointers,
 //! and catches any panic before it reaches the caller.
 //!
+//! Without default features (`std`) the crate is `no_std` for firmware: everything but the
+//! heap pair `keso_controller_new`/`_free`, and a panic stops in the crate's panic handler
+//! instead of being caught (scripts/test.sh builds it for thumbv7em-none-eabihf).
+//!
 //! ```
 //! use keso_control_c::*;
 //! let mut config = KesoConfig::default();
@@ -30,8 +34,12 @@
 //! assert!(u.is_finite());
 //! ```
 
-use std::ffi::c_char;
-use std::mem::{align_of, size_of};
+#![cfg_attr(not(feature = "std"), no_std)]
+
+use core::ffi::c_char;
+use core::fmt::Write;
+use core::mem::{align_of, size_of};
+#[cfg(feature = "std")]
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use keso_control::{
@@ -336,8 +344,47 @@ impl KesoConfig {
 }
 
 /// Run `f`, turning a panic into KesoStatus::InternalError (no unwinding crosses the ABI).
+#[cfg(feature = "std")]
 fn guarded(f: impl FnOnce() -> KesoStatus) -> KesoStatus {
     catch_unwind(AssertUnwindSafe(f)).unwrap_or(KesoStatus::InternalError)
+}
+
+/// Without std (firmware) a panic aborts: it stops in the panic handler below and never
+/// unwinds into the caller.
+#[cfg(not(feature = "std"))]
+fn guarded(f: impl FnOnce() -> KesoStatus) -> KesoStatus {
+    f()
+}
+
+/// The firmware build's panic handler: a panic (none is expected: the core returns typed
+/// errors) stops the controller's core in a loop rather than unwinding into C.
+#[cfg(all(not(feature = "std"), not(test)))]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    loop {}
+}
+
+/// Text into a C buffer of `capacity` bytes, cut to fit, NUL-terminated (no allocation).
+struct CBuffer {
+    start: *mut u8,
+    capacity: usize,
+    length: usize,
+}
+
+impl Write for CBuffer {
+    fn write_str(&mut self, text: &str) -> core::fmt::Result {
+        let room = self.capacity.saturating_sub(1).saturating_sub(self.length);
+        let n = text.len().min(room);
+        if n > 0 {
+            // SAFETY: `start` has `capacity` writable bytes (n > 0 means capacity > 0, so it is
+            // not NULL) and length + n <= capacity - 1.
+            unsafe {
+                core::ptr::copy_nonoverlapping(text.as_ptr(), self.start.add(self.length), n)
+            };
+        }
+        self.length += n;
+        Ok(())
+    }
 }
 
 /// Check and convert a configuration.
@@ -381,38 +428,45 @@ pub unsafe extern "C" fn keso_config_check(
     guarded(|| {
         // SAFETY: non-null; the caller guarantees a valid KesoConfig.
         let config = unsafe { &*config };
-        let (status, text) = match config.controller_config() {
-            None => (
-                KesoStatus::InvalidEnum,
-                "`law`, `observer` or `switching` is not one of its constants".to_string(),
-            ),
+        let mut out = CBuffer {
+            start: message.cast::<u8>(),
+            capacity,
+            length: 0,
+        };
+        let status = match config.controller_config() {
+            None => {
+                let _ =
+                    out.write_str("`law`, `observer` or `switching` is not one of its constants");
+                KesoStatus::InvalidEnum
+            }
             Some(rust) => match Controller::new(&rust) {
-                Ok(_) => (KesoStatus::Ok, String::new()),
-                Err(e) => (KesoStatus::InvalidConfig, e.to_string()),
+                Ok(_) => KesoStatus::Ok,
+                Err(e) => {
+                    let _ = write!(out, "{e}");
+                    KesoStatus::InvalidConfig
+                }
             },
         };
         if capacity > 0 {
-            let n = text.len().min(capacity - 1);
-            // SAFETY: `message` has `capacity` writable bytes and n + 1 <= capacity.
-            unsafe {
-                std::ptr::copy_nonoverlapping(text.as_ptr(), message.cast::<u8>(), n);
-                message.add(n).write(0);
-            }
+            // SAFETY: length <= capacity - 1, inside the caller's buffer.
+            unsafe { message.add(out.length).write(0) };
         }
         status
     })
 }
 
 /// A new controller on the heap, or NULL (with the reason in `status`, which may be NULL).
+/// Not in the library built without std (firmware): use keso_controller_init there.
 ///
 /// # Safety
 /// `config` is NULL or points to a KesoConfig; `status` is NULL or writable.
+#[cfg(feature = "std")]
 #[no_mangle]
 pub unsafe extern "C" fn keso_controller_new(
     config: *const KesoConfig,
     status: *mut KesoStatus,
 ) -> *mut KesoController {
-    let mut controller = std::ptr::null_mut();
+    let mut controller = core::ptr::null_mut();
     let result = if config.is_null() {
         KesoStatus::NullPointer
     } else {
@@ -434,10 +488,11 @@ pub unsafe extern "C" fn keso_controller_new(
     controller
 }
 
-/// Free a controller of keso_controller_new (NULL is ignored).
+/// Free a controller of keso_controller_new (NULL is ignored). Not without std, like keso_controller_new.
 ///
 /// # Safety
 /// `controller` is NULL or came from keso_controller_new and is not used afterwards.
+#[cfg(feature = "std")]
 #[no_mangle]
 pub unsafe extern "C" fn keso_controller_free(controller: *mut KesoController) {
     if !controller.is_null() {
