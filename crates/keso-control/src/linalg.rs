@@ -176,22 +176,8 @@ where
 }
 
 /// e^M of the `size` x `size` matrix M whose entries are `entry(i, j)`, handed to `read` as a
-/// function of (i, j). With std: nalgebra's exponential of a dynamic matrix, as the set-up has
-/// always computed it (the FMUs' results are unchanged by the no-std build).
-#[cfg(feature = "std")]
-fn with_exponential<R>(
-    size: usize,
-    entry: impl Fn(usize, usize) -> f64,
-    read: impl FnOnce(&dyn Fn(usize, usize) -> f64) -> R,
-) -> R {
-    let e = nalgebra::DMatrix::<f64>::from_fn(size, size, entry).exp();
-    read(&|i, j| e[(i, j)])
-}
-
-/// Without std: [`exponential`] of a fixed-size matrix, one instance per size, so that no heap
-/// is needed. Its rounding differs from nalgebra's dynamic one (whose products take another
-/// path), so the set-up of a no-std build is not bit-identical to the std build's.
-#[cfg(not(feature = "std"))]
+/// function of (i, j): [`exponential`] of a fixed-size matrix, one instance per size, so that
+/// no heap is needed and a std build computes the same bits as a firmware build.
 fn with_exponential<R>(
     size: usize,
     entry: impl Fn(usize, usize) -> f64,
@@ -459,12 +445,24 @@ pub fn discretize_process_noise(
     intensity: &Matrix4<f64>,
     period: f64,
 ) -> (Matrix4<f64>, Matrix4<f64>) {
+    // Van Loan's matrix holds e^{-A T}, which grows without bound with T; past ||A T||_1 = 16
+    // its cancellation would leave nothing of Qd, so it is taken over T / 2^k and doubled k
+    // times: Phi(2t) = Phi(t)^2, Qd(2t) = Qd(t) + Phi(t) Qd(t) Phi(t)^T (exact identities).
+    let norm = (0..4)
+        .map(|j| (0..4).map(|i| a[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let mut halvings = 0;
+    let mut step = period;
+    while norm * step > 16.0 && halvings < 64 {
+        step *= 0.5;
+        halvings += 1;
+    }
     let mut m = SMatrix::<f64, 8, 8>::zeros();
-    m.fixed_view_mut::<4, 4>(0, 0).copy_from(&(-a * period));
+    m.fixed_view_mut::<4, 4>(0, 0).copy_from(&(-a * step));
     m.fixed_view_mut::<4, 4>(0, 4)
-        .copy_from(&(intensity * period));
+        .copy_from(&(intensity * step));
     m.fixed_view_mut::<4, 4>(4, 4)
-        .copy_from(&(a.transpose() * period));
+        .copy_from(&(a.transpose() * step));
     let (g12, g22) = with_exponential(
         8,
         |i, j| m[(i, j)],
@@ -475,9 +473,15 @@ pub fn discretize_process_noise(
             )
         },
     );
-    let phi = g22.transpose();
+    let mut phi = g22.transpose();
     let q = phi * g12;
-    (phi, (q + q.transpose()) * 0.5)
+    let mut q = (q + q.transpose()) * 0.5;
+    for _ in 0..halvings {
+        let next = q + phi * q * phi.transpose();
+        q = (next + next.transpose()) * 0.5;
+        phi = phi * phi;
+    }
+    (phi, q)
 }
 
 /// Ackermann's formula for the observer gain L that places every eigenvalue of A - L C

@@ -2,62 +2,32 @@
 //! and roots (bandwidths, filter coefficients, the Riccati solver's determinant scaling, the
 //! matrix exponential's choice of degree, eigenvalue moduli).
 //!
-//! With std they are std's (the platform's C library for `pow` and `hypot`); without std they
-//! come from `libm` (a portable Rust port of musl's). The per-sample path needs none of them.
-//! `sqrt` and `ceil` are exact everywhere (IEEE 754) and `powi` is the same repeated squaring
-//! in both builds; `powf`, `log2` and `hypot` may differ in the last bit between the two.
+//! They come from `libm` (a portable Rust port of musl's) with std and without, so a
+//! controller built for the FMUs and one built for a Cortex-M compute the same bits (and Linux,
+//! Windows and aarch64 do not each bring their own C library's rounding). The per-sample path
+//! needs none of them. `powi` is the repeated squaring of std's `powi`.
 
 /// Square root, correctly rounded.
-#[cfg(feature = "std")]
-pub fn sqrt(x: f64) -> f64 {
-    x.sqrt()
-}
-
-#[cfg(not(feature = "std"))]
 pub fn sqrt(x: f64) -> f64 {
     libm::sqrt(x)
 }
 
 /// sqrt(x^2 + y^2) without undue overflow.
-#[cfg(feature = "std")]
-pub fn hypot(x: f64, y: f64) -> f64 {
-    x.hypot(y)
-}
-
-#[cfg(not(feature = "std"))]
 pub fn hypot(x: f64, y: f64) -> f64 {
     libm::hypot(x, y)
 }
 
 /// The least integer >= x (exact).
-#[cfg(feature = "std")]
-pub fn ceil(x: f64) -> f64 {
-    x.ceil()
-}
-
-#[cfg(not(feature = "std"))]
 pub fn ceil(x: f64) -> f64 {
     libm::ceil(x)
 }
 
 /// Base-2 logarithm.
-#[cfg(feature = "std")]
-pub fn log2(x: f64) -> f64 {
-    x.log2()
-}
-
-#[cfg(not(feature = "std"))]
 pub fn log2(x: f64) -> f64 {
     libm::log2(x)
 }
 
 /// x^y.
-#[cfg(feature = "std")]
-pub fn powf(x: f64, y: f64) -> f64 {
-    x.powf(y)
-}
-
-#[cfg(not(feature = "std"))]
 pub fn powf(x: f64, y: f64) -> f64 {
     libm::pow(x, y)
 }
