@@ -8,7 +8,7 @@
 # target/replay/<cpu>.size. Needs the FMUs (cargo run -p xtask -- fmu), the cross set-up of
 # scripts/setup.sh (Debian's compiler with its core sources) and qemu-system-arm, lld-22 and
 # binutils-arm-none-eabi (setup_system target). Exits 1 when a run fails or a command is not
-# finite; a command that differs from the FMU's is reported (and fails with TARGET_STRICT=1).
+# the FMU's bit for bit.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/setup.sh
@@ -33,8 +33,5 @@ for cpu in cortex-m7:mps2-an500 cortex-m4:mps2-an386; do
   timeout 600 qemu-system-arm -M "$machine" -nographic -monitor none -serial none \
     -semihosting-config enable=on,target=native -icount shift=0 -kernel "$elf" > "$out/$name.log"
   "$venv/bin/python" -m keso_asmc.testing.target compare "$out" "$name" "$out/$name.log" || status=1
-  if [ "${TARGET_STRICT:-0}" = 1 ] && ! grep -q '"differing_samples": 0' "$out/$name.json"; then
-    status=1
-  fi
 done
 exit $status

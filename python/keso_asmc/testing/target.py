@@ -6,7 +6,7 @@ FMUs of dist/ (the KesoAsmc FMU with its defaults, KESO-ASMC) and writes DIR/rep
 (y, x_ref) the controller saw at each sample (little-endian f64 pairs, what the firmware has in
 flash), and DIR/fmu-u.bin, the FMU's u. `compare DIR CPU LOG` reads the firmware's semihosting
 output LOG (firmware/src/main.rs: one line per sample) and prints the comparison and the cost;
-it exits 1 unless every sample is there and finite. `docs` (`--check`) writes (compares) the
+it exits 1 unless every sample is there and its u equals the FMU's bit for bit. `docs` (`--check`) writes (compares) the
 table of docs/src/developer/target.md from target/replay/ (one writer: keso_asmc.docgen).
 """
 from __future__ import annotations
@@ -25,8 +25,6 @@ from ..fmus import ROOT
 #: QEMU's MPS2 boards clock SysTick with the 25 MHz processor clock, and -icount shift=0 makes
 #: one instruction one nanosecond of virtual time: one SysTick tick is 40 instructions.
 INSTRUCTIONS_PER_TICK = 40
-#: The largest |u - u_FMU| [V] accepted: the replay may differ by the set-up's rounding only.
-MAX_DIFFERENCE = 1e-6
 
 
 def record(out: pathlib.Path) -> None:
@@ -87,9 +85,9 @@ def compare(out: pathlib.Path, cpu: str, log: pathlib.Path) -> dict:
     print(f"{cpu}: about {result['instructions_median']} instructions per sample "
           f"(median; largest {result['instructions_max']})")
     (out / f"{cpu}.json").write_text(json.dumps(result, indent=1) + "\n")
-    # Rounding of the set-up, not a different controller: a microvolt would be a real change.
-    if result["max_abs_difference"] > MAX_DIFFERENCE:
-        sys.exit(f"{cpu}: |du| up to {result['max_abs_difference']:.3e} V, beyond {MAX_DIFFERENCE} V")
+    # The same core computes the same bits: any difference is a failure.
+    if differing.size:
+        sys.exit(f"{cpu}: not bit-identical to the FMU")
     return result
 
 
