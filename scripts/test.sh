@@ -12,6 +12,16 @@ cd "$(dirname "$0")/.."
 if [ "${NATIVE_ONLY:-0}" = 1 ]; then setup_system test; else setup_system test cross; fi
 
 cargo test --workspace --all-targets
+# The control core and the C library without std for a Cortex-M7/M4F and a Cortex-M33
+# (build-std of core with Debian's compiler; part of the cross set-up, so skipped with
+# NATIVE_ONLY=1; the C library's static library, its cdylib is dropped for these targets).
+if [ "${NATIVE_ONLY:-0}" != 1 ]; then
+  setup_thumb
+  for target in thumbv7em-none-eabihf thumbv8m.main-none-eabihf; do
+    RUSTC="$THUMB_RUSTC" RUSTC_BOOTSTRAP=1 "$THUMB_CARGO" build --quiet -p keso-control -p keso-control-c \
+      --no-default-features --target "$target" -Zbuild-std=core --target-dir target/thumb
+  done
+fi
 # The Rust examples of the README and the user pages (--all-targets runs no doc tests).
 cargo test --doc -p page-examples
 
@@ -23,6 +33,12 @@ cargo run --quiet --release -p xtask -- fmu
 # the main job, the tuner with small studies on dask, the --scheduler path, the .ssv, the docs).
 "$venv/bin/python" -m pytest fmu-tests -q
 "$venv/bin/python" -m pytest python/tests -q
+
+# The controller on a Cortex-M7 and a Cortex-M4F in QEMU, replaying the FMU closed loop
+# (docs: Developer / On the target); needs the cross set-up, so not with NATIVE_ONLY=1.
+if [ "${NATIVE_ONLY:-0}" != 1 ]; then
+  ./scripts/target.sh
+fi
 
 # Bad input, memory, threads, soak, fuzz smoke (docs: Developer / Hardening); needs valgrind
 # and cargo-fuzz. HARDENING=0 skips it for quick local runs.
