@@ -20,6 +20,18 @@ out=target/replay
 mkdir -p "$out"
 "$venv/bin/python" -m keso_asmc.testing.target record "$out"
 
+# The C library's static library as firmware links it: plain ARM objects exporting every
+# keso_ function (the release profile's LTO would leave LLVM bitcode that GNU tools cannot read).
+RUSTC="$THUMB_RUSTC" RUSTC_BOOTSTRAP=1 "$THUMB_CARGO" build --quiet --profile firmware -p keso-control-c \
+  --no-default-features --target thumbv7em-none-eabihf -Zbuild-std=core --target-dir target/thumb
+lib=target/thumb/thumbv7em-none-eabihf/firmware/libkeso_control_c.a
+exported=$(arm-none-eabi-nm --defined-only "$lib" | grep -c ' T keso_' || true)
+if [ "$exported" -lt 8 ]; then
+  echo "target.sh: $lib exports $exported keso_ functions for arm-none-eabi tools (want 8)" >&2
+  exit 1
+fi
+echo "$lib: $exported keso_ functions, plain ARM objects"
+
 status=0
 for cpu in cortex-m7:mps2-an500 cortex-m4:mps2-an386; do
   name=${cpu%%:*} machine=${cpu##*:}

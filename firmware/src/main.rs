@@ -1,7 +1,7 @@
 //! Replays a recorded closed loop through keso_control on a Cortex-M, without std or a heap:
-//! for each sample the recorded (y, x_ref) go into `Controller::step` with the default
-//! configuration (as the KesoAsmc FMU's), and u and the diagnostics go out over semihosting,
-//! one line per sample, each f64 as the 16 hex digits of its bits:
+//! for each sample the recorded (y, x_ref) go into `Controller::step` with the recommended
+//! configuration (`ControllerConfig::recommended()`, the KesoAsmc FMU's defaults), and u and
+//! the diagnostics go out over semihosting, one line per sample, each f64 as the 16 hex digits of its bits:
 //!
 //!   k u position_estimate velocity_estimate acceleration_estimate disturbance_estimate
 //!     sliding_variable switching_gain ticks
@@ -41,7 +41,7 @@ fn main() -> ! {
         SYST_CVR.write_volatile(0);
         SYST_CSR.write_volatile(0b101);
     }
-    let Ok(mut controller) = Controller::new(&ControllerConfig::default()) else { fail() };
+    let Ok(mut controller) = Controller::new(&ControllerConfig::recommended()) else { fail() };
     for (k, sample) in REPLAY.chunks_exact(16).enumerate() {
         let (y, x_ref) = (word(&sample[..8]), word(&sample[8..]));
         // SAFETY: a read of the SysTick current value.

@@ -61,6 +61,22 @@
 #define KESO_SWITCHING_SCALED_BOUNDARY_LAYER 2
 
 /*
+ Where the adaptive law's desired gain k_s0 of eq. (19) takes its uncertainty estimate: the
+ sliding rate of s_hat, filtered at `differentiator_bandwidth`.
+ */
+#define KESO_UNCERTAINTY_SLIDING_RATE 0
+
+/*
+ From KESO's extended state: the disturbance estimate's lag behind a changing disturbance.
+ */
+#define KESO_UNCERTAINTY_DISTURBANCE_LAG 1
+
+/*
+ The larger of the two.
+ */
+#define KESO_UNCERTAINTY_LARGER 2
+
+/*
  The result of every call.
  */
 typedef enum {
@@ -100,8 +116,10 @@ typedef enum {
 typedef struct KesoController KesoController;
 
 /*
- The controller's parameters (SI units); keso_config_default() fills in the defaults of
- the Rust crate (the paper's Table 1 plant, Ts = 1 ms, KESO-ASMC). Everything not listed
+ The controller's parameters (SI units); keso_config_default() fills in the recommended
+ configuration of the Rust crate, the KesoAsmc FMU's defaults (`ControllerConfig::
+ recommended()`: the paper's Table 1 plant, Ts = 1 ms, KESO-ASMC, lambda = sqrt(-a1) of that
+ plant: recompute lambda for yours). Everything not listed
  here (PID gains, the adaptation's variants, the signal limit) keeps that default.
  */
 typedef struct {
@@ -198,6 +216,10 @@ typedef struct {
    Bandwidth of the adaptation's differentiator [rad/s].
    */
   double differentiator_bandwidth;
+  /*
+   KESO_UNCERTAINTY_* (eq. (19)'s k_s0).
+   */
+  uint32_t uncertainty_estimate;
   /*
    |u| limit [V].
    */
@@ -298,7 +320,8 @@ extern "C" {
 #endif // __cplusplus
 
 /*
- Fill `config` with the defaults (the paper's Table 1 plant, Ts = 1 ms, KESO-ASMC).
+ Fill `config` with the recommended configuration, the KesoAsmc FMU's defaults (the paper's
+ Table 1 plant, Ts = 1 ms, KESO-ASMC; `ControllerConfig::recommended()`).
 
  # Safety
  `config` is NULL or points to writable memory for a KesoConfig.

@@ -45,7 +45,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use keso_control::{
     ActuatorLimits, AdaptationConfig, ConfigError, Controller, ControllerConfig, ControllerKind,
     Measurement, ObserverKind, PhysicalParameters, PlantModel, Reference, ReferenceDerivatives,
-    SwitchingFunction,
+    SwitchingFunction, UncertaintyEstimate,
 };
 
 /// The result of every call.
@@ -91,8 +91,18 @@ pub const KESO_SWITCHING_BOUNDARY_LAYER: u32 = 1;
 /// A boundary layer of width `switching_parameter` k_s Ts (the width follows the gain).
 pub const KESO_SWITCHING_SCALED_BOUNDARY_LAYER: u32 = 2;
 
-/// The controller's parameters (SI units); keso_config_default() fills in the defaults of
-/// the Rust crate (the paper's Table 1 plant, Ts = 1 ms, KESO-ASMC). Everything not listed
+/// Where the adaptive law's desired gain k_s0 of eq. (19) takes its uncertainty estimate: the
+/// sliding rate of s_hat, filtered at `differentiator_bandwidth`.
+pub const KESO_UNCERTAINTY_SLIDING_RATE: u32 = 0;
+/// From KESO's extended state: the disturbance estimate's lag behind a changing disturbance.
+pub const KESO_UNCERTAINTY_DISTURBANCE_LAG: u32 = 1;
+/// The larger of the two.
+pub const KESO_UNCERTAINTY_LARGER: u32 = 2;
+
+/// The controller's parameters (SI units); keso_config_default() fills in the recommended
+/// configuration of the Rust crate, the KesoAsmc FMU's defaults (`ControllerConfig::
+/// recommended()`: the paper's Table 1 plant, Ts = 1 ms, KESO-ASMC, lambda = sqrt(-a1) of that
+/// plant: recompute lambda for yours). Everything not listed
 /// here (PID gains, the adaptation's variants, the signal limit) keeps that default.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -144,6 +154,8 @@ pub struct KesoConfig {
     pub max_gain: f64,
     /// Bandwidth of the adaptation's differentiator [rad/s].
     pub differentiator_bandwidth: f64,
+    /// KESO_UNCERTAINTY_* (eq. (19)'s k_s0).
+    pub uncertainty_estimate: u32,
     /// |u| limit [V].
     pub max_command: f64,
     /// |du/dt| limit [V/s].
@@ -253,8 +265,14 @@ impl KesoConfig {
             min_gain,
             max_gain,
             differentiator_bandwidth,
+            uncertainty_estimate,
             ..
         } = config.adaptation;
+        let uncertainty_estimate = match uncertainty_estimate {
+            UncertaintyEstimate::SlidingRate => KESO_UNCERTAINTY_SLIDING_RATE,
+            UncertaintyEstimate::DisturbanceLag => KESO_UNCERTAINTY_DISTURBANCE_LAG,
+            UncertaintyEstimate::Larger => KESO_UNCERTAINTY_LARGER,
+        };
         let ActuatorLimits {
             max_command,
             max_rate,
@@ -283,6 +301,7 @@ impl KesoConfig {
             min_gain,
             max_gain,
             differentiator_bandwidth,
+            uncertainty_estimate,
             max_command,
             max_rate,
             supplied_derivatives: config.reference_derivatives == ReferenceDerivatives::Supplied,
@@ -339,6 +358,12 @@ impl KesoConfig {
         a.min_gain = self.min_gain;
         a.max_gain = self.max_gain;
         a.differentiator_bandwidth = self.differentiator_bandwidth;
+        a.uncertainty_estimate = match self.uncertainty_estimate {
+            KESO_UNCERTAINTY_SLIDING_RATE => UncertaintyEstimate::SlidingRate,
+            KESO_UNCERTAINTY_DISTURBANCE_LAG => UncertaintyEstimate::DisturbanceLag,
+            KESO_UNCERTAINTY_LARGER => UncertaintyEstimate::Larger,
+            _ => return None,
+        };
         Some(config)
     }
 }
@@ -393,7 +418,8 @@ fn build(config: &KesoConfig) -> Result<Controller, KesoStatus> {
     Controller::new(&rust).map_err(|_: ConfigError| KesoStatus::InvalidConfig)
 }
 
-/// Fill `config` with the defaults (the paper's Table 1 plant, Ts = 1 ms, KESO-ASMC).
+/// Fill `config` with the recommended configuration, the KesoAsmc FMU's defaults (the paper's
+/// Table 1 plant, Ts = 1 ms, KESO-ASMC; `ControllerConfig::recommended()`).
 ///
 /// # Safety
 /// `config` is NULL or points to writable memory for a KesoConfig.
@@ -404,7 +430,7 @@ pub unsafe extern "C" fn keso_config_default(config: *mut KesoConfig) -> KesoSta
     }
     guarded(|| {
         // SAFETY: non-null, and the caller guarantees it is writable and aligned.
-        unsafe { config.write(KesoConfig::from_rust(&ControllerConfig::default())) };
+        unsafe { config.write(KesoConfig::from_rust(&ControllerConfig::recommended())) };
         KesoStatus::Ok
     })
 }

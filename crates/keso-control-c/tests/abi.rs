@@ -20,7 +20,7 @@ fn the_heap_controller_gives_the_commands_of_keso_control_bit_for_bit() {
     // SAFETY: valid pointers; freed at the end.
     let c = unsafe { keso_controller_new(&config, &mut status) };
     assert_eq!(status, KesoStatus::Ok);
-    let mut rust = Controller::new(&ControllerConfig::default()).unwrap();
+    let mut rust = Controller::new(&ControllerConfig::recommended()).unwrap();
     for k in 0..2000 {
         let (y, x_ref) = (
             1e-3 * (k as f64 * 0.01).sin(),

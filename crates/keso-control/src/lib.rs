@@ -145,6 +145,50 @@ impl Default for ControllerConfig {
 }
 
 impl ControllerConfig {
+    /// The recommended configuration, the `Default` preset of the KesoAsmc FMU: the design
+    /// chosen across a family of EHA designs (the docs' design study). Beyond
+    /// [`ControllerConfig::default`] (the earlier defaults, kept so that existing code keeps
+    /// its numbers): sgn as printed in (15), k_s0 of (19) from KESO's extended state
+    /// ([`UncertaintyEstimate::DisturbanceLag`]), lambda = sqrt(-a1) of the nominal model
+    /// (104.3 rad/s on Table 1; [`ControllerConfig::scaled_to_plant`]), Q = 0.46 with R = 1e-9,
+    /// lambda_ac = 1000 1/s in (20) and a reference differentiator of 1000 rad/s. For another
+    /// plant, set `plant` and call [`ControllerConfig::scaled_to_plant`] again.
+    ///
+    /// ```
+    /// use keso_control::{Controller, ControllerConfig, SwitchingFunction};
+    ///
+    /// let config = ControllerConfig::recommended();
+    /// assert_eq!(config.switching, SwitchingFunction::Sign);
+    /// assert!((config.surface_lambda - 104.3).abs() < 0.1);
+    /// assert!(Controller::new(&config).is_ok());
+    /// ```
+    pub fn recommended() -> Self {
+        let earlier = Self::default();
+        let design = Self {
+            switching: SwitchingFunction::Sign,
+            observer: ObserverConfig {
+                process_noise_variance: 0.46,
+                measurement_noise_variance: 1e-9,
+                ..earlier.observer
+            },
+            adaptation: AdaptationConfig {
+                rate_proportional: 1000.0,
+                uncertainty_estimate: UncertaintyEstimate::DisturbanceLag,
+                ..earlier.adaptation
+            },
+            reference_differentiator_bandwidth: 1000.0,
+            ..earlier
+        };
+        // Table 1's model has its oil-column mode (a1 < 0), so the scaling cannot fail; the
+        // fallback (lambda 40) only keeps this function free of a panic.
+        design
+            .scaled_to_plant(&PlantScaling {
+                surface_per_mode: 1.0,
+                differentiator_per_surface: None,
+            })
+            .unwrap_or(design)
+    }
+
     /// Check every parameter; the error names the first bad one.
     pub fn validate(&self) -> Result<NominalPlant, ConfigError> {
         let plant = self.plant.nominal()?;

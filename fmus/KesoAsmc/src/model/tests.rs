@@ -15,33 +15,24 @@ fn start_config() -> ControllerConfig {
 
 /// The start values are the design study's recommended design D1 (docs/src/developer/
 /// design-study.md: `boundary_layer=0 estimate=1 lambda_per_mode=1.0 Q=0.46 lambda_ac=1000
-/// lambda_ks=100 k_b=200 w_ref=1000`), everything else the control core's defaults.
+/// lambda_ks=100 k_b=200 w_ref=1000`), which the control core offers its Rust and C users as
+/// `ControllerConfig::recommended()`: the FMU's Default preset and the core's recommendation are
+/// one configuration (the firmware replay and the C library's default rely on it).
 #[test]
 fn the_declared_start_values_are_the_design_studys_recommended_design() {
-    let core = ControllerConfig::default();
-    let d1 = ControllerConfig {
-        switching: SwitchingFunction::Sign,
-        observer: ObserverConfig {
-            process_noise_variance: 0.46,
-            measurement_noise_variance: 1e-9,
-            ..core.observer
-        },
-        adaptation: AdaptationConfig {
-            base_gain: 200.0,
-            rate_constant: 100.0,
-            rate_proportional: 1000.0,
-            max_gain: 8000.0,
-            uncertainty_estimate: UncertaintyEstimate::DisturbanceLag,
-            ..core.adaptation
-        },
-        reference_differentiator_bandwidth: 1000.0,
-        ..core
-    }
-    .scaled_to_plant(&PlantScaling {
-        surface_per_mode: 1.0,
-        differentiator_per_surface: None,
-    })
-    .unwrap();
+    let d1 = ControllerConfig::recommended();
+    assert_eq!(d1.switching, SwitchingFunction::Sign);
+    assert_eq!(d1.observer.process_noise_variance, 0.46);
+    assert_eq!(d1.observer.measurement_noise_variance, 1e-9);
+    assert_eq!(d1.adaptation.base_gain, 200.0);
+    assert_eq!(d1.adaptation.rate_constant, 100.0);
+    assert_eq!(d1.adaptation.rate_proportional, 1000.0);
+    assert_eq!(d1.adaptation.max_gain, 8000.0);
+    assert_eq!(
+        d1.adaptation.uncertainty_estimate,
+        UncertaintyEstimate::DisturbanceLag
+    );
+    assert_eq!(d1.reference_differentiator_bandwidth, 1000.0);
     assert_eq!(start_config(), d1);
     // lambda = sqrt(-a1) = 104.3 rad/s on Table 1.
     assert!(
