@@ -24,7 +24,8 @@
 //! At each sample instant t_k, [`Controller::step`] takes the measurement y_k and the reference
 //! at t_k and returns u_k, to be held until t_{k+1}:
 //! 1. inputs are checked (finite, within [`ControllerConfig::signal_limit`]); a bad one holds
-//!    u_{k-1}, raises the fault flag and touches no estimate;
+//!    u_{k-1} and raises the fault flag; the observer runs on (the measurement, or when y is bad
+//!    its own extrapolated position, i.e. on its model), nothing else adapts;
 //! 2. the optional low-pass filters y_k; the observer advances to t_k with the applied u_{k-1}
 //!    and the (filtered) y_k (see [`observer`] for the exact convention);
 //! 3. the reference derivatives are taken from the caller or from a tracking differentiator;
@@ -783,13 +784,21 @@ impl Controller {
         self.hold(None)
     }
 
-    /// Fault path: hold the last command, keep the estimates finite by feeding the observer
-    /// the last good measurement (or the new one when only the reference was bad).
+    /// Fault path: hold the last command and keep the observer running: on the new measurement
+    /// when only the reference was bad, else on its own extrapolation of the position.
     #[cold]
     #[inline(never)]
     fn hold(&mut self, measurement: Option<f64>) -> f64 {
         if !self.needs_seed {
-            let y = measurement.unwrap_or(self.last_good_measurement);
+            // Without a usable y the observer is fed its own extrapolation x1_hat + Ts x2_hat,
+            // which leaves its correction term about zero: it runs on the model with the held
+            // command and keeps moving with the rod. Fed the last good y instead, it was
+            // pulled to a frozen position, and a 0.2 s outage ended with a jump of y that the
+            // law read as a 0.1 m error (fmu-test-support's hardening_signals).
+            let y = measurement.unwrap_or_else(|| {
+                let [position, velocity, _] = self.observer.states();
+                position + self.period * velocity
+            });
             let filtered = match &mut self.prefilter {
                 Some(prefilter) => prefilter.step(y),
                 None => y,
