@@ -236,8 +236,9 @@ fn every_initial_unknown_declares_what_it_depends_on_in_initialization_mode() {
     let n =
         check::<KesoAsmcModel>() + check::<EhaPlantModel>() + check::<TrapezoidReferenceModel>();
     println!("{n} InitialUnknowns checked");
-    // KesoAsmc 11 outputs + 7 calculated parameters, EhaPlant 12 + 5, TrapezoidReference 4 + 2.
-    assert_eq!(n, 41);
+    // KesoAsmc 11 outputs + 8 calculated parameters (lambdaInUse among them), EhaPlant 12 + 5,
+    // TrapezoidReference 4 + 2.
+    assert_eq!(n, 42);
 }
 
 /// Not a test of the FMUs: prints the observed dependencies in TOML form (run with

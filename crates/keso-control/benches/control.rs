@@ -5,8 +5,14 @@ use keso_control::observer::keso_gain;
 use keso_control::{Controller, ControllerConfig, Measurement, PhysicalParameters, Reference};
 use std::hint::black_box;
 
+/// The configuration the KesoAsmc FMU runs by default, so that the FMU's closed-loop doStep is
+/// compared with the same control law's sample.
+fn fmu_default() -> ControllerConfig {
+    ControllerConfig::recommended()
+}
+
 fn one_sample(c: &mut Criterion) {
-    let mut controller = Controller::new(&ControllerConfig::default()).unwrap();
+    let mut controller = Controller::new(&fmu_default()).unwrap();
     let mut k = 0u64;
     c.bench_function("controller sample (KESO + ASMC)", |b| {
         b.iter(|| {
@@ -26,10 +32,10 @@ fn one_sample(c: &mut Criterion) {
 fn keso_gain_solve(c: &mut Criterion) {
     let plant = PhysicalParameters::TABLE_1.nominal().unwrap();
     c.bench_function("KESO gain (continuous Riccati solve)", |b| {
-        b.iter(|| keso_gain(black_box(&plant), black_box(0.172), black_box(1e-9)).unwrap())
+        b.iter(|| keso_gain(black_box(&plant), black_box(0.46), black_box(1e-9)).unwrap())
     });
     c.bench_function("Controller::new (gain + discretization)", |b| {
-        b.iter(|| Controller::new(black_box(&ControllerConfig::default())).unwrap())
+        b.iter(|| Controller::new(black_box(&fmu_default())).unwrap())
     });
 }
 
