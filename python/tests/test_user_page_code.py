@@ -35,7 +35,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs" / "src"
 DIST = ROOT / "dist"
 PAGES = [ROOT / "README.md"] + sorted(p for p in DOCS.rglob("*.md") if "developer" not in p.relative_to(DOCS).parts)
-LANGUAGES = {"python", "rust", "sh", "toml", "text", "lua"}
+LANGUAGES = {"python", "rust", "sh", "toml", "text", "lua", "c"}
 FENCE = re.compile(r"^( *)```(\w*)\s*$")
 SKIP = re.compile(r"<!--\s*skip:(.*?)-->\s*\Z", re.S)
 STAND_INS = {"your_plant-fmi2.fmu": "dist/EhaPlant-fmi2.fmu", "your_plant.fmu": "dist/EhaPlant.fmu"}
@@ -130,7 +130,7 @@ def test_the_rust_blocks_are_doc_tests_of_page_examples():
             assert b.page.resolve() in included, f"{b.id}: add the page to crates/page-examples/src/lib.rs"
 
 
-RUNNABLE = [b for b in BLOCKS if b.language in ("python", "sh", "toml") and b.skip is None and not b.generated]
+RUNNABLE = [b for b in BLOCKS if b.language in ("python", "sh", "toml", "c") and b.skip is None and not b.generated]
 
 
 @pytest.fixture(scope="session")
@@ -184,6 +184,27 @@ def run_shell_block(block, tmp_path, shared, foreign):
         assert r.returncode == 0, f"{block.id}: {command}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
 
 
+def run_c_block(block, tmp_path):
+    """A C block of the C library's page is a fragment of a program: its #include lines at file
+    scope, the rest as the body of main (with y and x_ref of one sample), compiled against the
+    library's header and static library and run."""
+    subprocess.run(["cargo", "build", "--quiet", "--release", "-p", "keso-control-c"], cwd=ROOT, check=True)
+    lines = block.code.splitlines()
+    includes = [line for line in lines if line.startswith("#include")]
+    body = [line for line in lines if not line.startswith("#include")]
+    source = tmp_path / "block.c"
+    source.write_text("\n".join(includes) + "\n#include <stdio.h>\nint main(void) {\n    double y = 0.0, x_ref = 1e-3;\n"
+                      + "\n".join("    " + line for line in body)
+                      + '\n    printf("u = %g\\n", u);\n    return status != KESO_STATUS_OK;\n}\n')
+    exe = tmp_path / "block"
+    library = ROOT / "target" / "release" / "libkeso_control_c.a"
+    r = run(["gcc", "-std=c11", "-Wall", "-o", str(exe), str(source), f"-I{ROOT / 'crates' / 'keso-control-c' / 'include'}",
+             str(library), "-lm", "-ldl", "-lpthread"])
+    assert r.returncode == 0, f"{block.id}: does not compile\n{r.stderr[-3000:]}"
+    r = run([str(exe)])
+    assert r.returncode == 0 and "u = " in r.stdout, f"{block.id}: {r.stdout}\n{r.stderr}"
+
+
 @needs_dist
 @pytest.mark.parametrize("block", RUNNABLE, ids=[b.id for b in RUNNABLE])
 def test_the_block_runs(block, tmp_path, shared_files, request):
@@ -197,6 +218,8 @@ def test_the_block_runs(block, tmp_path, shared_files, request):
         assert not noisy, f"{block.id} prints warnings: {noisy}"
     elif block.language == "sh":
         run_shell_block(block, tmp_path, shared_files, lambda: request.getfixturevalue("foreign_plant_fmu"))
+    elif block.language == "c":
+        run_c_block(block, tmp_path)
     else:
         from keso_asmc.tuner.study import load_study, load_variations
 

@@ -79,7 +79,7 @@ pub struct NominalParameters {
     pub chamber_volume: f64,
     /// K_a [rad/(s V)].
     pub control_gain: f64,
-    /// u_max [V]: [`COMMAND_FRACTION`] of the command at the motor's speed limit, rounded down
+    /// u_max (V): [`COMMAND_FRACTION`] of the command at the motor's speed limit, rounded down
     /// to 0.1 V.
     pub max_command: f64,
     /// a1, a2, b of eq. (4) from the seven numbers above.

@@ -1,5 +1,5 @@
 //! Dormand-Prince 5(4) with error control and located switch events, over one
-//! communication step with the input held (see [`Integrator::DormandPrince`]).
+//! communication step with the input held (see [`Integrator::DormandPrince`](crate::Integrator::DormandPrince)).
 //!
 //! * Stages: the DOPRI5 tableau (Dormand & Prince 1980; Hairer, Norsett &
 //!   Wanner, *Solving ODEs I*, II.5), first-same-as-last, the 5th-order
