@@ -349,7 +349,7 @@ def render_fmi(d: dict) -> str:
         t, ok = target_cells("closed_loop_step", closed / sample)
         if "criterion_from" in d:  # the sample was timed in another run, under another load
             ok = "not judged (the sample is from another run)"
-        clock = f" less the clock's own {fmt_time(dp['timer'])}" if timed else ""
+        clock = f", net of the clock's own {fmt_time(dp['timer'])} per step" if timed else ""
         rows.append(f"| KesoAsmc `fmi3DoStep` in the closed loop (`timing.c` `loop`, {fmt_time(closed)}{clock}) / one "
                     f"controller sample (criterion, {fmt_time(sample)}), same run | {t} | "
                     f"{closed / sample:.2f}× the sample | {closed / floor:.1f}× | {ok} |")
