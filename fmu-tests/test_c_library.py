@@ -12,9 +12,8 @@ import subprocess
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
 
-from keso_asmc.testing.platforms import HARNESS, STEPS, MODELS, LOOP_VARIABLES, binary_in
+from keso_asmc.testing.platforms import HARNESS, STEPS, loop_arguments
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 INCLUDE = ROOT / "crates" / "keso-control-c" / "include"
@@ -41,18 +40,7 @@ def harnesses(tmp_path_factory, library):
 
 
 def run(exe, tmp_path, controller):
-    args = ["fmi3", str(STEPS)]
-    for model in MODELS:
-        fmu = ROOT / "dist" / f"{model}.fmu"
-        if not fmu.exists():
-            pytest.fail(f"{fmu} missing: build it with `cargo run -p xtask -- fmu`")
-        d = extract(str(fmu), unzipdir=str(tmp_path / model))
-        md = read_model_description(str(fmu))
-        vr = {v.name: v.valueReference for v in md.modelVariables}
-        lib = str(binary_in(d, model, "x86_64-linux", "fmi3"))
-        if model == "KesoAsmc" and controller == "c-library":
-            lib = "c-library"
-        args += [lib, md.guid] + [str(vr[name]) for name in LOOP_VARIABLES[model]]
+    args = loop_arguments(tmp_path, {"KesoAsmc": "c-library"} if controller == "c-library" else None)
     r = subprocess.run([str(exe)] + args, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-3000:]
     rows = [line.split() for line in r.stdout.splitlines()]

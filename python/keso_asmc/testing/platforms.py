@@ -27,3 +27,23 @@ def folder(platform, version):
 
 def binary_in(unzipdir, model, platform, version):
     return pathlib.Path(unzipdir) / "binaries" / folder(platform, version) / (model + PLATFORMS[platform][2])
+
+
+def loop_arguments(unzip_root, binaries=None, version="fmi3", platform="x86_64-linux"):
+    """fmu_loop's arguments for the FMUs of dist/, unzipped under `unzip_root`: the version, STEPS,
+    then per model its binary, its token and the value references of LOOP_VARIABLES.
+    `binaries` maps a model to what replaces its binary's path (the harness's "c-library").
+    Raises FileNotFoundError for an FMU that is not built."""
+    from fmpy import extract, read_model_description
+
+    args = [version, str(STEPS)]
+    for model in MODELS:
+        fmu = ROOT / "dist" / f"{model}{VERSIONS[version]}.fmu"
+        if not fmu.exists():
+            raise FileNotFoundError(f"{fmu} missing: build the FMUs first (cargo run -p xtask -- fmu)")
+        d = extract(str(fmu), unzipdir=str(pathlib.Path(unzip_root) / model))
+        md = read_model_description(str(fmu))
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        binary = (binaries or {}).get(model) or str(binary_in(d, model, platform, version))
+        args += [binary, md.guid] + [str(vr[name]) for name in LOOP_VARIABLES[model]]
+    return args

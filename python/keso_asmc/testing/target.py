@@ -19,7 +19,7 @@ import tempfile
 
 import numpy as np
 
-from .platforms import HARNESS, STEPS, MODELS, LOOP_VARIABLES, binary_in
+from .platforms import HARNESS, loop_arguments
 from ..fmus import ROOT
 
 #: QEMU's MPS2 boards clock SysTick with the 25 MHz processor clock, and -icount shift=0 makes
@@ -28,23 +28,15 @@ INSTRUCTIONS_PER_TICK = 40
 
 
 def record(out: pathlib.Path) -> None:
-    from fmpy import extract, read_model_description
-
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
         exe = tmp / "fmu_loop"
         subprocess.run(["gcc", "-std=c99", "-O2", "-o", str(exe), str(HARNESS), "-ldl"], check=True)
-        args = ["fmi3", str(STEPS)]
-        for model in MODELS:
-            fmu = ROOT / "dist" / f"{model}.fmu"
-            if not fmu.exists():
-                sys.exit(f"{fmu} missing: build the FMUs first (cargo run -p xtask -- fmu)")
-            d = extract(str(fmu), unzipdir=str(tmp / model))
-            md = read_model_description(str(fmu))
-            vr = {v.name: v.valueReference for v in md.modelVariables}
-            args += [str(binary_in(d, model, "x86_64-linux", "fmi3")), md.guid]
-            args += [str(vr[name]) for name in LOOP_VARIABLES[model]]
+        try:
+            args = loop_arguments(tmp)
+        except FileNotFoundError as missing:
+            sys.exit(str(missing))
         r = subprocess.run([str(exe)] + args, capture_output=True, text=True, check=True)
     rows = [line.split() for line in r.stdout.splitlines()]
     samples = np.array([[int(h, 16) for h in row[1:]] for row in rows], dtype=np.uint64).view(np.float64)
