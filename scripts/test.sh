@@ -21,6 +21,19 @@ if [ "${NATIVE_ONLY:-0}" != 1 ]; then
     RUSTC="$THUMB_RUSTC" RUSTC_BOOTSTRAP=1 "$THUMB_CARGO" build --quiet -p keso-control -p keso-control-c \
       --no-default-features --target "$target" -Zbuild-std=core --target-dir target/thumb
   done
+  # The C library for Windows (static and DLL, mingw as the FMUs' Windows binaries): the DLL
+  # must export every keso_ function of the header.
+  env -u CARGO RUSTC="$THUMB_RUSTC" RUSTC_BOOTSTRAP=1 \
+    CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER=x86_64-w64-mingw32-gcc \
+    "$THUMB_CARGO" build --quiet --release -p keso-control-c --target x86_64-pc-windows-gnu \
+    -Zbuild-std=std,panic_unwind --target-dir target/cross-c
+  dll=target/cross-c/x86_64-pc-windows-gnu/release/keso_control_c.dll
+  header_functions=$(grep -o 'keso_[a-z_]*(' crates/keso-control-c/include/keso_control.h | sort -u | wc -l)
+  exported=$(x86_64-w64-mingw32-objdump -p "$dll" | grep -o ' keso_[a-z_]*$' | sort -u | wc -l)
+  if [ "$exported" -ne "$header_functions" ]; then
+    echo "test.sh: $dll exports $exported keso_ functions, the header declares $header_functions" >&2
+    exit 1
+  fi
 fi
 # The Rust examples of the README and the user pages (--all-targets runs no doc tests).
 cargo test --doc -p page-examples
